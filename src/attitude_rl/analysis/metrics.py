@@ -1,0 +1,83 @@
+"""Pointing metrics of a :class:`~attitude_rl.experiments.trajectory.Trajectory` (definitions: docs/metrics.md)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+SETTLE_THRESHOLD_DEG = 0.25  # the paper's accuracy band (eq. 10)
+
+
+def settle_time(t_s: np.ndarray, err_deg: np.ndarray, t_from: float, t_to: float | None = None,
+                threshold_deg: float = SETTLE_THRESHOLD_DEG) -> float:
+    """Time after ``t_from`` from which ``err_deg`` stays below ``threshold_deg`` up to ``t_to`` (inf: never).
+
+    Samples are the logged ones; 0 when the error is below the threshold over the whole window.
+    """
+    t_to = t_s[-1] if t_to is None else t_to
+    m = (t_s >= t_from - 1e-9) & (t_s <= t_to + 1e-9)
+    tt, ee = t_s[m], err_deg[m]
+    if len(tt) == 0:
+        return float("nan")
+    above = np.nonzero(ee >= threshold_deg)[0]
+    if len(above) == 0:
+        return 0.0
+    last = above[-1]
+    if last == len(tt) - 1:
+        return float("inf")
+    return float(tt[last + 1] - t_from)
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(x**2))) if len(x) else float("nan")
+
+
+def _max(x: np.ndarray) -> float:
+    return float(np.max(x)) if len(x) else float("nan")
+
+
+@dataclass(frozen=True)
+class PointingSummary:
+    """Headline numbers of one run. Angles in degrees, times in seconds, speeds in rpm."""
+
+    controller: str
+    t_acquire_s: float
+    rms_pre_deg: float
+    max_pre_deg: float
+    rms_post_deg: float
+    max_post_deg: float
+    settle_post_s: float
+    peak_wheel_speed_rpm: float
+    fault_time_s: float | None
+    detection_delay_s: float | None
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def summarize(traj) -> PointingSummary:
+    """Pre-fault window: from acquisition (settled below 0.25 deg) to the first fault; if the run never
+    acquires, from the start. Post-fault window: from the first fault to the end."""
+    t, e = traj.t_s, traj.err_deg
+    t_fault = min(traj.fault_times_s) if traj.fault_times_s else None
+    t_end_pre = t_fault if t_fault is not None else t[-1] + 1e-9
+    t_acq = settle_time(t, e, 0.0, t_to=t_end_pre)
+    start = t_acq if np.isfinite(t_acq) else 0.0
+    pre = (t >= start - 1e-9) & (t < t_end_pre - 1e-9)
+    post = t >= t_fault - 1e-9 if t_fault is not None else np.zeros_like(t, bool)
+    delay = None
+    if t_fault is not None and traj.events:
+        delay = float(min(ev["t_s"] for ev in traj.events) - t_fault)
+    return PointingSummary(
+        controller=traj.controller,
+        t_acquire_s=t_acq,
+        rms_pre_deg=_rms(e[pre]),
+        max_pre_deg=_max(e[pre]),
+        rms_post_deg=_rms(e[post]),
+        max_post_deg=_max(e[post]),
+        settle_post_s=settle_time(t, e, t_fault) if t_fault is not None else float("nan"),
+        peak_wheel_speed_rpm=float(np.max(np.abs(traj.Omega)) * 60.0 / (2.0 * np.pi)),
+        fault_time_s=t_fault,
+        detection_delay_s=delay,
+    )

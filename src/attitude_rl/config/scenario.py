@@ -1,0 +1,288 @@
+"""Scenario schema: the public contract of a scenario YAML file.
+
+Every model refuses unknown keys (``extra="forbid"``) and checks physical sense, so a typo or a non-physical
+value is reported with the key that holds it instead of silently simulating something else. Units are in the
+key names (``_s``, ``_nm``, ``_rpm``, ``_kgm2``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from attitude_rl.config.presets import WHEEL_PRESETS
+
+Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+PositiveFloat = Annotated[float, Field(gt=0.0)]
+NonNegFloat = Annotated[float, Field(ge=0.0)]
+
+MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
+FAULT_KINDS = ("unresponsive", "degraded", "stuck_torque", "friction")
+CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle")
+PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class SpacecraftConfig(_Strict):
+    """Rigid spacecraft. ``inertia_kgm2`` is the whole spacecraft's about its centre of mass, wheels included."""
+
+    inertia_kgm2: Annotated[list[Vec3], Field(min_length=3, max_length=3)]
+    mass_kg: PositiveFloat = 20.0
+
+    @field_validator("inertia_kgm2")
+    @classmethod
+    def _spd(cls, v: list[list[float]]) -> list[list[float]]:
+        inertia = np.asarray(v, dtype=float)
+        if not np.allclose(inertia, inertia.T, rtol=0.0, atol=1e-12 * max(1.0, np.abs(inertia).max())):
+            raise ValueError("inertia must be symmetric")
+        eig = np.linalg.eigvalsh(inertia)
+        if eig.min() <= 0.0:
+            raise ValueError(f"inertia must be positive definite (eigenvalues {eig.tolist()})")
+        # the triangle inequality of principal moments holds for any physical body
+        e = np.sort(eig)
+        if e[0] + e[1] < e[2] * (1.0 - 1e-9):
+            raise ValueError(f"principal moments {e.tolist()} violate the triangle inequality")
+        return v
+
+
+class FrictionConfig(_Strict):
+    """Basilisk's Coulomb + viscous wheel friction (Stribeck off), linearised below 1e-4 rad/s."""
+
+    coulomb_nm: NonNegFloat = 0.0
+    viscous_nms: NonNegFloat = 0.0
+
+
+class WheelsConfig(_Strict):
+    """Reaction-wheel array (Basilisk ``BalancedWheels``).
+
+    ``spin_axes`` is ``pyramid`` (four wheels, axes (+-1, +-1, 1)/sqrt(3)) or a list of unit vectors in B.
+    Scalars apply to every wheel; a list gives one value per wheel. ``preset`` fills the keys not given
+    (see :data:`attitude_rl.config.presets.WHEEL_PRESETS`). ``backup`` wheels are idle until the flight
+    software detects a fault.
+    """
+
+    preset: str | None = None
+    spin_axes: Literal["pyramid"] | list[Vec3] = "pyramid"
+    js_kgm2: PositiveFloat | list[PositiveFloat] = 4.67e-4
+    max_speed_rpm: PositiveFloat | list[PositiveFloat] = 1500.0
+    max_torque_nm: PositiveFloat | list[PositiveFloat] = 0.005
+    min_torque_nm: NonNegFloat | list[NonNegFloat] = 0.0
+    initial_speed_rpm: list[float] | None = None
+    friction: FrictionConfig = FrictionConfig()
+    backup: list[int] = []
+
+    @model_validator(mode="before")
+    @classmethod
+    def _apply_preset(cls, data):
+        if isinstance(data, dict) and data.get("preset") is not None:
+            name = data["preset"]
+            if name not in WHEEL_PRESETS:
+                raise ValueError(f"unknown wheel preset {name!r}; allowed: {sorted(WHEEL_PRESETS)}")
+            merged = dict(WHEEL_PRESETS[name])
+            merged.update(data)
+            return merged
+        return data
+
+    @field_validator("spin_axes")
+    @classmethod
+    def _unit_axes(cls, v):
+        if v == "pyramid":
+            return v
+        axes = np.asarray(v, dtype=float)
+        if len(axes) < 3:
+            raise ValueError(f"at least 3 wheels are needed, got {len(axes)}")
+        norms = np.linalg.norm(axes, axis=1)
+        for i, n in enumerate(norms):
+            if abs(n - 1.0) > 1e-6:
+                raise ValueError(f"spin axis {i} must be a unit vector (norm {n:.6g})")
+        return v
+
+    @property
+    def n_wheels(self) -> int:
+        return 4 if self.spin_axes == "pyramid" else len(self.spin_axes)
+
+    @property
+    def gs_B(self) -> np.ndarray:
+        """Spin axes as rows, shape (n_wheels, 3)."""
+        if self.spin_axes == "pyramid":
+            return PYRAMID_AXES.copy()
+        axes = np.asarray(self.spin_axes, dtype=float)
+        return axes / np.linalg.norm(axes, axis=1, keepdims=True)
+
+    def per_wheel(self, name: str) -> np.ndarray:
+        """A scalar-or-list key as an array of one value per wheel."""
+        value = getattr(self, name)
+        arr = np.full(self.n_wheels, value, dtype=float) if np.isscalar(value) else np.asarray(value, float)
+        return arr
+
+    @model_validator(mode="after")
+    def _lengths_and_span(self):
+        n = self.n_wheels
+        for name in ("js_kgm2", "max_speed_rpm", "max_torque_nm", "min_torque_nm", "initial_speed_rpm"):
+            value = getattr(self, name)
+            if isinstance(value, list) and len(value) != n:
+                raise ValueError(f"{name} has {len(value)} values for {n} wheels")
+        for b in self.backup:
+            if not 0 <= b < n:
+                raise ValueError(f"backup wheel {b} does not exist (wheels 0..{n - 1})")
+        active = [i for i in range(n) if i not in self.backup]
+        if np.linalg.matrix_rank(self.gs_B[active], tol=1e-6) < 3:
+            raise ValueError(
+                f"the wheels active at start {active} do not span 3 axes (fewer than 3 independent spin axes)"
+            )
+        if np.any(self.per_wheel("min_torque_nm") >= self.per_wheel("max_torque_nm")):
+            raise ValueError("min_torque_nm must be below max_torque_nm")
+        return self
+
+
+class OrbitConfig(_Strict):
+    """Keplerian elements; ``altitude_km`` is that of the semi-major axis above Earth's equatorial radius."""
+
+    altitude_km: Annotated[float, Field(gt=100.0)] = 500.0
+    eccentricity: Annotated[float, Field(ge=0.0, lt=1.0)] = 0.0
+    inclination_deg: Annotated[float, Field(ge=0.0, le=180.0)] = 97.4
+    raan_deg: float = 0.0
+    arg_periapsis_deg: float = 0.0
+    true_anomaly_deg: float = 0.0
+
+
+class DisturbancesConfig(_Strict):
+    gravity_gradient: bool = True
+    constant_torque_nm: Vec3 = [0.0, 0.0, 0.0]
+
+
+class InitialConfig(_Strict):
+    sigma_BN: Vec3 = [0.0, 0.0, 0.0]
+    omega_BN_B_rads: Vec3 = [0.0, 0.0, 0.0]
+
+    @field_validator("sigma_BN")
+    @classmethod
+    def _mrp(cls, v):
+        if not all(math.isfinite(x) for x in v):
+            raise ValueError("sigma_BN must be finite")
+        return v
+
+
+class RetargetConfig(_Strict):
+    t_s: NonNegFloat
+    sigma_RN: Vec3
+
+
+class TargetConfig(_Strict):
+    """Inertially fixed reference attitude, optionally re-targeted at given times (piecewise constant)."""
+
+    sigma_RN: Vec3 = [0.0, 0.0, 0.0]
+    schedule: list[RetargetConfig] = []
+
+
+class FaultConfig(_Strict):
+    """One fault of the truth model. Controllers are never told.
+
+    kinds: ``unresponsive`` (no motor torque, the wheel coasts), ``degraded`` (torque x ``factor`` in [0, 1)),
+    ``stuck_torque`` (applies ``torque_nm`` whatever is commanded), ``friction`` (extra ``coulomb_nm`` /
+    ``viscous_nms``). Active on ``start_s <= t < end_s`` (``end_s`` null: permanent).
+    """
+
+    wheel: Annotated[int, Field(ge=0)]
+    kind: Literal["unresponsive", "degraded", "stuck_torque", "friction"]
+    start_s: NonNegFloat
+    end_s: PositiveFloat | None = None
+    factor: Annotated[float, Field(ge=0.0, lt=1.0)] | None = None
+    torque_nm: float | None = None
+    coulomb_nm: NonNegFloat | None = None
+    viscous_nms: NonNegFloat | None = None
+
+    @model_validator(mode="after")
+    def _params(self):
+        needed = {"degraded": ("factor",), "stuck_torque": ("torque_nm",)}.get(self.kind, ())
+        for key in needed:
+            if getattr(self, key) is None:
+                raise ValueError(f"a {self.kind} fault needs {key}")
+        if self.kind == "friction" and self.coulomb_nm is None and self.viscous_nms is None:
+            raise ValueError("a friction fault needs coulomb_nm and/or viscous_nms")
+        allowed = {"degraded": {"factor"}, "stuck_torque": {"torque_nm"}, "friction": {"coulomb_nm", "viscous_nms"}}
+        for key in ("factor", "torque_nm", "coulomb_nm", "viscous_nms"):
+            if getattr(self, key) is not None and key not in allowed.get(self.kind, set()):
+                raise ValueError(f"{key} does not apply to a {self.kind} fault")
+        if self.end_s is not None and self.end_s <= self.start_s:
+            raise ValueError("end_s must be after start_s")
+        return self
+
+
+class SimulationConfig(_Strict):
+    duration_s: PositiveFloat = 8000.0
+    dt_s: PositiveFloat = 0.1
+    control_period_s: PositiveFloat = 1.0
+    log_period_s: PositiveFloat = 1.0
+
+    @model_validator(mode="after")
+    def _periods(self):
+        if self.dt_s > self.control_period_s:
+            raise ValueError(f"dt_s ({self.dt_s}) must not exceed control_period_s ({self.control_period_s})")
+        for name in ("control_period_s", "log_period_s"):
+            ratio = getattr(self, name) / self.dt_s
+            if abs(ratio - round(ratio)) > 1e-9 * ratio:
+                raise ValueError(f"{name} must be a whole number of dt_s steps")
+        return self
+
+    def steps(self, period_s: float) -> int:
+        return int(round(period_s / self.dt_s))
+
+
+class FdirConfig(_Strict):
+    """Wheel fault detection from telemetry (see docs/truth-model.md, section FDIR).
+
+    A wheel is suspected when the torque it delivered over the last control period, estimated from measured
+    wheel and body rates, differs from the command by more than ``threshold_nm + relative * |u_cmd|``; it is
+    declared failed after ``persistence_s`` of continuous suspicion.
+    """
+
+    threshold_nm: NonNegFloat = 2.0e-7
+    relative: NonNegFloat = 0.25
+    persistence_s: NonNegFloat = 5.0
+
+
+class ControllerConfig(_Strict):
+    """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant."""
+
+    kind: Literal["pd", "pd-fdir", "pd-oracle"] = "pd"
+    K_nm: PositiveFloat = 0.01
+    P_nms: PositiveFloat = 0.045
+    Ki: PositiveFloat | None = None
+    integral_limit: PositiveFloat = 1.0
+    fdir: FdirConfig = FdirConfig()
+
+
+class Scenario(_Strict):
+    """A whole closed-loop scenario: plant, disturbances, initial state, target, faults, timing, controller."""
+
+    name: str
+    spacecraft: SpacecraftConfig
+    wheels: WheelsConfig = WheelsConfig()
+    orbit: OrbitConfig = OrbitConfig()
+    disturbances: DisturbancesConfig = DisturbancesConfig()
+    initial: InitialConfig = InitialConfig()
+    target: TargetConfig = TargetConfig()
+    faults: list[FaultConfig] = []
+    simulation: SimulationConfig = SimulationConfig()
+    controller: ControllerConfig = ControllerConfig()
+
+    @model_validator(mode="after")
+    def _cross(self):
+        n = self.wheels.n_wheels
+        for k, fault in enumerate(self.faults):
+            if fault.wheel >= n:
+                raise ValueError(f"faults[{k}]: wheel {fault.wheel} does not exist (wheels 0..{n - 1})")
+        if len(self.faults) > MAX_FAULTS:
+            raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")
+        return self
+
+    def with_controller(self, kind: str) -> Scenario:
+        """The same scenario with another controller kind."""
+        return self.model_copy(update={"controller": self.controller.model_copy(update={"kind": kind})})

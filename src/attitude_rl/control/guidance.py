@@ -1,0 +1,43 @@
+"""Attitude guidance: the reference frame R and the tracking errors (Basilisk ``inertial3D`` +
+``attTrackingError``), with a piecewise-constant schedule of inertial re-targets."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from attitude_rl.dynamics.mrp import mrp_sub
+
+
+@dataclass(frozen=True)
+class TrackingError:
+    sigma_BR: np.ndarray
+    omega_BR_B: np.ndarray
+    omega_RN_B: np.ndarray
+    domega_RN_B: np.ndarray
+
+
+class InertialGuidance:
+    """Inertially fixed reference ``sigma_RN``, switched to a new one at each scheduled time."""
+
+    def __init__(self, sigma_RN, schedule: list[tuple[float, np.ndarray]] | None = None):
+        self._schedule = sorted([(0.0, np.asarray(sigma_RN, float))] + [(t, np.asarray(s, float))
+                                                                         for t, s in (schedule or [])],
+                                key=lambda e: e[0])
+
+    @classmethod
+    def from_scenario(cls, sc) -> InertialGuidance:
+        return cls(sc.target.sigma_RN, [(r.t_s, r.sigma_RN) for r in sc.target.schedule])
+
+    def sigma_RN(self, t_s: float) -> np.ndarray:
+        current = self._schedule[0][1]
+        for t, s in self._schedule:
+            if t <= t_s + 1e-9:
+                current = s
+        return current
+
+    def error(self, t_s: float, sigma_BN: np.ndarray, omega_BN_B: np.ndarray) -> TrackingError:
+        zero = np.zeros(3)
+        return TrackingError(sigma_BR=mrp_sub(np.asarray(sigma_BN, float), self.sigma_RN(t_s)),
+                             omega_BR_B=np.asarray(omega_BN_B, float).copy(), omega_RN_B=zero, domega_RN_B=zero)

@@ -1,0 +1,57 @@
+"""MRP feedback attitude control law, as Basilisk's ``fswAlgorithms/attControl/mrpFeedback`` (Schaub & Junkins,
+Analytical Mechanics of Space Systems, sec. 8.4).
+
+With ``z = int_0^t K sigma_BR dt + [I] omega_BR`` (only when ``Ki`` is set) the required torque is
+
+    Lr = -( K sigma_BR + P omega_BR + P Ki z
+            - (omega_RN + Ki z) x ([I] omega_BN + sum_i Js_i (g_i . omega_BN + Omega_i) g_i)     (law type 0)
+            + [I] (omega_BN x omega_RN - domega_RN) + L_known )
+
+i.e. ``Lr = -K sigma_BR - P omega_BR`` for an inertial target without integral action. ``Lr`` is the torque
+wanted on the body.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from attitude_rl.control.guidance import TrackingError
+
+
+class MrpFeedback:
+    """:param K_nm: attitude gain, :param P_nms: rate gain, :param Ki: integral gain (None: off),
+    :param integral_limit: per-axis bound of the integral of ``K sigma_BR``, :param inertia_kgm2: spacecraft
+    inertia, :param gs_B: wheel spin axes (rows), :param js_kgm2: wheel spin inertias."""
+
+    def __init__(self, K_nm: float, P_nms: float, inertia_kgm2, gs_B, js_kgm2, Ki: float | None = None,
+                 integral_limit: float = 1.0, known_torque_nm=(0.0, 0.0, 0.0)):
+        self.K, self.P = float(K_nm), float(P_nms)
+        self.Ki = float(Ki) if Ki is not None and Ki > 0 else 0.0
+        self.integral_limit = float(integral_limit)
+        self.inertia = np.asarray(inertia_kgm2, float)
+        self.gs_B = np.asarray(gs_B, float)
+        self.js = np.asarray(js_kgm2, float)
+        self.known_torque = np.asarray(known_torque_nm, float)
+        self.reset()
+
+    def reset(self) -> None:
+        self.int_sigma = np.zeros(3)
+        self._prior_t: float | None = None
+
+    def torque(self, t_s: float, err: TrackingError, omega_BN_B: np.ndarray, Omega: np.ndarray,
+               available: np.ndarray) -> np.ndarray:
+        dt = 0.0 if self._prior_t is None else t_s - self._prior_t
+        self._prior_t = t_s
+        z = np.zeros(3)
+        if self.Ki > 0.0:
+            self.int_sigma += self.K * dt * err.sigma_BR
+            self.int_sigma = np.clip(self.int_sigma, -self.integral_limit, self.integral_limit)
+            z = self.int_sigma + self.inertia @ err.omega_BR_B
+        Lr = self.K * err.sigma_BR + self.P * err.omega_BR_B + self.P * self.Ki * z
+        h = self.inertia @ omega_BN_B
+        if self.Ki > 0.0 or np.any(err.omega_RN_B):
+            a = available.astype(bool)
+            h = h + self.gs_B[a].T @ (self.js[a] * (self.gs_B[a] @ omega_BN_B + Omega[a]))
+        Lr = Lr - np.cross(err.omega_RN_B + self.Ki * z, h)
+        Lr = Lr + self.inertia @ (np.cross(omega_BN_B, err.omega_RN_B) - err.domega_RN_B)
+        return -(Lr + self.known_torque)

@@ -40,8 +40,8 @@ def _fmt(x, unit: str = "", digits: int = 4) -> str:
 
 def summary_table(summaries, title: str) -> Table:
     table = Table(title=title)
-    for col in ("controller", "RMS pre [deg]", "max pre [deg]", "RMS post [deg]", "max post [deg]",
-                "settle post [s]", "peak |Omega| [rpm]", "detection delay [s]"):
+    for col in ("controller", "RMS pre (deg)", "max pre (deg)", "RMS post (deg)", "max post (deg)",
+                "settle post (s)", "peak |Omega| (rpm)", "detection delay (s)"):
         table.add_column(col, justify="right")
     for s in summaries:
         table.add_row(s.controller, _fmt(s.rms_pre_deg), _fmt(s.max_pre_deg), _fmt(s.rms_post_deg),

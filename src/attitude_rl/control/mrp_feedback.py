@@ -40,7 +40,9 @@ class MrpFeedback:
 
     def torque(self, t_s: float, err: TrackingError, omega_BN_B: np.ndarray, Omega: np.ndarray,
                available: np.ndarray) -> np.ndarray:
-        dt = 0.0 if self._prior_t is None else t_s - self._prior_t
+        # Basilisk marks "no prior call" with priorTime == 0, so a first call at t = 0 also gives dt = 0 on
+        # the second call: the integral starts one control period late. Kept, to stay Basilisk-exact.
+        dt = 0.0 if not self._prior_t else t_s - self._prior_t
         self._prior_t = t_s
         z = np.zeros(3)
         if self.Ki > 0.0:

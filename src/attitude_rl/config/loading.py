@@ -36,9 +36,9 @@ def _submodel(model: type[BaseModel] | None, key: Any) -> type[BaseModel] | None
 
 
 def _describe(err: dict, root: type[BaseModel]) -> str:
-    loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p.startswith("function-")))]
-    # pydantic adds union-branch tags (e.g. 'list[...]', 'literal[...]'); keep only real keys and indices
-    dotted = ".".join(str(p) for p in loc) or "<top level>"
+    # pydantic adds union-branch tags ('list[...]', 'constrained-float'); keep only real keys and indices
+    loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or "-" in p))]
+    dotted = ".".join(str(p) for p in loc)
     kind = err["type"]
     if kind == "extra_forbidden":
         parent: type[BaseModel] | None = root
@@ -52,7 +52,8 @@ def _describe(err: dict, root: type[BaseModel]) -> str:
     if kind == "missing":
         return f"{dotted}: required key is missing"
     msg = err["msg"].removeprefix("Value error, ")
-    return f"{dotted}: {msg} (got {err.get('input')!r})" if kind != "value_error" else f"{dotted}: {msg}"
+    text = f"{msg} (got {err.get('input')!r})" if kind != "value_error" else msg
+    return f"{dotted}: {text}" if dotted else text
 
 
 def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
@@ -62,7 +63,13 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
     try:
         return Scenario.model_validate(data)
     except ValidationError as exc:
-        problems = list(dict.fromkeys(_describe(e, Scenario) for e in exc.errors()))
+        problems, seen = [], set()
+        for e in exc.errors():
+            text = _describe(e, Scenario)
+            key = text.split(":", 1)[0]
+            if key not in seen:  # one message per key (a union reports each branch)
+                seen.add(key)
+                problems.append(text)
         raise ScenarioError(source, problems) from None
 
 

@@ -26,7 +26,7 @@ PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class SpacecraftConfig(_Strict):
@@ -278,7 +278,9 @@ class Scenario(_Strict):
         n = self.wheels.n_wheels
         for k, fault in enumerate(self.faults):
             if fault.wheel >= n:
-                raise ValueError(f"faults[{k}]: wheel {fault.wheel} does not exist (wheels 0..{n - 1})")
+                raise ValueError(f"faults.{k}.wheel: wheel {fault.wheel} does not exist (wheels 0..{n - 1})")
+            if fault.kind == "stuck_torque" and abs(fault.torque_nm) > self.wheels.per_wheel("max_torque_nm")[fault.wheel]:
+                raise ValueError(f"faults.{k}.torque_nm: |{fault.torque_nm}| exceeds the wheel's max_torque_nm")
         if len(self.faults) > MAX_FAULTS:
             raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")
         return self

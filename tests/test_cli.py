@@ -1,0 +1,29 @@
+"""The simulate command end to end: table, CSV contract, figure."""
+
+import csv
+
+from conftest import PAPER
+from typer.testing import CliRunner
+
+from attitude_rl.cli import app
+
+
+def test_simulate_writes_table_csv_and_plot(tmp_path):
+    out_csv, out_png = tmp_path / "run.csv", tmp_path / "run.png"
+    res = CliRunner().invoke(app, ["simulate", str(PAPER), "--controller", "pd-fdir", "--csv", str(out_csv),
+                                   "--plot", str(out_png)], env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    assert "RMS post" in res.output and "detection delay" in res.output
+    with out_csv.open() as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    want = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]
+            + [f"u_cmd_{i}" for i in range(4)] + [f"u_app_{i}" for i in range(4)] + [f"Omega_{i}" for i in range(4)])
+    assert header == want
+    assert len(rows) == 8001 + 1  # t = 0 .. 8000 s every second
+    assert float(rows[1][0]) == 0.0 and float(rows[-1][0]) == 8000.0
+    # the unresponsive wheel applies nothing after the fault, though commanded
+    t = [float(r[0]) for r in rows[1:]]
+    i = t.index(3100.0)
+    assert float(rows[1 + i][header.index("u_app_0")]) == 0.0
+    assert out_png.stat().st_size > 10_000

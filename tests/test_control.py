@@ -1,0 +1,80 @@
+"""Flight software: allocation, mrpFeedback, FDIR, and the paper scenario's acceptance behaviour."""
+
+import numpy as np
+import pytest
+from conftest import with_updates
+
+from attitude_rl.analysis.metrics import summarize
+from attitude_rl.control import allocate
+from attitude_rl.control.fdir import WheelFaultDetector
+from attitude_rl.experiments.simulate import run_closed_loop
+
+
+def test_allocation_realises_the_torque_with_minimum_norm(paper):
+    gs = paper.wheels.gs_B
+    Lr = np.array([1e-3, -2e-3, 5e-4])
+    big = np.full(4, 1.0)
+    for avail in ([1, 1, 1, 1], [0, 1, 1, 1], [1, 0, 1, 1]):
+        u = allocate(Lr, gs, np.array(avail, bool), big)
+        np.testing.assert_allclose(-gs.T @ u, Lr, atol=1e-15)  # the body feels -sum u_i g_i
+        assert np.all(u[np.array(avail) == 0] == 0)
+    # minimum norm: any null-space motion only adds norm
+    u = allocate(Lr, gs, np.ones(4, bool), big)
+    null = np.linalg.svd(gs.T)[2][-1]
+    assert np.linalg.norm(u) < np.linalg.norm(u + 1e-4 * null)
+    # saturation
+    assert np.all(np.abs(allocate(100 * Lr, gs, np.ones(4, bool), np.full(4, 0.005))) <= 0.005)
+
+
+def test_fdir_estimates_delivered_torque_exactly(paper):
+    from attitude_rl.dynamics import SpacecraftPlant
+
+    plant = SpacecraftPlant.from_scenario(with_updates(paper, faults=[{"wheel": 2, "kind": "degraded",
+                                                                        "factor": 0.5, "start_s": 0}]))
+    det = WheelFaultDetector(paper.wheels.gs_B, paper.wheels.per_wheel("js_kgm2"), np.full(4, 1e9))
+    u = np.array([0.001, -0.002, 0.003, 0.0])
+    det.update(plant.t_s, plant.omega_BN_B[0], plant.Omega[0])
+    det.commanded(u)
+    plant.advance(u[None])
+    det.update(plant.t_s, plant.omega_BN_B[0], plant.Omega[0])
+    np.testing.assert_allclose(det.last_residual_nm, [0, 0, 0.0015, 0], atol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def paper_runs(paper):
+    return {k: summarize(run_closed_loop(paper, k)) for k in ("pd", "pd-fdir", "pd-oracle")}
+
+
+def test_paper_pd_degrades_after_fault_while_aware_controllers_hold(paper_runs):
+    pd, fdir, oracle = paper_runs["pd"], paper_runs["pd-fdir"], paper_runs["pd-oracle"]
+    for s in paper_runs.values():  # identical before the fault
+        assert s.rms_pre_deg == pytest.approx(pd.rms_pre_deg, rel=1e-9)
+    assert pd.rms_post_deg > 2.0 * pd.rms_pre_deg
+    assert pd.rms_post_deg > 0.25  # the fault-unaware PD leaves the paper's accuracy band
+    for s in (fdir, oracle):
+        assert s.rms_post_deg < 1.1 * s.rms_pre_deg
+        assert s.settle_post_s == 0.0
+    assert 0.0 < fdir.detection_delay_s <= 10.0
+    assert oracle.detection_delay_s == 0.0
+
+
+def test_fdir_no_false_alarm_without_fault(paper):
+    traj = run_closed_loop(with_updates(paper, faults=[], simulation={"duration_s": 3000}), "pd-fdir")
+    assert traj.events == []
+
+
+def test_fdir_activates_backup(paper):
+    sc = with_updates(paper, wheels={"backup": [3]}, simulation={"duration_s": 4000})
+    traj = run_closed_loop(sc, "pd-fdir")
+    assert traj.events and traj.events[0]["wheel"] == 0 and traj.events[0]["backup"] == 3
+    post = traj.t_s > 3100
+    assert np.abs(traj.u_app[post, 3]).max() > 0  # the backup wheel now works
+    assert np.all(traj.u_app[traj.t_s < 3000, 3] == 0)  # and was idle before
+
+
+@pytest.mark.parametrize("kind,params", [("degraded", {"factor": 0.2}), ("stuck_torque", {"torque_nm": 0.002})])
+def test_fdir_detects_other_faults(paper, kind, params):
+    sc = with_updates(paper, faults=[{"wheel": 1, "kind": kind, "start_s": 1000, **params}],
+                      simulation={"duration_s": 1200})
+    traj = run_closed_loop(sc, "pd-fdir")
+    assert traj.events and traj.events[0]["wheel"] == 1 and 1000 <= traj.events[0]["t_s"] <= 1030

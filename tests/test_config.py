@@ -18,7 +18,8 @@ BAD = {
     # name: (mutation, key the message must name, words it must contain)
     "unknown-key": (lambda d: d["wheels"].update(jss_kgm2=1.0), "wheels.jss_kgm2", "allowed keys here"),
     "unknown-top-key": (lambda d: d.update(foo=1), "foo", "spacecraft"),
-    "inertia-not-symmetric": (lambda d: d["spacecraft"].update(inertia_kgm2=[[0.3, 0.1, 0], [0, 0.28, 0], [0, 0, 0.18]]),
+    "inertia-not-symmetric": (lambda d: d["spacecraft"].update(inertia_kgm2=[[0.3, 0.1, 0], [0, 0.28, 0],
+                                                                             [0, 0, 0.18]]),
                               "spacecraft.inertia_kgm2", "symmetric"),
     "inertia-not-pd": (lambda d: d["spacecraft"].update(inertia_kgm2=[[0.3, 0, 0], [0, -0.28, 0], [0, 0, 0.18]]),
                        "spacecraft.inertia_kgm2", "positive definite"),

@@ -78,3 +78,15 @@ def test_fdir_detects_other_faults(paper, kind, params):
                       simulation={"duration_s": 1200})
     traj = run_closed_loop(sc, "pd-fdir")
     assert traj.events and traj.events[0]["wheel"] == 1 and 1000 <= traj.events[0]["t_s"] <= 1030
+
+
+def test_fdir_with_friction_and_min_torque_wheels():
+    """HR16 wheels (Coulomb friction, min torque): no false alarm before the fault, RW0 found after it."""
+    from conftest import ROOT
+
+    from attitude_rl.config import load_scenario
+
+    sc = with_updates(load_scenario(ROOT / "scenarios" / "hr16-rw0-fault.yaml"), simulation={"duration_s": 3100})
+    traj = run_closed_loop(sc, "pd-fdir")
+    assert [e["wheel"] for e in traj.events] == [0]
+    assert 3000 <= traj.events[0]["t_s"] <= 3010

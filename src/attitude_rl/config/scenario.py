@@ -279,7 +279,8 @@ class Scenario(_Strict):
         for k, fault in enumerate(self.faults):
             if fault.wheel >= n:
                 raise ValueError(f"faults.{k}.wheel: wheel {fault.wheel} does not exist (wheels 0..{n - 1})")
-            if fault.kind == "stuck_torque" and abs(fault.torque_nm) > self.wheels.per_wheel("max_torque_nm")[fault.wheel]:
+            limit = self.wheels.per_wheel("max_torque_nm")[fault.wheel]
+            if fault.kind == "stuck_torque" and abs(fault.torque_nm) > limit:
                 raise ValueError(f"faults.{k}.torque_nm: |{fault.torque_nm}| exceeds the wheel's max_torque_nm")
         if len(self.faults) > MAX_FAULTS:
             raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")

@@ -39,6 +39,9 @@ class PDController:
                                Ki=c.Ki, integral_limit=c.integral_limit)
         self.backup_initial = list(w.backup)
         self.fdir = WheelFaultDetector(self.gs_B, w.per_wheel("js_kgm2"), w.per_wheel("max_speed_rpm") * RPM,
+                                       min_torque_nm=w.per_wheel("min_torque_nm"),
+                                       coulomb_nm=np.full(len(self.gs_B), w.friction.coulomb_nm),
+                                       viscous_nms=np.full(len(self.gs_B), w.friction.viscous_nms),
                                        threshold_nm=c.fdir.threshold_nm, relative=c.fdir.relative,
                                        persistence_s=c.fdir.persistence_s)
         # only the oracle is told the fault schedule
@@ -57,6 +60,12 @@ class PDController:
     def _declare_failed(self, wheel: int, t_s: float) -> None:
         if not self.available[wheel] and wheel not in self.spares:
             return
+        remaining = self.available.copy()
+        remaining[wheel] = False
+        if self.spares and self.spares[0] != wheel:
+            remaining[self.spares[0]] = True
+        if np.linalg.matrix_rank(self.gs_B[remaining], tol=1e-6) < 3:
+            return  # dropping it would leave the remaining wheels unable to control 3 axes: keep using it
         self.available[wheel] = False
         if wheel in self.spares:
             self.spares.remove(wheel)

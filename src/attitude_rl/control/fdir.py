@@ -6,7 +6,9 @@ torque the wheel really delivered, from two consecutive measurements and nothing
     u_est = Js ((Omega_k - Omega_{k-1}) + g . (omega_k - omega_{k-1})) / T
 
 (exact for a torque held over the period, whatever the body dynamics). The expected torque is the previous
-command after the saturation and speed limit the flight software knows about. A wheel is *suspected* when
+command after the minimum-torque deadband and speed limit the flight software knows from the wheel's data
+sheet, plus the nominal friction at the period's mean wheel speed (a period in which a wheel with Coulomb
+friction crosses zero speed is not judged: the friction sign is unknown there). A wheel is *suspected* when
 
     |u_est - u_exp| > threshold_nm + relative * |u_exp|
 
@@ -34,12 +36,20 @@ class WheelFaultDetector:
     gs_B: np.ndarray
     js_kgm2: np.ndarray
     max_speed_rads: np.ndarray
+    min_torque_nm: np.ndarray | None = None
+    coulomb_nm: np.ndarray | None = None
+    viscous_nms: np.ndarray | None = None
     threshold_nm: float = 2.0e-7
     relative: float = 0.25
     persistence_s: float = 5.0
     detections: list[Detection] = field(default_factory=list)
 
     def __post_init__(self):
+        n = len(self.js_kgm2)
+        zeros = np.zeros(n)
+        self.min_torque_nm = zeros if self.min_torque_nm is None else np.asarray(self.min_torque_nm, float)
+        self.coulomb_nm = zeros if self.coulomb_nm is None else np.asarray(self.coulomb_nm, float)
+        self.viscous_nms = zeros if self.viscous_nms is None else np.asarray(self.viscous_nms, float)
         self.reset()
 
     def reset(self) -> None:
@@ -52,8 +62,9 @@ class WheelFaultDetector:
 
     def expected_torque(self, u_cmd: np.ndarray, Omega: np.ndarray) -> np.ndarray:
         """Torque the wheel should deliver for ``u_cmd`` given its speed limit (known to flight software)."""
-        blocked = (np.abs(Omega) >= self.max_speed_rads) & (Omega * u_cmd >= 0.0)
-        return np.where(blocked, 0.0, u_cmd)
+        u = np.where(np.abs(u_cmd) < self.min_torque_nm, 0.0, u_cmd)
+        blocked = (np.abs(Omega) >= self.max_speed_rads) & (Omega * u >= 0.0)
+        return np.where(blocked, 0.0, u)
 
     def update(self, t_s: float, omega_BN_B: np.ndarray, Omega: np.ndarray) -> list[int]:
         """Process a new measurement; returns the wheels newly declared failed."""
@@ -62,11 +73,14 @@ class WheelFaultDetector:
             t0, w0, O0, u_exp = self._prev
             T = t_s - t0
             u_est = self.js_kgm2 * ((Omega - O0) + self.gs_B @ (omega_BN_B - w0)) / T
-            res = np.abs(u_est - u_exp)
+            O_mid = 0.5 * (Omega + O0)
+            friction = -(self.coulomb_nm * np.sign(O_mid) + self.viscous_nms * O_mid)
+            judged = ~((self.coulomb_nm > 0) & (np.sign(Omega) != np.sign(O0)))
+            res = np.abs(u_est - u_exp - friction)
             self.last_residual_nm = res
             suspect = res > self.threshold_nm + self.relative * np.abs(u_exp)
             for i in range(len(res)):
-                if self.failed[i]:
+                if self.failed[i] or not judged[i]:
                     continue
                 if not suspect[i]:
                     self.suspect_since[i] = np.nan

@@ -35,7 +35,7 @@ NX = WHEEL + MAX_WHEELS
 OMEGA_LIMIT_CYCLE = 1.0e-4  # rad/s, Basilisk's RWConfigPayload.omegaLimitCycle default
 
 # packed parameter offsets
-P_I, P_MINV, P_LEXT, P_MU, P_GG, P_WHEELS = 0, 9, 18, 21, 22, 24
+P_I, P_MINV, P_LEXT, P_MU, P_GG, P_NW, P_WHEELS = 0, 9, 18, 21, 22, 23, 24
 W_GX, W_GY, W_GZ, W_JS, W_UMAX, W_UMIN, W_OMAX, W_FC, W_CV = range(9)
 W_STRIDE = 9
 N_PARAMS = P_WHEELS + W_STRIDE * MAX_WHEELS
@@ -46,6 +46,7 @@ FAULT_FIELDS = 6
 KIND_NONE, KIND_UNRESPONSIVE, KIND_DEGRADED, KIND_STUCK, KIND_FRICTION = 0, 1, 2, 3, 4
 
 CHUNK = 128  # satellites per work item
+WORK_ROWS = 6 * NX + 4 * MAX_WHEELS  # workspace rows per satellite (see _advance_chunk)
 
 
 @njit(cache=True, error_model="numpy")
@@ -55,6 +56,7 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
     gg = P[P_GG]
     I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
     n = Y.shape[1]
+    nw = int(P[P_NW])
     for i in range(n):
         s1, s2, s3 = Y[SIGMA, i], Y[SIGMA + 1, i], Y[SIGMA + 2, i]
         w1, w2, w3 = Y[OMEGA, i], Y[OMEGA + 1, i], Y[OMEGA + 2, i]
@@ -79,7 +81,7 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
         Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
         # wheels: momentum and reaction torque
         hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
-        for j in range(MAX_WHEELS):
+        for j in range(nw):
             o = P_WHEELS + W_STRIDE * j
             gx, gy, gz, js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_JS]
             om = Y[WHEEL + j, i]
@@ -105,7 +107,7 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
         dw2 = P[m + 3] * Lx + P[m + 4] * Ly + P[m + 5] * Lz
         dw3 = P[m + 6] * Lx + P[m + 7] * Ly + P[m + 8] * Lz
         K[OMEGA, i], K[OMEGA + 1, i], K[OMEGA + 2, i] = dw1, dw2, dw3
-        for j in range(MAX_WHEELS):
+        for j in range(nw):
             o = P_WHEELS + W_STRIDE * j
             gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
             K[WHEEL + j, i] = K[WHEEL + j, i] / P[o + W_JS] - gdw
@@ -118,93 +120,123 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
 
 
 @njit(cache=True, error_model="numpy")
-def _motor_torques(X, lo, hi, t, Ucmd, F, P, U, FC, CV):
+def _apply_faults(t, F, i, U, FC, CV):
+    """Truth-only fault effects on satellite ``i``'s motor torques and friction at time ``t``."""
+    for f in range(MAX_FAULTS):
+        kind = F[f, F_KIND, i]
+        if kind == KIND_NONE or not (F[f, F_START, i] <= t < F[f, F_END, i]):
+            continue
+        j = int(F[f, F_WHEEL, i])
+        if kind == KIND_UNRESPONSIVE:
+            U[j, i] = 0.0
+        elif kind == KIND_DEGRADED:
+            U[j, i] *= F[f, F_P1, i]
+        elif kind == KIND_STUCK:
+            U[j, i] = F[f, F_P1, i]
+        elif kind == KIND_FRICTION:
+            FC[j, i] += F[f, F_P1, i]
+            CV[j, i] += F[f, F_P2, i]
+
+
+@njit(cache=True, error_model="numpy")
+def _motor_torques(X, t, Ucmd, F, P, U, FC, CV):
     """Applied motor torque and friction coefficients for one integration step (held over it)."""
-    for i in range(hi - lo):
-        g = lo + i
-        for j in range(MAX_WHEELS):
+    nw = int(P[P_NW])
+    for i in range(X.shape[1]):
+        for j in range(nw):
             o = P_WHEELS + W_STRIDE * j
-            u = Ucmd[j, g]
+            u = Ucmd[j, i]
             umax = P[o + W_UMAX]
             if umax > 0.0:
                 u = min(max(u, -umax), umax)
             if abs(u) < P[o + W_UMIN]:
                 u = 0.0
-            fc, cv = P[o + W_FC], P[o + W_CV]
-            for f in range(MAX_FAULTS):
-                kind = F[f, F_KIND, g]
-                if kind != KIND_NONE and F[f, F_WHEEL, g] == j and F[f, F_START, g] <= t < F[f, F_END, g]:
-                    if kind == KIND_UNRESPONSIVE:
-                        u = 0.0
-                    elif kind == KIND_DEGRADED:
-                        u *= F[f, F_P1, g]
-                    elif kind == KIND_STUCK:
-                        u = F[f, F_P1, g]
-                    elif kind == KIND_FRICTION:
-                        fc += F[f, F_P1, g]
-                        cv += F[f, F_P2, g]
-            om = X[WHEEL + j, g]
-            omax = P[o + W_OMAX]
-            if omax > 0.0 and abs(om) >= omax and om * u >= 0.0:
-                u = 0.0
             U[j, i] = u
-            FC[j, i] = fc
-            CV[j, i] = cv
+            FC[j, i] = P[o + W_FC]
+            CV[j, i] = P[o + W_CV]
+        _apply_faults(t, F, i, U, FC, CV)
+        for j in range(nw):
+            om = X[WHEEL + j, i]
+            omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
+            if omax > 0.0 and abs(om) >= omax and om * U[j, i] >= 0.0:
+                U[j, i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def _advance_chunk(X, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
-    """Advance satellites ``lo:hi`` by ``n_sub`` RK4 steps of ``dt``; ``Uapp`` gets the mean motor torque."""
+def _axpy(Y, X0, h, K, nx):
+    """``Y = X0 + h K`` over the first ``nx`` state rows."""
+    for k in range(nx):
+        for i in range(Y.shape[1]):
+            Y[k, i] = X0[k, i] + h * K[k, i]
+
+
+@njit(cache=True, error_model="numpy")
+def _rk4_update_and_switch(X0, h6, K1, K2, K3, K4, nx):
+    """The RK4 update, then the MRP switch to the short set (Basilisk's ``modifyStates``)."""
+    for k in range(nx):
+        for i in range(X0.shape[1]):
+            X0[k, i] += h6 * (K1[k, i] + 2.0 * K2[k, i] + 2.0 * K3[k, i] + K4[k, i])
+    for i in range(X0.shape[1]):
+        ss = X0[0, i] * X0[0, i] + X0[1, i] * X0[1, i] + X0[2, i] * X0[2, i]
+        if ss > 1.0:
+            X0[0, i] = -X0[0, i] / ss
+            X0[1, i] = -X0[1, i] / ss
+            X0[2, i] = -X0[2, i] / ss
+
+
+@njit(cache=True, error_model="numpy")
+def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
+    """Advance satellites ``lo:hi`` by ``n_sub`` RK4 steps of ``dt``; ``Uapp`` gets the mean motor torque.
+
+    ``W`` is this chunk's own zero-initialised workspace (:data:`WORK_ROWS` x :data:`CHUNK`, see
+    :func:`workspace`), so chunks run in parallel without allocating or sharing cache lines.
+    """
+    nx = WHEEL + int(P[P_NW])
     n = hi - lo
-    Y = np.empty((NX, n))
-    X0 = np.empty((NX, n))
-    K1 = np.empty((NX, n))
-    K2 = np.empty((NX, n))
-    K3 = np.empty((NX, n))
-    K4 = np.empty((NX, n))
-    U = np.empty((MAX_WHEELS, n))
-    FC = np.empty((MAX_WHEELS, n))
-    CV = np.empty((MAX_WHEELS, n))
-    acc = np.zeros((MAX_WHEELS, n))
-    for k in range(NX):
+    X0 = W[0:NX, :n]
+    Y = W[NX:2 * NX, :n]
+    K1 = W[2 * NX:3 * NX, :n]  # rows of padding wheels are never written and stay 0
+    K2 = W[3 * NX:4 * NX, :n]
+    K3 = W[4 * NX:5 * NX, :n]
+    K4 = W[5 * NX:6 * NX, :n]
+    b = 6 * NX
+    U = W[b:b + MAX_WHEELS, :n]
+    FC = W[b + MAX_WHEELS:b + 2 * MAX_WHEELS, :n]
+    CV = W[b + 2 * MAX_WHEELS:b + 3 * MAX_WHEELS, :n]
+    acc = W[b + 3 * MAX_WHEELS:b + 4 * MAX_WHEELS, :n]
+    for k in range(nx):
         for i in range(n):
             X0[k, i] = X[k, lo + i]
+    acc[:, :] = 0.0
+    Uc = Ucmd[:, lo:hi]
+    Fc = F[:, :, lo:hi]
     h2 = 0.5 * dt
     h6 = dt / 6.0
     for step in range(n_sub):
         t = t0 + step * dt
-        _motor_torques(X0, 0, n, t, Ucmd[:, lo:hi], F[:, :, lo:hi], P, U, FC, CV)
+        _motor_torques(X0, t, Uc, Fc, P, U, FC, CV)
         _derivatives(X0, U, FC, CV, P, K1)
-        for k in range(NX):
-            for i in range(n):
-                Y[k, i] = X0[k, i] + h2 * K1[k, i]
+        _axpy(Y, X0, h2, K1, nx)
         _derivatives(Y, U, FC, CV, P, K2)
-        for k in range(NX):
-            for i in range(n):
-                Y[k, i] = X0[k, i] + h2 * K2[k, i]
+        _axpy(Y, X0, h2, K2, nx)
         _derivatives(Y, U, FC, CV, P, K3)
-        for k in range(NX):
-            for i in range(n):
-                Y[k, i] = X0[k, i] + dt * K3[k, i]
+        _axpy(Y, X0, dt, K3, nx)
         _derivatives(Y, U, FC, CV, P, K4)
-        for k in range(NX):
-            for i in range(n):
-                X0[k, i] += h6 * (K1[k, i] + 2.0 * K2[k, i] + 2.0 * K3[k, i] + K4[k, i])
-        for i in range(n):
-            ss = X0[0, i] * X0[0, i] + X0[1, i] * X0[1, i] + X0[2, i] * X0[2, i]
-            if ss > 1.0:
-                X0[0, i] = -X0[0, i] / ss
-                X0[1, i] = -X0[1, i] / ss
-                X0[2, i] = -X0[2, i] / ss
-        for j in range(MAX_WHEELS):
+        _rk4_update_and_switch(X0, h6, K1, K2, K3, K4, nx)
+        for j in range(nx - WHEEL):
             for i in range(n):
                 acc[j, i] += U[j, i]
-    for k in range(NX):
+    for k in range(nx):
         for i in range(n):
             X[k, lo + i] = X0[k, i]
-    for j in range(MAX_WHEELS):
+    for j in range(nx - WHEEL):
         for i in range(n):
             Uapp[j, lo + i] = acc[j, i] / n_sub
+
+
+def workspace(n: int) -> np.ndarray:
+    """Zeroed kernel scratch for a batch of ``n``: one contiguous block per chunk."""
+    return np.zeros(((n + CHUNK - 1) // CHUNK, WORK_ROWS, min(n, CHUNK)))
 
 
 @njit(cache=True, error_model="numpy")
@@ -217,18 +249,18 @@ def _first_nonfinite(X):
 
 
 @njit(cache=True, error_model="numpy")
-def advance_serial(X, t0, dt, n_sub, Ucmd, F, P, Uapp):
+def advance_serial(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """Advance every satellite in ``X`` in place (one thread). Returns the first diverged column or -1."""
     N = X.shape[1]
     for c in range((N + CHUNK - 1) // CHUNK):
-        _advance_chunk(X, c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
+        _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
     return _first_nonfinite(X)
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def advance_parallel(X, t0, dt, n_sub, Ucmd, F, P, Uapp):
+def advance_parallel(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """As :func:`advance_serial`, chunks spread over numba's threads."""
     N = X.shape[1]
     for c in prange((N + CHUNK - 1) // CHUNK):
-        _advance_chunk(X, c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
+        _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
     return _first_nonfinite(X)

@@ -84,6 +84,7 @@ def pack_params(p: PlantParams) -> np.ndarray:
     P[kn.P_LEXT : kn.P_LEXT + 3] = p.constant_torque_nm
     P[kn.P_MU] = p.mu_m3s2
     P[kn.P_GG] = 1.0 if p.gravity_gradient else 0.0
+    P[kn.P_NW] = p.n_wheels
     for j in range(kn.MAX_WHEELS):
         o = kn.P_WHEELS + kn.W_STRIDE * j
         if j < p.n_wheels:
@@ -136,6 +137,7 @@ class SpacecraftPlant:
         self.n_sub = int(round(control_period_s / dt_s))
         self.P = pack_params(params)
         self.X = np.zeros((kn.NX, self.n))
+        self._work = kn.workspace(self.n)  # kernel scratch, allocated once
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
         self._ucmd = np.zeros((kn.MAX_WHEELS, self.n))
         self.u_applied_nm = np.zeros((self.n, params.n_wheels))
@@ -201,11 +203,11 @@ class SpacecraftPlant:
         """
         n_sub = self.n_sub if n_sub is None else int(n_sub)
         nw = self.params.n_wheels
-        self._ucmd[:nw] = np.asarray(u_cmd_nm, float).reshape(self.n, nw).T
+        self._ucmd[:nw] = np.reshape(u_cmd_nm, (self.n, nw)).T
         t0 = self.t_s
-        X_before = self.X.copy() if self.n == 1 else None
+        X_before = self.X.copy() if self.n == 1 else None  # 18 numbers: the last finite state, for errors
         kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
-        bad = kernel(self.X, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
+        bad = kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
         if bad >= 0:
             prev = X_before[:, 0] if X_before is not None else None
             raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, prev))

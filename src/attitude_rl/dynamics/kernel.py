@@ -46,27 +46,58 @@ FAULT_FIELDS = 6
 KIND_NONE, KIND_UNRESPONSIVE, KIND_DEGRADED, KIND_STUCK, KIND_FRICTION = 0, 1, 2, 3, 4
 
 CHUNK = 128  # satellites per work item
-WORK_ROWS = 6 * NX + 4 * MAX_WHEELS  # workspace rows per satellite (see _advance_chunk)
+# One flat workspace per chunk, rows CHUNK apart at compile-time offsets. A single buffer with constant
+# distances lets LLVM prove the rows independent (no run-time alias checks) and unsigned indices drop
+# numba's negative-index wraparound, so the per-satellite loops vectorise (AVX2: 4 satellites at a time).
+OFF_X0, OFF_Y = 0, NX * CHUNK
+OFF_K1, OFF_K2, OFF_K3, OFF_K4 = 2 * NX * CHUNK, 3 * NX * CHUNK, 4 * NX * CHUNK, 5 * NX * CHUNK
+OFF_U = 6 * NX * CHUNK
+OFF_FC = OFF_U + MAX_WHEELS * CHUNK
+OFF_CV = OFF_FC + MAX_WHEELS * CHUNK
+OFF_ACC = OFF_CV + MAX_WHEELS * CHUNK
+WORK_SIZE = OFF_ACC + MAX_WHEELS * CHUNK
 
 
-@njit(cache=True, error_model="numpy")
-def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one satellite per column
-    """``K = f(Y)`` for every column of ``Y`` (``U``, ``FC``, ``CV``: motor torque, friction per wheel)."""
+@njit(cache=True, inline="always")
+def _ix(off, row, i):
+    """Index of ``row`` of satellite ``i`` in the block at ``off`` of a chunk workspace."""
+    return np.uint64(off + row * CHUNK + i)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _wheel_torque(u, om, fc, cv):
+    """Motor torque plus Basilisk's Coulomb + viscous friction, linear below ``OMEGA_LIMIT_CYCLE``."""
+    lin = abs(om) < OMEGA_LIMIT_CYCLE
+    sgn = (om > 0.0) - (om < 0.0)
+    fr_lin = -(fc + cv * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE * om
+    fr = -(fc * sgn + cv * om)
+    return u + (fr_lin if lin else fr)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _derivatives(W, src, dst, P, n):
+    """``W[dst] = f(W[src])`` for the ``n`` satellites of a chunk (motor torque and friction from ``W``).
+
+    One straight-line body per satellite (wheel loops have the compile-time trip count ``MAX_WHEELS``;
+    padding wheels have no axis), vectorised across satellites.
+    """
     mu = P[P_MU]
     gg = P[P_GG]
     I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
-    n = Y.shape[1]
-    nw = int(P[P_NW])
     for i in range(n):
-        s1, s2, s3 = Y[SIGMA, i], Y[SIGMA + 1, i], Y[SIGMA + 2, i]
-        w1, w2, w3 = Y[OMEGA, i], Y[OMEGA + 1, i], Y[OMEGA + 2, i]
-        rx, ry, rz = Y[R, i], Y[R + 1, i], Y[R + 2, i]
+        s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
+        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
+        rx, ry, rz = W[_ix(src, R, i)], W[_ix(src, R + 1, i)], W[_ix(src, R + 2, i)]
         # translational: point-mass gravity
         rr = rx * rx + ry * ry + rz * rz
         rn = np.sqrt(rr)
         k_r3 = mu / (rr * rn)
-        K[R, i], K[R + 1, i], K[R + 2, i] = Y[V, i], Y[V + 1, i], Y[V + 2, i]
-        K[V, i], K[V + 1, i], K[V + 2, i] = -k_r3 * rx, -k_r3 * ry, -k_r3 * rz
+        W[_ix(dst, R, i)] = W[_ix(src, V, i)]
+        W[_ix(dst, R + 1, i)] = W[_ix(src, V + 1, i)]
+        W[_ix(dst, R + 2, i)] = W[_ix(src, V + 2, i)]
+        W[_ix(dst, V, i)] = -k_r3 * rx
+        W[_ix(dst, V + 1, i)] = -k_r3 * ry
+        W[_ix(dst, V + 2, i)] = -k_r3 * rz
         # gravity gradient: r_B = dcm_BN(sigma) r_N, L = 3 mu / r^5 r_B x (I r_B)
         ss = s1 * s1 + s2 * s2 + s3 * s3
         c1x, c1y, c1z = s2 * rz - s3 * ry, s3 * rx - s1 * rz, s1 * ry - s2 * rx
@@ -81,18 +112,12 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
         Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
         # wheels: momentum and reaction torque
         hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
-        for j in range(nw):
+        for j in range(MAX_WHEELS):
             o = P_WHEELS + W_STRIDE * j
-            gx, gy, gz, js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_JS]
-            om = Y[WHEEL + j, i]
-            fc, cv = FC[j, i], CV[j, i]
-            if abs(om) < OMEGA_LIMIT_CYCLE:
-                fr = -(fc + cv * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE * om
-            else:
-                fr = -(fc * ((om > 0.0) - (om < 0.0)) + cv * om)
-            tq = U[j, i] + fr
-            K[WHEEL + j, i] = tq  # temporarily: total wheel torque, finished below
-            hw = js * om
+            gx, gy, gz = P[o + W_GX], P[o + W_GY], P[o + W_GZ]
+            om = W[_ix(src, WHEEL + j, i)]
+            tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)])
+            hw = P[o + W_JS] * om
             hx += hw * gx
             hy += hw * gy
             hz += hw * gz
@@ -106,137 +131,141 @@ def _derivatives(Y, U, FC, CV, P, K):  # noqa: C901 - straight-line physics, one
         dw1 = P[m] * Lx + P[m + 1] * Ly + P[m + 2] * Lz
         dw2 = P[m + 3] * Lx + P[m + 4] * Ly + P[m + 5] * Lz
         dw3 = P[m + 6] * Lx + P[m + 7] * Ly + P[m + 8] * Lz
-        K[OMEGA, i], K[OMEGA + 1, i], K[OMEGA + 2, i] = dw1, dw2, dw3
-        for j in range(nw):
+        W[_ix(dst, OMEGA, i)] = dw1
+        W[_ix(dst, OMEGA + 1, i)] = dw2
+        W[_ix(dst, OMEGA + 2, i)] = dw3
+        for j in range(MAX_WHEELS):
             o = P_WHEELS + W_STRIDE * j
+            om = W[_ix(src, WHEEL + j, i)]
+            tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)])
             gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
-            K[WHEEL + j, i] = K[WHEEL + j, i] / P[o + W_JS] - gdw
+            W[_ix(dst, WHEEL + j, i)] = tq / P[o + W_JS] - gdw
         # MRP kinematics
         sw = s1 * w1 + s2 * w2 + s3 * w3
         a = 1.0 - ss
-        K[SIGMA, i] = 0.25 * (a * w1 + 2.0 * (s2 * w3 - s3 * w2) + 2.0 * sw * s1)
-        K[SIGMA + 1, i] = 0.25 * (a * w2 + 2.0 * (s3 * w1 - s1 * w3) + 2.0 * sw * s2)
-        K[SIGMA + 2, i] = 0.25 * (a * w3 + 2.0 * (s1 * w2 - s2 * w1) + 2.0 * sw * s3)
+        W[_ix(dst, SIGMA, i)] = 0.25 * (a * w1 + 2.0 * (s2 * w3 - s3 * w2) + 2.0 * sw * s1)
+        W[_ix(dst, SIGMA + 1, i)] = 0.25 * (a * w2 + 2.0 * (s3 * w1 - s1 * w3) + 2.0 * sw * s2)
+        W[_ix(dst, SIGMA + 2, i)] = 0.25 * (a * w3 + 2.0 * (s1 * w2 - s2 * w1) + 2.0 * sw * s3)
 
 
 @njit(cache=True, error_model="numpy")
-def _apply_faults(t, F, i, U, FC, CV):
-    """Truth-only fault effects on satellite ``i``'s motor torques and friction at time ``t``."""
+def _apply_faults(t, F, g, i, W):
+    """Truth-only fault effects on satellite ``g`` (chunk column ``i``) at time ``t``."""
     for f in range(MAX_FAULTS):
-        kind = F[f, F_KIND, i]
-        if kind == KIND_NONE or not (F[f, F_START, i] <= t < F[f, F_END, i]):
+        kind = F[f, F_KIND, g]
+        if kind == KIND_NONE or not (F[f, F_START, g] <= t < F[f, F_END, g]):
             continue
-        j = int(F[f, F_WHEEL, i])
+        j = int(F[f, F_WHEEL, g])
         if kind == KIND_UNRESPONSIVE:
-            U[j, i] = 0.0
+            W[_ix(OFF_U, j, i)] = 0.0
         elif kind == KIND_DEGRADED:
-            U[j, i] *= F[f, F_P1, i]
+            W[_ix(OFF_U, j, i)] *= F[f, F_P1, g]
         elif kind == KIND_STUCK:
-            U[j, i] = F[f, F_P1, i]
+            W[_ix(OFF_U, j, i)] = F[f, F_P1, g]
         elif kind == KIND_FRICTION:
-            FC[j, i] += F[f, F_P1, i]
-            CV[j, i] += F[f, F_P2, i]
+            W[_ix(OFF_FC, j, i)] += F[f, F_P1, g]
+            W[_ix(OFF_CV, j, i)] += F[f, F_P2, g]
 
 
 @njit(cache=True, error_model="numpy")
-def _motor_torques(X, t, Ucmd, F, P, U, FC, CV):
-    """Applied motor torque and friction coefficients for one integration step (held over it)."""
+def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
+    """Applied motor torque and friction coefficients of one integration step (held over it)."""
     nw = int(P[P_NW])
-    for i in range(X.shape[1]):
-        for j in range(nw):
-            o = P_WHEELS + W_STRIDE * j
-            u = Ucmd[j, i]
-            umax = P[o + W_UMAX]
+    for j in range(nw):
+        o = P_WHEELS + W_STRIDE * j
+        umax, umin, omax = P[o + W_UMAX], P[o + W_UMIN], P[o + W_OMAX]
+        fc, cv = P[o + W_FC], P[o + W_CV]
+        for i in range(n):
+            u = Ucmd[j, lo + i]
             if umax > 0.0:
                 u = min(max(u, -umax), umax)
-            if abs(u) < P[o + W_UMIN]:
+            if abs(u) < umin:
                 u = 0.0
-            U[j, i] = u
-            FC[j, i] = P[o + W_FC]
-            CV[j, i] = P[o + W_CV]
-        _apply_faults(t, F, i, U, FC, CV)
-        for j in range(nw):
-            om = X[WHEEL + j, i]
-            omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
-            if omax > 0.0 and abs(om) >= omax and om * U[j, i] >= 0.0:
-                U[j, i] = 0.0
+            W[_ix(OFF_U, j, i)] = u
+            W[_ix(OFF_FC, j, i)] = fc
+            W[_ix(OFF_CV, j, i)] = cv
+    if has_faults:
+        for i in range(n):
+            _apply_faults(t, F, lo + i, i, W)
+    for j in range(nw):
+        omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
+        if omax > 0.0:
+            for i in range(n):
+                om = W[_ix(OFF_X0, WHEEL + j, i)]
+                if abs(om) >= omax and om * W[_ix(OFF_U, j, i)] >= 0.0:
+                    W[_ix(OFF_U, j, i)] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def _axpy(Y, X0, h, K, nx):
-    """``Y = X0 + h K`` over the first ``nx`` state rows."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _axpy(W, dst, h, k_off, nx, n):
+    """``W[dst] = W[X0] + h W[k_off]`` over the first ``nx`` state rows."""
     for k in range(nx):
-        for i in range(Y.shape[1]):
-            Y[k, i] = X0[k, i] + h * K[k, i]
+        for i in range(n):
+            W[_ix(dst, k, i)] = W[_ix(OFF_X0, k, i)] + h * W[_ix(k_off, k, i)]
 
 
-@njit(cache=True, error_model="numpy")
-def _rk4_update_and_switch(X0, h6, K1, K2, K3, K4, nx):
-    """The RK4 update, then the MRP switch to the short set (Basilisk's ``modifyStates``)."""
+@njit(cache=True, error_model="numpy", inline="always")
+def _rk4_update_and_switch(W, h6, nx, n):
+    """The RK4 update of ``W[X0]``, then the MRP switch to the short set (Basilisk's ``modifyStates``)."""
     for k in range(nx):
-        for i in range(X0.shape[1]):
-            X0[k, i] += h6 * (K1[k, i] + 2.0 * K2[k, i] + 2.0 * K3[k, i] + K4[k, i])
-    for i in range(X0.shape[1]):
-        ss = X0[0, i] * X0[0, i] + X0[1, i] * X0[1, i] + X0[2, i] * X0[2, i]
-        if ss > 1.0:
-            X0[0, i] = -X0[0, i] / ss
-            X0[1, i] = -X0[1, i] / ss
-            X0[2, i] = -X0[2, i] / ss
+        for i in range(n):
+            W[_ix(OFF_X0, k, i)] += h6 * (W[_ix(OFF_K1, k, i)] + 2.0 * W[_ix(OFF_K2, k, i)]
+                                          + 2.0 * W[_ix(OFF_K3, k, i)] + W[_ix(OFF_K4, k, i)])
+    for i in range(n):
+        a, b, c = W[_ix(OFF_X0, 0, i)], W[_ix(OFF_X0, 1, i)], W[_ix(OFF_X0, 2, i)]
+        ss = a * a + b * b + c * c
+        f = -1.0 / ss if ss > 1.0 else 1.0
+        W[_ix(OFF_X0, 0, i)] = f * a
+        W[_ix(OFF_X0, 1, i)] = f * b
+        W[_ix(OFF_X0, 2, i)] = f * c
 
 
 @njit(cache=True, error_model="numpy")
 def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
-    """Advance satellites ``lo:hi`` by ``n_sub`` RK4 steps of ``dt``; ``Uapp`` gets the mean motor torque.
+    """Advance satellites ``lo:hi`` (at most :data:`CHUNK`) by ``n_sub`` RK4 steps of ``dt``.
 
-    ``W`` is this chunk's own zero-initialised workspace (:data:`WORK_ROWS` x :data:`CHUNK`, see
-    :func:`workspace`), so chunks run in parallel without allocating or sharing cache lines.
+    ``W`` is this chunk's own zero-initialised workspace of :data:`WORK_SIZE` (see :func:`workspace`); rows
+    of padding wheels are never written and stay 0. ``Uapp`` gets the mean motor torque over the steps.
     """
-    nx = WHEEL + int(P[P_NW])
+    nw = int(P[P_NW])
+    nx = WHEEL + nw
     n = hi - lo
-    X0 = W[0:NX, :n]
-    Y = W[NX:2 * NX, :n]
-    K1 = W[2 * NX:3 * NX, :n]  # rows of padding wheels are never written and stay 0
-    K2 = W[3 * NX:4 * NX, :n]
-    K3 = W[4 * NX:5 * NX, :n]
-    K4 = W[5 * NX:6 * NX, :n]
-    b = 6 * NX
-    U = W[b:b + MAX_WHEELS, :n]
-    FC = W[b + MAX_WHEELS:b + 2 * MAX_WHEELS, :n]
-    CV = W[b + 2 * MAX_WHEELS:b + 3 * MAX_WHEELS, :n]
-    acc = W[b + 3 * MAX_WHEELS:b + 4 * MAX_WHEELS, :n]
+    has_faults = False
+    for f in range(MAX_FAULTS):
+        for i in range(lo, hi):
+            has_faults |= F[f, F_KIND, i] != KIND_NONE
     for k in range(nx):
         for i in range(n):
-            X0[k, i] = X[k, lo + i]
-    acc[:, :] = 0.0
-    Uc = Ucmd[:, lo:hi]
-    Fc = F[:, :, lo:hi]
+            W[_ix(OFF_X0, k, i)] = X[k, lo + i]
+    for j in range(nw):
+        for i in range(n):
+            W[_ix(OFF_ACC, j, i)] = 0.0
     h2 = 0.5 * dt
     h6 = dt / 6.0
     for step in range(n_sub):
-        t = t0 + step * dt
-        _motor_torques(X0, t, Uc, Fc, P, U, FC, CV)
-        _derivatives(X0, U, FC, CV, P, K1)
-        _axpy(Y, X0, h2, K1, nx)
-        _derivatives(Y, U, FC, CV, P, K2)
-        _axpy(Y, X0, h2, K2, nx)
-        _derivatives(Y, U, FC, CV, P, K3)
-        _axpy(Y, X0, dt, K3, nx)
-        _derivatives(Y, U, FC, CV, P, K4)
-        _rk4_update_and_switch(X0, h6, K1, K2, K3, K4, nx)
-        for j in range(nx - WHEEL):
+        _motor_torques(W, lo, n, t0 + step * dt, Ucmd, F, P, has_faults)
+        _derivatives(W, OFF_X0, OFF_K1, P, n)
+        _axpy(W, OFF_Y, h2, OFF_K1, nx, n)
+        _derivatives(W, OFF_Y, OFF_K2, P, n)
+        _axpy(W, OFF_Y, h2, OFF_K2, nx, n)
+        _derivatives(W, OFF_Y, OFF_K3, P, n)
+        _axpy(W, OFF_Y, dt, OFF_K3, nx, n)
+        _derivatives(W, OFF_Y, OFF_K4, P, n)
+        _rk4_update_and_switch(W, h6, nx, n)
+        for j in range(nw):
             for i in range(n):
-                acc[j, i] += U[j, i]
+                W[_ix(OFF_ACC, j, i)] += W[_ix(OFF_U, j, i)]
     for k in range(nx):
         for i in range(n):
-            X[k, lo + i] = X0[k, i]
-    for j in range(nx - WHEEL):
+            X[k, lo + i] = W[_ix(OFF_X0, k, i)]
+    for j in range(nw):
         for i in range(n):
-            Uapp[j, lo + i] = acc[j, i] / n_sub
+            Uapp[j, lo + i] = W[_ix(OFF_ACC, j, i)] / n_sub
 
 
 def workspace(n: int) -> np.ndarray:
     """Zeroed kernel scratch for a batch of ``n``: one contiguous block per chunk."""
-    return np.zeros(((n + CHUNK - 1) // CHUNK, WORK_ROWS, min(n, CHUNK)))
+    return np.zeros(((n + CHUNK - 1) // CHUNK, WORK_SIZE))
 
 
 @njit(cache=True, error_model="numpy")

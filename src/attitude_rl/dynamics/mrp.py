@@ -12,6 +12,12 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, inline="always")
+def _dot3(a: np.ndarray, b: np.ndarray) -> float:
+    """3-vector dot product (numba's np.dot would need scipy's BLAS)."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
 @njit(cache=True)
 def tilde(v: np.ndarray) -> np.ndarray:
     """Skew-symmetric cross-product matrix ``[v~]`` with ``[v~] @ w == cross(v, w)``."""
@@ -21,13 +27,13 @@ def tilde(v: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def mrp_shadow(sigma: np.ndarray) -> np.ndarray:
     """The shadow set ``-sigma / |sigma|^2`` (same attitude)."""
-    return -sigma / np.dot(sigma, sigma)
+    return -sigma / _dot3(sigma, sigma)
 
 
 @njit(cache=True)
 def mrp_short(sigma: np.ndarray) -> np.ndarray:
     """The set with ``|sigma| <= 1`` (switches to the shadow set when ``|sigma| > 1``, as Basilisk does)."""
-    s2 = np.dot(sigma, sigma)
+    s2 = _dot3(sigma, sigma)
     if s2 > 1.0:
         return -sigma / s2
     return sigma.copy()
@@ -36,9 +42,14 @@ def mrp_short(sigma: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def mrp_to_dcm(sigma: np.ndarray) -> np.ndarray:
     """``dcm_BN`` of ``sigma_BN``: ``I + (8 [s~]^2 - 4 (1 - s^2) [s~]) / (1 + s^2)^2``."""
-    s2 = np.dot(sigma, sigma)
+    s1, s2_, s3 = sigma[0], sigma[1], sigma[2]
+    s2 = s1 * s1 + s2_ * s2_ + s3 * s3
     st = tilde(sigma)
-    return np.eye(3) + (8.0 * st @ st - 4.0 * (1.0 - s2) * st) / (1.0 + s2) ** 2
+    st2 = np.empty((3, 3))  # [s~]^2 = s s^T - s^2 I (explicit: numba's @ would need scipy's BLAS)
+    for a in range(3):
+        for b in range(3):
+            st2[a, b] = sigma[a] * sigma[b] - (s2 if a == b else 0.0)
+    return np.eye(3) + (8.0 * st2 - 4.0 * (1.0 - s2) * st) / (1.0 + s2) ** 2
 
 
 @njit(cache=True)
@@ -52,7 +63,7 @@ def quat_to_mrp(q: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def mrp_to_quat(sigma: np.ndarray) -> np.ndarray:
     """Unit quaternion (scalar first) of an MRP set."""
-    s2 = np.dot(sigma, sigma)
+    s2 = _dot3(sigma, sigma)
     q = np.empty(4)
     q[0] = (1.0 - s2) / (1.0 + s2)
     q[1:] = 2.0 * sigma / (1.0 + s2)
@@ -102,12 +113,12 @@ def dcm_to_mrp(C: np.ndarray) -> np.ndarray:
 def mrp_add(sigma_BN: np.ndarray, sigma_FB: np.ndarray) -> np.ndarray:
     """``sigma_FN`` of the composite rotation ``[FN] = [FB][BN]`` (short set)."""
     s1, s2 = sigma_BN, sigma_FB
-    n1, n2 = np.dot(s1, s1), np.dot(s2, s2)
-    den = 1.0 + n1 * n2 - 2.0 * np.dot(s1, s2)
+    n1, n2 = _dot3(s1, s1), _dot3(s2, s2)
+    den = 1.0 + n1 * n2 - 2.0 * _dot3(s1, s2)
     if abs(den) < 1e-5:  # near the 360 deg singularity of this set: use the shadow of the first
         s1 = mrp_shadow(s1)
-        n1 = np.dot(s1, s1)
-        den = 1.0 + n1 * n2 - 2.0 * np.dot(s1, s2)
+        n1 = _dot3(s1, s1)
+        den = 1.0 + n1 * n2 - 2.0 * _dot3(s1, s2)
     out = ((1.0 - n1) * s2 + (1.0 - n2) * s1 - 2.0 * np.cross(s2, s1)) / den
     return mrp_short(out)
 
@@ -116,12 +127,12 @@ def mrp_add(sigma_BN: np.ndarray, sigma_FB: np.ndarray) -> np.ndarray:
 def mrp_sub(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
     """Relative attitude ``sigma_BR`` with ``[BR] = [BN][RN]^T`` (short set), as Basilisk's ``subMRP``."""
     s1, s2 = sigma_BN, sigma_RN
-    n1, n2 = np.dot(s1, s1), np.dot(s2, s2)
-    den = 1.0 + n1 * n2 + 2.0 * np.dot(s1, s2)
+    n1, n2 = _dot3(s1, s1), _dot3(s2, s2)
+    den = 1.0 + n1 * n2 + 2.0 * _dot3(s1, s2)
     if abs(den) < 1e-5:
         s1 = mrp_shadow(s1)
-        n1 = np.dot(s1, s1)
-        den = 1.0 + n1 * n2 + 2.0 * np.dot(s1, s2)
+        n1 = _dot3(s1, s1)
+        den = 1.0 + n1 * n2 + 2.0 * _dot3(s1, s2)
     out = ((1.0 - n2) * s1 - (1.0 - n1) * s2 + 2.0 * np.cross(s1, s2)) / den
     return mrp_short(out)
 
@@ -129,7 +140,7 @@ def mrp_sub(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
 @njit(cache=True)
 def principal_angle(sigma: np.ndarray) -> float:
     """Principal rotation angle in radians, in [0, pi]: ``4 atan(|sigma|)`` of the short set."""
-    n = np.sqrt(np.dot(sigma, sigma))
+    n = np.sqrt(_dot3(sigma, sigma))
     if n > 1.0:
         n = 1.0 / n
     return 4.0 * np.arctan(n)
@@ -138,11 +149,11 @@ def principal_angle(sigma: np.ndarray) -> float:
 @njit(cache=True)
 def mrp_from_axis_angle(axis: np.ndarray, angle_rad: float) -> np.ndarray:
     """MRP of a rotation by ``angle_rad`` about the unit ``axis``: ``tan(angle / 4) * axis``."""
-    return np.tan(angle_rad / 4.0) * axis / np.sqrt(np.dot(axis, axis))
+    return np.tan(angle_rad / 4.0) * axis / np.sqrt(_dot3(axis, axis))
 
 
 @njit(cache=True)
 def mrp_rate(sigma: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """MRP kinematics ``sigma_dot = 1/4 [(1 - s^2) I + 2 [s~] + 2 s s^T] omega``."""
-    s2 = np.dot(sigma, sigma)
-    return 0.25 * ((1.0 - s2) * omega + 2.0 * np.cross(sigma, omega) + 2.0 * np.dot(sigma, omega) * sigma)
+    s2 = _dot3(sigma, sigma)
+    return 0.25 * ((1.0 - s2) * omega + 2.0 * np.cross(sigma, omega) + 2.0 * _dot3(sigma, omega) * sigma)

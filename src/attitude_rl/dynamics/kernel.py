@@ -36,8 +36,8 @@ OMEGA_LIMIT_CYCLE = 1.0e-4  # rad/s, Basilisk's RWConfigPayload.omegaLimitCycle 
 
 # packed parameter offsets
 P_I, P_MINV, P_LEXT, P_MU, P_GG, P_NW, P_WHEELS = 0, 9, 18, 21, 22, 23, 24
-W_GX, W_GY, W_GZ, W_JS, W_UMAX, W_UMIN, W_OMAX, W_FC, W_CV = range(9)
-W_STRIDE = 9
+W_GX, W_GY, W_GZ, W_JS, W_UMAX, W_UMIN, W_OMAX, W_FC, W_CV, W_INVJS = range(10)
+W_STRIDE = 10
 N_PARAMS = P_WHEELS + W_STRIDE * MAX_WHEELS
 
 # fault slot fields and kind codes
@@ -45,7 +45,7 @@ F_WHEEL, F_KIND, F_START, F_END, F_P1, F_P2 = range(6)
 FAULT_FIELDS = 6
 KIND_NONE, KIND_UNRESPONSIVE, KIND_DEGRADED, KIND_STUCK, KIND_FRICTION = 0, 1, 2, 3, 4
 
-CHUNK = 128  # satellites per work item
+CHUNK = 32  # satellites per work item (a chunk's workspace stays in L1/L2)
 # One flat workspace per chunk, rows CHUNK apart at compile-time offsets. A single buffer with constant
 # distances lets LLVM prove the rows independent (no run-time alias checks) and unsigned indices drop
 # numba's negative-index wraparound, so the per-satellite loops vectorise (AVX2: 4 satellites at a time).
@@ -54,7 +54,8 @@ OFF_K1, OFF_K2, OFF_K3, OFF_K4 = 2 * NX * CHUNK, 3 * NX * CHUNK, 4 * NX * CHUNK,
 OFF_U = 6 * NX * CHUNK
 OFF_FC = OFF_U + MAX_WHEELS * CHUNK
 OFF_CV = OFF_FC + MAX_WHEELS * CHUNK
-OFF_ACC = OFF_CV + MAX_WHEELS * CHUNK
+OFF_SL = OFF_CV + MAX_WHEELS * CHUNK  # friction slope below the limit-cycle speed
+OFF_ACC = OFF_SL + MAX_WHEELS * CHUNK
 WORK_SIZE = OFF_ACC + MAX_WHEELS * CHUNK
 
 
@@ -65,13 +66,13 @@ def _ix(off, row, i):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _wheel_torque(u, om, fc, cv):
-    """Motor torque plus Basilisk's Coulomb + viscous friction, linear below ``OMEGA_LIMIT_CYCLE``."""
+def _wheel_torque(u, om, fc, cv, slope):
+    """Motor torque plus Basilisk's Coulomb + viscous friction, linear (``-slope * om``) below
+    ``OMEGA_LIMIT_CYCLE`` with ``slope = (fc + cv OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE``."""
     lin = abs(om) < OMEGA_LIMIT_CYCLE
     sgn = (om > 0.0) - (om < 0.0)
-    fr_lin = -(fc + cv * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE * om
     fr = -(fc * sgn + cv * om)
-    return u + (fr_lin if lin else fr)
+    return u + (-slope * om if lin else fr)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -90,8 +91,9 @@ def _derivatives(W, src, dst, P, n):
         rx, ry, rz = W[_ix(src, R, i)], W[_ix(src, R + 1, i)], W[_ix(src, R + 2, i)]
         # translational: point-mass gravity
         rr = rx * rx + ry * ry + rz * rz
-        rn = np.sqrt(rr)
-        k_r3 = mu / (rr * rn)
+        inv_r = 1.0 / np.sqrt(rr)
+        inv_rr = inv_r * inv_r
+        k_r3 = mu * inv_rr * inv_r
         W[_ix(dst, R, i)] = W[_ix(src, V, i)]
         W[_ix(dst, R + 1, i)] = W[_ix(src, V + 1, i)]
         W[_ix(dst, R + 2, i)] = W[_ix(src, V + 2, i)]
@@ -102,11 +104,11 @@ def _derivatives(W, src, dst, P, n):
         ss = s1 * s1 + s2 * s2 + s3 * s3
         c1x, c1y, c1z = s2 * rz - s3 * ry, s3 * rx - s1 * rz, s1 * ry - s2 * rx
         c2x, c2y, c2z = s2 * c1z - s3 * c1y, s3 * c1x - s1 * c1z, s1 * c1y - s2 * c1x
-        den = (1.0 + ss) * (1.0 + ss)
-        a8, a4 = 8.0 / den, 4.0 * (1.0 - ss) / den
+        inv_den = 1.0 / ((1.0 + ss) * (1.0 + ss))
+        a8, a4 = 8.0 * inv_den, 4.0 * (1.0 - ss) * inv_den
         bx, by, bz = rx + a8 * c2x - a4 * c1x, ry + a8 * c2y - a4 * c1y, rz + a8 * c2z - a4 * c1z
         ibx, iby, ibz = I0 * bx + I1 * by + I2 * bz, I3 * bx + I4 * by + I5 * bz, I6 * bx + I7 * by + I8 * bz
-        kgg = gg * 3.0 * k_r3 / rr
+        kgg = gg * 3.0 * k_r3 * inv_rr
         Lx = P[P_LEXT] + kgg * (by * ibz - bz * iby)
         Ly = P[P_LEXT + 1] + kgg * (bz * ibx - bx * ibz)
         Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
@@ -116,7 +118,9 @@ def _derivatives(W, src, dst, P, n):
             o = P_WHEELS + W_STRIDE * j
             gx, gy, gz = P[o + W_GX], P[o + W_GY], P[o + W_GZ]
             om = W[_ix(src, WHEEL + j, i)]
-            tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)])
+            tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)],
+                               W[_ix(OFF_SL, j, i)])
+            W[_ix(dst, WHEEL + j, i)] = tq  # kept for the wheel equation below
             hw = P[o + W_JS] * om
             hx += hw * gx
             hy += hw * gy
@@ -136,10 +140,8 @@ def _derivatives(W, src, dst, P, n):
         W[_ix(dst, OMEGA + 2, i)] = dw3
         for j in range(MAX_WHEELS):
             o = P_WHEELS + W_STRIDE * j
-            om = W[_ix(src, WHEEL + j, i)]
-            tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)])
             gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
-            W[_ix(dst, WHEEL + j, i)] = tq / P[o + W_JS] - gdw
+            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * P[o + W_INVJS] - gdw
         # MRP kinematics
         sw = s1 * w1 + s2 * w2 + s3 * w3
         a = 1.0 - ss
@@ -188,6 +190,9 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
         for i in range(n):
             _apply_faults(t, F, lo + i, i, W)
     for j in range(nw):
+        for i in range(n):
+            W[_ix(OFF_SL, j, i)] = (W[_ix(OFF_FC, j, i)] + W[_ix(OFF_CV, j, i)] * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE
+    for j in range(nw):
         omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
         if omax > 0.0:
             for i in range(n):
@@ -221,6 +226,26 @@ def _rk4_update_and_switch(W, h6, nx, n):
 
 
 @njit(cache=True, error_model="numpy")
+def _any_fault(F, lo, hi):
+    for f in range(MAX_FAULTS):
+        for i in range(lo, hi):
+            if F[f, F_KIND, i] != KIND_NONE:
+                return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _load_chunk(X, W, lo, n, nx, nw):
+    """Copy the chunk's state into its workspace and clear the torque accumulator."""
+    for k in range(nx):
+        for i in range(n):
+            W[_ix(OFF_X0, k, i)] = X[k, lo + i]
+    for j in range(nw):
+        for i in range(n):
+            W[_ix(OFF_ACC, j, i)] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """Advance satellites ``lo:hi`` (at most :data:`CHUNK`) by ``n_sub`` RK4 steps of ``dt``.
 
@@ -230,16 +255,8 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     nw = int(P[P_NW])
     nx = WHEEL + nw
     n = hi - lo
-    has_faults = False
-    for f in range(MAX_FAULTS):
-        for i in range(lo, hi):
-            has_faults |= F[f, F_KIND, i] != KIND_NONE
-    for k in range(nx):
-        for i in range(n):
-            W[_ix(OFF_X0, k, i)] = X[k, lo + i]
-    for j in range(nw):
-        for i in range(n):
-            W[_ix(OFF_ACC, j, i)] = 0.0
+    has_faults = _any_fault(F, lo, hi)
+    _load_chunk(X, W, lo, n, nx, nw)
     h2 = 0.5 * dt
     h6 = dt / 6.0
     for step in range(n_sub):

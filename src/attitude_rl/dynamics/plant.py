@@ -90,6 +90,7 @@ def pack_params(p: PlantParams) -> np.ndarray:
         if j < p.n_wheels:
             P[o + kn.W_GX : o + kn.W_GZ + 1] = gs[j]
             P[o + kn.W_JS] = p.js_kgm2[j]
+            P[o + kn.W_INVJS] = 1.0 / p.js_kgm2[j]
             P[o + kn.W_UMAX] = p.max_torque_nm[j]
             P[o + kn.W_UMIN] = p.min_torque_nm[j]
             P[o + kn.W_OMAX] = p.max_speed_rads[j]
@@ -97,6 +98,7 @@ def pack_params(p: PlantParams) -> np.ndarray:
             P[o + kn.W_CV] = p.viscous_nms[j]
         else:  # inert padding wheel: no axis, unit inertia, never commanded
             P[o + kn.W_JS] = 1.0
+            P[o + kn.W_INVJS] = 1.0
     return P
 
 
@@ -140,8 +142,9 @@ class SpacecraftPlant:
         self._work = kn.workspace(self.n)  # kernel scratch, allocated once
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
         self._ucmd = np.zeros((kn.MAX_WHEELS, self.n))
-        self.u_applied_nm = np.zeros((self.n, params.n_wheels))
         self._uapp = np.zeros((kn.MAX_WHEELS, self.n))
+        self._X_prev = np.zeros_like(self.X)
+        self._kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
         self.step_count = 0  # integration steps taken; t = step_count * dt_s (no drift)
 
     @classmethod
@@ -201,23 +204,24 @@ class SpacecraftPlant:
         ``u_applied_nm`` then holds each wheel's mean motor torque over those steps, after saturation,
         minimum torque, faults and the speed limit. Raises :class:`SimulationDiverged` on NaN/inf.
         """
-        n_sub = self.n_sub if n_sub is None else int(n_sub)
+        n_sub = self.n_sub if n_sub is None else n_sub
         nw = self.params.n_wheels
         self._ucmd[:nw] = np.reshape(u_cmd_nm, (self.n, nw)).T
-        t0 = self.t_s
-        X_before = self.X.copy() if self.n == 1 else None  # 18 numbers: the last finite state, for errors
-        kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
-        bad = kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
+        t0 = self.step_count * self.dt_s
+        np.copyto(self._X_prev, self.X)  # the last finite state, for the divergence message
+        bad = self._kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
         if bad >= 0:
-            prev = X_before[:, 0] if X_before is not None else None
-            raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, prev))
+            raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, self._X_prev[:, bad]))
         self.step_count += n_sub
-        self.u_applied_nm = self._uapp[:nw].T.copy()
 
     step = advance
 
-    def _divergence_message(self, idx: int, t0: float, n_sub: int, prev: np.ndarray | None) -> str:
-        x = prev if prev is not None else self.X[:, idx]
+    @property
+    def u_applied_nm(self) -> np.ndarray:
+        """Mean motor torque of each wheel over the last :meth:`advance`, shape (N, n_wheels)."""
+        return self._uapp[: self.params.n_wheels].T.copy()
+
+    def _divergence_message(self, idx: int, t0: float, n_sub: int, x: np.ndarray) -> str:
         nw = self.params.n_wheels
         return (
             f"simulation diverged (NaN/inf) in spacecraft {idx} between t = {t0:.3f} s and "

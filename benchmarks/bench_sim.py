@@ -44,6 +44,14 @@ def bench_ours(sc, n: int, steps: int, repeats: int) -> float:
     return _median_rate(run, n * steps, repeats)
 
 
+def bench_ours_horizon(sc, steps: int, repeats: int) -> float:
+    """One spacecraft, ``steps`` control periods in one compiled call (no Python between steps)."""
+    plant = SpacecraftPlant.from_scenario(sc, n=1)
+    u = np.full((1, 4), 1e-5)
+    plant.advance(u, n_sub=plant.n_sub)
+    return _median_rate(lambda: plant.advance(u, n_sub=plant.n_sub * steps), steps, repeats)
+
+
 def bench_basilisk(sc, steps: int, repeats: int) -> float:
     from attitude_rl.backends.basilisk import BasiliskPlant
 
@@ -72,11 +80,12 @@ def main() -> None:
         print(f"Basilisk not available ({exc}); ratios omitted")
     for n, steps in ((1, 20000), (16, 5000), (256, 500), (4096, 40)):
         rows.append((f"attitude_rl, batch of {n}", n, bench_ours(sc, n, steps, args.repeats)))
+    rows.append(("attitude_rl, 1, 1000 periods per call", 1, bench_ours_horizon(sc, 1000, args.repeats)))
     print(f"\n{'simulator':34s} {'batch':>6s} {'env-steps/s':>14s} {'x Basilisk':>11s}")
     for name, n, rate in rows:
         print(f"{name:34s} {n:6d} {rate:14,.0f} {rate / bsk:11.1f}")
-    single = rows[1][2] if len(rows) > 4 else rows[0][2]
-    big = rows[-1][2]
+    single = rows[-5][2]
+    big = rows[-2][2]
     print(f"\ntargets: single >= 100x Basilisk: {single / bsk:.1f}x; batch 4096 >= 3,000,000 env-steps/s: {big:,.0f}")
 
 

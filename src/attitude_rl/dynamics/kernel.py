@@ -175,7 +175,7 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
     nw = int(P[P_NW])
     for j in range(nw):
         o = P_WHEELS + W_STRIDE * j
-        umax, umin, omax = P[o + W_UMAX], P[o + W_UMIN], P[o + W_OMAX]
+        umax, umin = P[o + W_UMAX], P[o + W_UMIN]
         fc, cv = P[o + W_FC], P[o + W_CV]
         for i in range(n):
             u = Ucmd[j, lo + i]
@@ -192,6 +192,12 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
     for j in range(nw):
         for i in range(n):
             W[_ix(OFF_SL, j, i)] = (W[_ix(OFF_FC, j, i)] + W[_ix(OFF_CV, j, i)] * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE
+    _speed_limit(W, n, P, nw)
+
+
+@njit(cache=True, error_model="numpy")
+def _speed_limit(W, n, P, nw):
+    """Basilisk's speed saturation: no torque that would push ``|Omega| >= Omega_max`` further."""
     for j in range(nw):
         omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
         if omax > 0.0:

@@ -39,7 +39,7 @@ def bench_ours(sc, n: int, steps: int, repeats: int) -> float:
     def run():
         for _ in range(steps):
             plant.advance(u)
-            plant.sigma_BN, plant.omega_BN_B, plant.Omega  # read the state, as an env would  # noqa: B018
+            plant.state_vector()  # read the whole state, as an env would
 
     return _median_rate(run, n * steps, repeats)
 

@@ -45,6 +45,7 @@ F_WHEEL, F_KIND, F_START, F_END, F_P1, F_P2 = range(6)
 FAULT_FIELDS = 6
 KIND_NONE, KIND_UNRESPONSIVE, KIND_DEGRADED, KIND_STUCK, KIND_FRICTION = 0, 1, 2, 3, 4
 
+FMA = {"contract"}  # fused multiply-add only: no reassociation, no NaN/inf assumptions
 CHUNK = 32  # satellites per work item (a chunk's workspace stays in L1/L2)
 # One flat workspace per chunk, rows CHUNK apart at compile-time offsets. A single buffer with constant
 # distances lets LLVM prove the rows independent (no run-time alias checks) and unsigned indices drop
@@ -56,7 +57,8 @@ OFF_FC = OFF_U + MAX_WHEELS * CHUNK
 OFF_CV = OFF_FC + MAX_WHEELS * CHUNK
 OFF_SL = OFF_CV + MAX_WHEELS * CHUNK  # friction slope below the limit-cycle speed
 OFF_ACC = OFF_SL + MAX_WHEELS * CHUNK
-WORK_SIZE = OFF_ACC + MAX_WHEELS * CHUNK
+OFF_T = OFF_ACC + MAX_WHEELS * CHUNK  # per-stage temporaries: L_B (3), H_B (3)
+WORK_SIZE = OFF_T + 6 * CHUNK
 
 
 @njit(cache=True, inline="always")
@@ -65,7 +67,7 @@ def _ix(off, row, i):
     return np.uint64(off + row * CHUNK + i)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
 def _wheel_torque(u, om, fc, cv, slope):
     """Motor torque plus Basilisk's Coulomb + viscous friction, linear (``-slope * om``) below
     ``OMEGA_LIMIT_CYCLE`` with ``slope = (fc + cv OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE``."""
@@ -75,21 +77,21 @@ def _wheel_torque(u, om, fc, cv, slope):
     return u + (-slope * om if lin else fr)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
 def _derivatives(W, src, dst, P, n):
     """``W[dst] = f(W[src])`` for the ``n`` satellites of a chunk (motor torque and friction from ``W``).
 
-    One straight-line body per satellite (wheel loops have the compile-time trip count ``MAX_WHEELS``;
-    padding wheels have no axis), vectorised across satellites.
+    Split into short loops over the satellites (body, each wheel, body again, each wheel again) that LLVM
+    vectorises without register spills; ``W[OFF_T]`` carries the body torque and momentum between them.
     """
     mu = P[P_MU]
     gg = P[P_GG]
     I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
-    for i in range(n):
+    Le1, Le2, Le3 = P[P_LEXT], P[P_LEXT + 1], P[P_LEXT + 2]
+    nw = int(P[P_NW])
+    for i in range(n):  # orbit, gravity gradient, I omega
         s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
-        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
         rx, ry, rz = W[_ix(src, R, i)], W[_ix(src, R + 1, i)], W[_ix(src, R + 2, i)]
-        # translational: point-mass gravity
         rr = rx * rx + ry * ry + rz * rz
         inv_r = 1.0 / np.sqrt(rr)
         inv_rr = inv_r * inv_r
@@ -100,7 +102,7 @@ def _derivatives(W, src, dst, P, n):
         W[_ix(dst, V, i)] = -k_r3 * rx
         W[_ix(dst, V + 1, i)] = -k_r3 * ry
         W[_ix(dst, V + 2, i)] = -k_r3 * rz
-        # gravity gradient: r_B = dcm_BN(sigma) r_N, L = 3 mu / r^5 r_B x (I r_B)
+        # r_B = dcm_BN(sigma) r_N, L_gg = 3 mu / r^5 r_B x (I r_B)
         ss = s1 * s1 + s2 * s2 + s3 * s3
         c1x, c1y, c1z = s2 * rz - s3 * ry, s3 * rx - s1 * rz, s1 * ry - s2 * rx
         c2x, c2y, c2z = s2 * c1z - s3 * c1y, s3 * c1x - s1 * c1z, s1 * c1y - s2 * c1x
@@ -109,68 +111,78 @@ def _derivatives(W, src, dst, P, n):
         bx, by, bz = rx + a8 * c2x - a4 * c1x, ry + a8 * c2y - a4 * c1y, rz + a8 * c2z - a4 * c1z
         ibx, iby, ibz = I0 * bx + I1 * by + I2 * bz, I3 * bx + I4 * by + I5 * bz, I6 * bx + I7 * by + I8 * bz
         kgg = gg * 3.0 * k_r3 * inv_rr
-        Lx = P[P_LEXT] + kgg * (by * ibz - bz * iby)
-        Ly = P[P_LEXT + 1] + kgg * (bz * ibx - bx * ibz)
-        Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
-        # wheels: momentum and reaction torque
-        hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
-        for j in range(MAX_WHEELS):
-            o = P_WHEELS + W_STRIDE * j
-            gx, gy, gz = P[o + W_GX], P[o + W_GY], P[o + W_GZ]
+        W[_ix(OFF_T, 0, i)] = Le1 + kgg * (by * ibz - bz * iby)
+        W[_ix(OFF_T, 1, i)] = Le2 + kgg * (bz * ibx - bx * ibz)
+        W[_ix(OFF_T, 2, i)] = Le3 + kgg * (bx * iby - by * ibx)
+        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
+        W[_ix(OFF_T, 3, i)] = I0 * w1 + I1 * w2 + I2 * w3
+        W[_ix(OFF_T, 4, i)] = I3 * w1 + I4 * w2 + I5 * w3
+        W[_ix(OFF_T, 5, i)] = I6 * w1 + I7 * w2 + I8 * w3
+    for j in range(nw):  # each wheel: torque on it, its momentum, its reaction on the body
+        o = P_WHEELS + W_STRIDE * j
+        gx, gy, gz, js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_JS]
+        for i in range(n):
             om = W[_ix(src, WHEEL + j, i)]
             tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)],
                                W[_ix(OFF_SL, j, i)])
-            W[_ix(dst, WHEEL + j, i)] = tq  # kept for the wheel equation below
-            hw = P[o + W_JS] * om
-            hx += hw * gx
-            hy += hw * gy
-            hz += hw * gz
-            Lx -= tq * gx
-            Ly -= tq * gy
-            Lz -= tq * gz
-        Lx -= w2 * hz - w3 * hy
-        Ly -= w3 * hx - w1 * hz
-        Lz -= w1 * hy - w2 * hx
-        m = P_MINV
-        dw1 = P[m] * Lx + P[m + 1] * Ly + P[m + 2] * Lz
-        dw2 = P[m + 3] * Lx + P[m + 4] * Ly + P[m + 5] * Lz
-        dw3 = P[m + 6] * Lx + P[m + 7] * Ly + P[m + 8] * Lz
-        W[_ix(dst, OMEGA, i)] = dw1
-        W[_ix(dst, OMEGA + 1, i)] = dw2
-        W[_ix(dst, OMEGA + 2, i)] = dw3
-        for j in range(MAX_WHEELS):
-            o = P_WHEELS + W_STRIDE * j
-            gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
-            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * P[o + W_INVJS] - gdw
-        # MRP kinematics
+            W[_ix(dst, WHEEL + j, i)] = tq  # finished in the last loop
+            hw = js * om
+            W[_ix(OFF_T, 0, i)] -= tq * gx
+            W[_ix(OFF_T, 1, i)] -= tq * gy
+            W[_ix(OFF_T, 2, i)] -= tq * gz
+            W[_ix(OFF_T, 3, i)] += hw * gx
+            W[_ix(OFF_T, 4, i)] += hw * gy
+            W[_ix(OFF_T, 5, i)] += hw * gz
+    m = P_MINV
+    M0, M1, M2, M3, M4, M5, M6, M7, M8 = (P[m], P[m + 1], P[m + 2], P[m + 3], P[m + 4], P[m + 5], P[m + 6],
+                                          P[m + 7], P[m + 8])
+    for i in range(n):  # omega_dot and MRP kinematics
+        s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
+        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
+        hx, hy, hz = W[_ix(OFF_T, 3, i)], W[_ix(OFF_T, 4, i)], W[_ix(OFF_T, 5, i)]
+        Lx = W[_ix(OFF_T, 0, i)] - (w2 * hz - w3 * hy)
+        Ly = W[_ix(OFF_T, 1, i)] - (w3 * hx - w1 * hz)
+        Lz = W[_ix(OFF_T, 2, i)] - (w1 * hy - w2 * hx)
+        W[_ix(dst, OMEGA, i)] = M0 * Lx + M1 * Ly + M2 * Lz
+        W[_ix(dst, OMEGA + 1, i)] = M3 * Lx + M4 * Ly + M5 * Lz
+        W[_ix(dst, OMEGA + 2, i)] = M6 * Lx + M7 * Ly + M8 * Lz
+        ss = s1 * s1 + s2 * s2 + s3 * s3
         sw = s1 * w1 + s2 * w2 + s3 * w3
         a = 1.0 - ss
         W[_ix(dst, SIGMA, i)] = 0.25 * (a * w1 + 2.0 * (s2 * w3 - s3 * w2) + 2.0 * sw * s1)
         W[_ix(dst, SIGMA + 1, i)] = 0.25 * (a * w2 + 2.0 * (s3 * w1 - s1 * w3) + 2.0 * sw * s2)
         W[_ix(dst, SIGMA + 2, i)] = 0.25 * (a * w3 + 2.0 * (s1 * w2 - s2 * w1) + 2.0 * sw * s3)
+    for j in range(nw):  # each wheel: Omega_dot = (u + f) / Js - g . omega_dot
+        o = P_WHEELS + W_STRIDE * j
+        gx, gy, gz, inv_js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_INVJS]
+        for i in range(n):
+            gdw = gx * W[_ix(dst, OMEGA, i)] + gy * W[_ix(dst, OMEGA + 1, i)] + gz * W[_ix(dst, OMEGA + 2, i)]
+            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * inv_js - gdw
 
 
-@njit(cache=True, error_model="numpy")
-def _apply_faults(t, F, g, i, W):
-    """Truth-only fault effects on satellite ``g`` (chunk column ``i``) at time ``t``."""
-    for f in range(MAX_FAULTS):
-        kind = F[f, F_KIND, g]
-        if kind == KIND_NONE or not (F[f, F_START, g] <= t < F[f, F_END, g]):
-            continue
-        j = int(F[f, F_WHEEL, g])
-        if kind == KIND_UNRESPONSIVE:
-            W[_ix(OFF_U, j, i)] = 0.0
-        elif kind == KIND_DEGRADED:
-            W[_ix(OFF_U, j, i)] *= F[f, F_P1, g]
-        elif kind == KIND_STUCK:
-            W[_ix(OFF_U, j, i)] = F[f, F_P1, g]
-        elif kind == KIND_FRICTION:
-            W[_ix(OFF_FC, j, i)] += F[f, F_P1, g]
-            W[_ix(OFF_CV, j, i)] += F[f, F_P2, g]
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def _apply_faults(W, F, lo, n, t, nw, slots):
+    """Truth-only fault effects at time ``t`` on the chunk's motor torques and friction (branch-free selects
+    over the fault slots in use, so the loops vectorise)."""
+    for f in slots:
+        for j in range(nw):
+            for i in range(n):
+                g = np.uint64(lo + i)
+                kind = F[f, F_KIND, g]
+                on = (F[f, F_WHEEL, g] == j) & (F[f, F_START, g] <= t) & (t < F[f, F_END, g])
+                p1, p2 = F[f, F_P1, g], F[f, F_P2, g]
+                u = W[_ix(OFF_U, j, i)]
+                u = 0.0 if on & (kind == KIND_UNRESPONSIVE) else u
+                u = u * p1 if on & (kind == KIND_DEGRADED) else u
+                u = p1 if on & (kind == KIND_STUCK) else u
+                W[_ix(OFF_U, j, i)] = u
+                fric = on & (kind == KIND_FRICTION)
+                W[_ix(OFF_FC, j, i)] += p1 if fric else 0.0
+                W[_ix(OFF_CV, j, i)] += p2 if fric else 0.0
 
 
-@njit(cache=True, error_model="numpy")
-def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def _motor_torques(W, lo, n, t, Ucmd, F, P, slots):
     """Applied motor torque and friction coefficients of one integration step (held over it)."""
     nw = int(P[P_NW])
     for j in range(nw):
@@ -178,7 +190,7 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
         umax, umin = P[o + W_UMAX], P[o + W_UMIN]
         fc, cv = P[o + W_FC], P[o + W_CV]
         for i in range(n):
-            u = Ucmd[j, lo + i]
+            u = Ucmd[j, np.uint64(lo + i)]
             if umax > 0.0:
                 u = min(max(u, -umax), umax)
             if abs(u) < umin:
@@ -186,16 +198,14 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, has_faults):
             W[_ix(OFF_U, j, i)] = u
             W[_ix(OFF_FC, j, i)] = fc
             W[_ix(OFF_CV, j, i)] = cv
-    if has_faults:
-        for i in range(n):
-            _apply_faults(t, F, lo + i, i, W)
+    _apply_faults(W, F, lo, n, t, nw, slots)
     for j in range(nw):
         for i in range(n):
             W[_ix(OFF_SL, j, i)] = (W[_ix(OFF_FC, j, i)] + W[_ix(OFF_CV, j, i)] * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE
     _speed_limit(W, n, P, nw)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _speed_limit(W, n, P, nw):
     """Basilisk's speed saturation: no torque that would push ``|Omega| >= Omega_max`` further."""
     for j in range(nw):
@@ -207,7 +217,7 @@ def _speed_limit(W, n, P, nw):
                     W[_ix(OFF_U, j, i)] = 0.0
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
 def _axpy(W, dst, h, k_off, nx, n):
     """``W[dst] = W[X0] + h W[k_off]`` over the first ``nx`` state rows."""
     for k in range(nx):
@@ -215,7 +225,7 @@ def _axpy(W, dst, h, k_off, nx, n):
             W[_ix(dst, k, i)] = W[_ix(OFF_X0, k, i)] + h * W[_ix(k_off, k, i)]
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
 def _rk4_update_and_switch(W, h6, nx, n):
     """The RK4 update of ``W[X0]``, then the MRP switch to the short set (Basilisk's ``modifyStates``)."""
     for k in range(nx):
@@ -231,16 +241,17 @@ def _rk4_update_and_switch(W, h6, nx, n):
         W[_ix(OFF_X0, 2, i)] = f * c
 
 
-@njit(cache=True, error_model="numpy")
-def _any_fault(F, lo, hi):
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def _fault_slots(F, lo, hi):
+    """The fault slots used by any satellite of the chunk."""
+    used = np.zeros(MAX_FAULTS, np.bool_)
     for f in range(MAX_FAULTS):
         for i in range(lo, hi):
-            if F[f, F_KIND, i] != KIND_NONE:
-                return True
-    return False
+            used[f] |= F[f, F_KIND, i] != KIND_NONE
+    return np.nonzero(used)[0]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _load_chunk(X, W, lo, n, nx, nw):
     """Copy the chunk's state into its workspace and clear the torque accumulator."""
     for k in range(nx):
@@ -251,7 +262,7 @@ def _load_chunk(X, W, lo, n, nx, nw):
             W[_ix(OFF_ACC, j, i)] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """Advance satellites ``lo:hi`` (at most :data:`CHUNK`) by ``n_sub`` RK4 steps of ``dt``.
 
@@ -261,12 +272,12 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     nw = int(P[P_NW])
     nx = WHEEL + nw
     n = hi - lo
-    has_faults = _any_fault(F, lo, hi)
+    slots = _fault_slots(F, lo, hi)
     _load_chunk(X, W, lo, n, nx, nw)
     h2 = 0.5 * dt
     h6 = dt / 6.0
     for step in range(n_sub):
-        _motor_torques(W, lo, n, t0 + step * dt, Ucmd, F, P, has_faults)
+        _motor_torques(W, lo, n, t0 + step * dt, Ucmd, F, P, slots)
         _derivatives(W, OFF_X0, OFF_K1, P, n)
         _axpy(W, OFF_Y, h2, OFF_K1, nx, n)
         _derivatives(W, OFF_Y, OFF_K2, P, n)
@@ -291,7 +302,7 @@ def workspace(n: int) -> np.ndarray:
     return np.zeros(((n + CHUNK - 1) // CHUNK, WORK_SIZE))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _first_nonfinite(X):
     for i in range(X.shape[1]):
         for k in range(X.shape[0]):
@@ -300,7 +311,7 @@ def _first_nonfinite(X):
     return -1
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def advance_serial(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """Advance every satellite in ``X`` in place (one thread). Returns the first diverged column or -1."""
     N = X.shape[1]
@@ -309,7 +320,7 @@ def advance_serial(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     return _first_nonfinite(X)
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def advance_parallel(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """As :func:`advance_serial`, chunks spread over numba's threads."""
     N = X.shape[1]

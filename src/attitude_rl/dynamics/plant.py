@@ -164,6 +164,15 @@ class SpacecraftPlant:
         return self.step_count * self.dt_s
 
     @property
+    def nx(self) -> int:
+        """Number of state rows in use: sigma (3), omega (3), r (3), v (3), one per wheel."""
+        return kn.WHEEL + self.params.n_wheels
+
+    def state_vector(self) -> np.ndarray:
+        """A copy of the whole state, shape (N, nx): ``[sigma_BN, omega_BN_B, r_BN_N, v_BN_N, Omega]``."""
+        return self.X[: self.nx].T.copy()
+
+    @property
     def sigma_BN(self) -> np.ndarray:
         return self.X[kn.SIGMA : kn.SIGMA + 3].T.copy()
 

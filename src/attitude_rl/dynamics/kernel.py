@@ -57,8 +57,7 @@ OFF_FC = OFF_U + MAX_WHEELS * CHUNK
 OFF_CV = OFF_FC + MAX_WHEELS * CHUNK
 OFF_SL = OFF_CV + MAX_WHEELS * CHUNK  # friction slope below the limit-cycle speed
 OFF_ACC = OFF_SL + MAX_WHEELS * CHUNK
-OFF_T = OFF_ACC + MAX_WHEELS * CHUNK  # per-stage temporaries: L_B (3), H_B (3)
-WORK_SIZE = OFF_T + 6 * CHUNK
+WORK_SIZE = OFF_ACC + MAX_WHEELS * CHUNK
 
 
 @njit(cache=True, inline="always")
@@ -81,17 +80,17 @@ def _wheel_torque(u, om, fc, cv, slope):
 def _derivatives(W, src, dst, P, n):
     """``W[dst] = f(W[src])`` for the ``n`` satellites of a chunk (motor torque and friction from ``W``).
 
-    Split into short loops over the satellites (body, each wheel, body again, each wheel again) that LLVM
-    vectorises without register spills; ``W[OFF_T]`` carries the body torque and momentum between them.
+    One straight-line body per satellite (wheel loops have the compile-time trip count ``MAX_WHEELS``;
+    padding wheels have no axis), vectorised across satellites.
     """
     mu = P[P_MU]
     gg = P[P_GG]
     I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
-    Le1, Le2, Le3 = P[P_LEXT], P[P_LEXT + 1], P[P_LEXT + 2]
-    nw = int(P[P_NW])
-    for i in range(n):  # orbit, gravity gradient, I omega
+    for i in range(n):
         s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
+        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
         rx, ry, rz = W[_ix(src, R, i)], W[_ix(src, R + 1, i)], W[_ix(src, R + 2, i)]
+        # translational: point-mass gravity
         rr = rx * rx + ry * ry + rz * rz
         inv_r = 1.0 / np.sqrt(rr)
         inv_rr = inv_r * inv_r
@@ -102,7 +101,7 @@ def _derivatives(W, src, dst, P, n):
         W[_ix(dst, V, i)] = -k_r3 * rx
         W[_ix(dst, V + 1, i)] = -k_r3 * ry
         W[_ix(dst, V + 2, i)] = -k_r3 * rz
-        # r_B = dcm_BN(sigma) r_N, L_gg = 3 mu / r^5 r_B x (I r_B)
+        # gravity gradient: r_B = dcm_BN(sigma) r_N, L = 3 mu / r^5 r_B x (I r_B)
         ss = s1 * s1 + s2 * s2 + s3 * s3
         c1x, c1y, c1z = s2 * rz - s3 * ry, s3 * rx - s1 * rz, s1 * ry - s2 * rx
         c2x, c2y, c2z = s2 * c1z - s3 * c1y, s3 * c1x - s1 * c1z, s1 * c1y - s2 * c1x
@@ -111,53 +110,45 @@ def _derivatives(W, src, dst, P, n):
         bx, by, bz = rx + a8 * c2x - a4 * c1x, ry + a8 * c2y - a4 * c1y, rz + a8 * c2z - a4 * c1z
         ibx, iby, ibz = I0 * bx + I1 * by + I2 * bz, I3 * bx + I4 * by + I5 * bz, I6 * bx + I7 * by + I8 * bz
         kgg = gg * 3.0 * k_r3 * inv_rr
-        W[_ix(OFF_T, 0, i)] = Le1 + kgg * (by * ibz - bz * iby)
-        W[_ix(OFF_T, 1, i)] = Le2 + kgg * (bz * ibx - bx * ibz)
-        W[_ix(OFF_T, 2, i)] = Le3 + kgg * (bx * iby - by * ibx)
-        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
-        W[_ix(OFF_T, 3, i)] = I0 * w1 + I1 * w2 + I2 * w3
-        W[_ix(OFF_T, 4, i)] = I3 * w1 + I4 * w2 + I5 * w3
-        W[_ix(OFF_T, 5, i)] = I6 * w1 + I7 * w2 + I8 * w3
-    for j in range(nw):  # each wheel: torque on it, its momentum, its reaction on the body
-        o = P_WHEELS + W_STRIDE * j
-        gx, gy, gz, js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_JS]
-        for i in range(n):
+        Lx = P[P_LEXT] + kgg * (by * ibz - bz * iby)
+        Ly = P[P_LEXT + 1] + kgg * (bz * ibx - bx * ibz)
+        Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
+        # wheels: momentum and reaction torque
+        hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
+        for j in range(MAX_WHEELS):
+            o = P_WHEELS + W_STRIDE * j
+            gx, gy, gz = P[o + W_GX], P[o + W_GY], P[o + W_GZ]
             om = W[_ix(src, WHEEL + j, i)]
             tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)],
                                W[_ix(OFF_SL, j, i)])
-            W[_ix(dst, WHEEL + j, i)] = tq  # finished in the last loop
-            hw = js * om
-            W[_ix(OFF_T, 0, i)] -= tq * gx
-            W[_ix(OFF_T, 1, i)] -= tq * gy
-            W[_ix(OFF_T, 2, i)] -= tq * gz
-            W[_ix(OFF_T, 3, i)] += hw * gx
-            W[_ix(OFF_T, 4, i)] += hw * gy
-            W[_ix(OFF_T, 5, i)] += hw * gz
-    m = P_MINV
-    M0, M1, M2, M3, M4, M5, M6, M7, M8 = (P[m], P[m + 1], P[m + 2], P[m + 3], P[m + 4], P[m + 5], P[m + 6],
-                                          P[m + 7], P[m + 8])
-    for i in range(n):  # omega_dot and MRP kinematics
-        s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
-        w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
-        hx, hy, hz = W[_ix(OFF_T, 3, i)], W[_ix(OFF_T, 4, i)], W[_ix(OFF_T, 5, i)]
-        Lx = W[_ix(OFF_T, 0, i)] - (w2 * hz - w3 * hy)
-        Ly = W[_ix(OFF_T, 1, i)] - (w3 * hx - w1 * hz)
-        Lz = W[_ix(OFF_T, 2, i)] - (w1 * hy - w2 * hx)
-        W[_ix(dst, OMEGA, i)] = M0 * Lx + M1 * Ly + M2 * Lz
-        W[_ix(dst, OMEGA + 1, i)] = M3 * Lx + M4 * Ly + M5 * Lz
-        W[_ix(dst, OMEGA + 2, i)] = M6 * Lx + M7 * Ly + M8 * Lz
-        ss = s1 * s1 + s2 * s2 + s3 * s3
+            W[_ix(dst, WHEEL + j, i)] = tq  # kept for the wheel equation below
+            hw = P[o + W_JS] * om
+            hx += hw * gx
+            hy += hw * gy
+            hz += hw * gz
+            Lx -= tq * gx
+            Ly -= tq * gy
+            Lz -= tq * gz
+        Lx -= w2 * hz - w3 * hy
+        Ly -= w3 * hx - w1 * hz
+        Lz -= w1 * hy - w2 * hx
+        m = P_MINV
+        dw1 = P[m] * Lx + P[m + 1] * Ly + P[m + 2] * Lz
+        dw2 = P[m + 3] * Lx + P[m + 4] * Ly + P[m + 5] * Lz
+        dw3 = P[m + 6] * Lx + P[m + 7] * Ly + P[m + 8] * Lz
+        W[_ix(dst, OMEGA, i)] = dw1
+        W[_ix(dst, OMEGA + 1, i)] = dw2
+        W[_ix(dst, OMEGA + 2, i)] = dw3
+        for j in range(MAX_WHEELS):
+            o = P_WHEELS + W_STRIDE * j
+            gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
+            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * P[o + W_INVJS] - gdw
+        # MRP kinematics
         sw = s1 * w1 + s2 * w2 + s3 * w3
         a = 1.0 - ss
         W[_ix(dst, SIGMA, i)] = 0.25 * (a * w1 + 2.0 * (s2 * w3 - s3 * w2) + 2.0 * sw * s1)
         W[_ix(dst, SIGMA + 1, i)] = 0.25 * (a * w2 + 2.0 * (s3 * w1 - s1 * w3) + 2.0 * sw * s2)
         W[_ix(dst, SIGMA + 2, i)] = 0.25 * (a * w3 + 2.0 * (s1 * w2 - s2 * w1) + 2.0 * sw * s3)
-    for j in range(nw):  # each wheel: Omega_dot = (u + f) / Js - g . omega_dot
-        o = P_WHEELS + W_STRIDE * j
-        gx, gy, gz, inv_js = P[o + W_GX], P[o + W_GY], P[o + W_GZ], P[o + W_INVJS]
-        for i in range(n):
-            gdw = gx * W[_ix(dst, OMEGA, i)] + gy * W[_ix(dst, OMEGA + 1, i)] + gz * W[_ix(dst, OMEGA + 2, i)]
-            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * inv_js - gdw
 
 
 @njit(cache=True, error_model="numpy", fastmath=FMA)
@@ -289,12 +280,26 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
         for j in range(nw):
             for i in range(n):
                 W[_ix(OFF_ACC, j, i)] += W[_ix(OFF_U, j, i)]
-    for k in range(nx):
-        for i in range(n):
+    return _store_chunk(X, W, lo, n, nx, nw, n_sub, Uapp)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FMA)
+def _store_chunk(X, W, lo, n, nx, nw, n_sub, Uapp):
+    """Write the chunk's new state back; a satellite whose state is not finite keeps its old state (for the
+    error message). Returns the first such satellite's index, or -1."""
+    bad = -1
+    for i in range(n):
+        finite = True
+        for k in range(nx):
+            finite &= np.isfinite(W[_ix(OFF_X0, k, i)])
+        if not finite:
+            bad = lo + i if bad < 0 else bad
+            continue
+        for k in range(nx):
             X[k, lo + i] = W[_ix(OFF_X0, k, i)]
-    for j in range(nw):
-        for i in range(n):
+        for j in range(nw):
             Uapp[j, lo + i] = W[_ix(OFF_ACC, j, i)] / n_sub
+    return bad
 
 
 def workspace(n: int) -> np.ndarray:
@@ -303,27 +308,27 @@ def workspace(n: int) -> np.ndarray:
 
 
 @njit(cache=True, error_model="numpy", fastmath=FMA)
-def _first_nonfinite(X):
-    for i in range(X.shape[1]):
-        for k in range(X.shape[0]):
-            if not np.isfinite(X[k, i]):
-                return i
-    return -1
-
-
-@njit(cache=True, error_model="numpy", fastmath=FMA)
 def advance_serial(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
-    """Advance every satellite in ``X`` in place (one thread). Returns the first diverged column or -1."""
+    """Advance every satellite in ``X`` in place (one thread). Returns the first diverged column (left at
+    its state before the call) or -1."""
     N = X.shape[1]
+    first = -1
     for c in range((N + CHUNK - 1) // CHUNK):
-        _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
-    return _first_nonfinite(X)
+        bad = _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
+        if first < 0 and bad >= 0:
+            first = bad
+    return first
 
 
 @njit(cache=True, parallel=True, error_model="numpy", fastmath=FMA)
 def advance_parallel(X, W, t0, dt, n_sub, Ucmd, F, P, Uapp):
     """As :func:`advance_serial`, chunks spread over numba's threads."""
     N = X.shape[1]
-    for c in prange((N + CHUNK - 1) // CHUNK):
-        _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
-    return _first_nonfinite(X)
+    n_chunks = (N + CHUNK - 1) // CHUNK
+    bad = np.empty(n_chunks, np.int64)
+    for c in prange(n_chunks):
+        bad[c] = _advance_chunk(X, W[c], c * CHUNK, min(N, (c + 1) * CHUNK), t0, dt, n_sub, Ucmd, F, P, Uapp)
+    for c in range(n_chunks):
+        if bad[c] >= 0:
+            return bad[c]
+    return -1

@@ -143,7 +143,7 @@ class SpacecraftPlant:
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
         self._ucmd = np.zeros((kn.MAX_WHEELS, self.n))
         self._uapp = np.zeros((kn.MAX_WHEELS, self.n))
-        self._X_prev = np.zeros_like(self.X)
+        self._ucmd_in = self._ucmd[: params.n_wheels].T  # (N, n_wheels) view the commands are written into
         self._kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
         self.step_count = 0  # integration steps taken; t = step_count * dt_s (no drift)
 
@@ -214,13 +214,11 @@ class SpacecraftPlant:
         minimum torque, faults and the speed limit. Raises :class:`SimulationDiverged` on NaN/inf.
         """
         n_sub = self.n_sub if n_sub is None else n_sub
-        nw = self.params.n_wheels
-        self._ucmd[:nw] = np.reshape(u_cmd_nm, (self.n, nw)).T
+        self._ucmd_in[...] = u_cmd_nm
         t0 = self.step_count * self.dt_s
-        np.copyto(self._X_prev, self.X)  # the last finite state, for the divergence message
         bad = self._kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
-        if bad >= 0:
-            raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, self._X_prev[:, bad]))
+        if bad >= 0:  # the kernel left that spacecraft at its last finite state
+            raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, self.X[:, bad]))
         self.step_count += n_sub
 
     step = advance

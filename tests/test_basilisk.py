@@ -69,3 +69,33 @@ def test_rl_style_stepping_matches(paper):
     np.testing.assert_allclose(sigma, ours.sigma_BN[0], atol=SIGMA_TOL)
     np.testing.assert_allclose(omega, ours.omega_BN_B[0], atol=OMEGA_TOL)
     np.testing.assert_allclose(Omega, ours.Omega[0], atol=WHEEL_TOL)
+
+
+def test_env_basilisk_backend_matches_numba_backend():
+    """The same seeded episode and action sequence on both backends of AttitudeEnv."""
+    from attitude_rl.envs import AttitudeEnv
+
+    cfg = {"episode": {"fault_probability": 1.0, "fault_kinds": ["unresponsive"], "fault_time_fraction": [0.2, 0.4],
+                       "steps": 60}}
+    envs = [AttitudeEnv(env=cfg, backend=b) for b in ("numba", "basilisk")]
+    obs = [e.reset(seed=7)[0] for e in envs]
+    np.testing.assert_allclose(obs[0], obs[1], atol=1e-9)
+    rng = np.random.default_rng(2)
+    for _ in range(60):
+        a = rng.uniform(-0.5, 0.5, 4).astype(np.float32)
+        outs = [e.step(a) for e in envs]
+        np.testing.assert_allclose(outs[0][0], outs[1][0], atol=1e-6)
+        assert outs[0][1] == pytest.approx(outs[1][1], abs=1e-9)
+        t0, t1 = envs[0].task, envs[1].task
+        np.testing.assert_allclose(t0._sigma_BN, t1._sigma_BN, atol=SIGMA_TOL)
+        np.testing.assert_allclose(t0._omega, t1._omega, atol=OMEGA_TOL)
+        np.testing.assert_allclose(t0._Omega, t1._Omega, atol=WHEEL_TOL)
+    assert any(f.kind == "unresponsive" for f in envs[1].task._bsk_faults)
+
+
+def test_env_basilisk_backend_refuses_other_faults():
+    from attitude_rl.envs import AttitudeEnv
+
+    env = AttitudeEnv(env={"episode": {"fault_probability": 1.0, "fault_kinds": ["degraded"]}}, backend="basilisk")
+    with pytest.raises(ValueError, match="only 'unresponsive'"):
+        env.reset(seed=0)

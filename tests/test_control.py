@@ -37,7 +37,7 @@ def test_fdir_estimates_delivered_torque_exactly(paper):
     det.commanded(u)
     plant.advance(u[None])
     det.update(plant.t_s, plant.omega_BN_B[0], plant.Omega[0])
-    np.testing.assert_allclose(det.last_residual_nm, [0, 0, 0.0015, 0], atol=1e-12)
+    np.testing.assert_allclose(det.last_residual_nm[0], [0, 0, 0.0015, 0], atol=1e-12)
 
 
 @pytest.fixture(scope="module")

@@ -53,7 +53,7 @@ class _BasiliskModel:
 
     DYN_PRIORITY, FSW_PRIORITY = 200, 100
 
-    def __init__(self, sc: Scenario):
+    def __init__(self, sc: Scenario, r_N=None, v_N=None):
         require_basilisk()
         from Basilisk.architecture import messaging
         from Basilisk.simulation import (
@@ -83,7 +83,8 @@ class _BasiliskModel:
         scobj.hub.IHubPntBc_B = np.asarray(sc.spacecraft.inertia_kgm2, float).tolist()
         scobj.hub.sigma_BNInit = [[float(x)] for x in sc.initial.sigma_BN]
         scobj.hub.omega_BN_BInit = [[float(x)] for x in sc.initial.omega_BN_B_rads]
-        r_N, v_N = elements_to_rv(sc.orbit)
+        if r_N is None or v_N is None:
+            r_N, v_N = elements_to_rv(sc.orbit)
         scobj.hub.r_CN_NInit = [[float(x)] for x in r_N]
         scobj.hub.v_CN_NInit = [[float(x)] for x in v_N]
 
@@ -230,10 +231,12 @@ def run_closed_loop_basilisk(sc: Scenario, kind: str = "pd", duration_s: float |
 
 
 class BasiliskPlant:
-    """Basilisk stepped the way an RL environment steps: write the wheel command, advance, read the state."""
+    """Basilisk stepped the way an RL environment steps: write the wheel command, advance, read the state.
 
-    def __init__(self, sc: Scenario):
-        self.m = _BasiliskModel(sc)
+    ``r_N``, ``v_N`` override the orbit's initial position and velocity (m, m/s)."""
+
+    def __init__(self, sc: Scenario, r_N=None, v_N=None):
+        self.m = _BasiliskModel(sc, r_N=r_N, v_N=v_N)
         messaging = self.m.messaging
         self.n_wheels = sc.wheels.n_wheels
         self._cmd = messaging.ArrayMotorTorqueMsgPayload()
@@ -244,6 +247,7 @@ class BasiliskPlant:
         self.control_period_s = sc.simulation.control_period_s
         self._pending_faults = sorted((f.start_s, f.wheel) for f in sc.faults)
         self.m.sim.InitializeSimulation()
+        self.m.run_to(0.0)  # publish the initial state
         self.t_s = 0.0
 
     def step(self, u_cmd_nm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -254,6 +258,11 @@ class BasiliskPlant:
         self.m.run_to(self.t_s)
         while self._pending_faults and self._pending_faults[0][0] <= self.t_s + 1e-9:
             self.m.set_unresponsive(self._pending_faults.pop(0)[1])
+        return self.state
+
+    @property
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(sigma_BN, omega_BN_B, Omega)`` now."""
         s = self._state.read()
         return np.asarray(s.sigma_BN), np.asarray(s.omega_BN_B), np.asarray(self._speeds.read().wheelSpeeds)[
             : self.n_wheels]

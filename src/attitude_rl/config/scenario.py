@@ -13,6 +13,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from attitude_rl.config.env import EnvConfig
 from attitude_rl.config.presets import WHEEL_PRESETS
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
@@ -272,6 +273,7 @@ class Scenario(_Strict):
     faults: list[FaultConfig] = []
     simulation: SimulationConfig = SimulationConfig()
     controller: ControllerConfig = ControllerConfig()
+    env: EnvConfig = EnvConfig()
 
     @model_validator(mode="after")
     def _cross(self):

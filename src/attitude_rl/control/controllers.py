@@ -76,7 +76,7 @@ class PDController:
 
     def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
         if self.mode == "fdir":
-            for wheel in self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega):
+            for _, wheel in self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega):
                 self._declare_failed(wheel, obs.t_s)
         elif self.mode == "oracle":
             for wheel, start, end in self._oracle_faults:

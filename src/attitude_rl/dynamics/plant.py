@@ -147,6 +147,15 @@ class SpacecraftPlant:
         self._kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
         self.step_count = 0  # integration steps taken; t = step_count * dt_s (no drift)
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_ucmd_in"]  # a view of _ucmd: pickle would make it a separate array
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._ucmd_in = self._ucmd[: self.params.n_wheels].T
+
     @classmethod
     def from_scenario(cls, sc: Scenario, n: int = 1) -> SpacecraftPlant:
         plant = cls(PlantParams.from_scenario(sc), n=n, dt_s=sc.simulation.dt_s,

@@ -1,0 +1,76 @@
+"""The ``env`` section of a scenario file: observation, reward, episodes and action layer of the RL tasks.
+
+Every key has the paper's value as its default, so ``scenarios/paper.yaml`` without an ``env`` section is the
+paper's MDP (state ``[MRP_error, omega]``, four wheel torques, reward eq. 8-11, trajectories of 100 steps).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+OBS_FEATURES = ("wheel_speeds", "wheel_availability", "previous_action")
+REWARDS = ("paper", "fine_pointing")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class ObservationConfig(_Strict):
+    """``features``: extra observation parts, in this order, after ``[sigma_BR, omega_BR]``."""
+
+    features: list[Literal["wheel_speeds", "wheel_availability", "previous_action"]] = []
+    sigma_resolution: Annotated[float, Field(gt=0)] = 4.363e-5  # MRP of 0.01 deg: tan(0.01 deg / 4)
+    omega_resolution_rads: Annotated[float, Field(gt=0)] = 1.745e-6  # 1e-4 deg/s
+    omega_full_scale_rads: Annotated[float, Field(gt=0)] = 0.1
+
+
+class RewardConfig(_Strict):
+    """``paper``: eq. 8-11 with the error ``e`` in degrees; ``fine_pointing``: log-precision + rate + effort."""
+
+    kind: Literal["paper", "fine_pointing"] = "paper"
+    rate_limit_deg_s: Annotated[float, Field(gt=0)] = 1.0
+    rate_penalty: float = -10.0
+    accuracy_deg: Annotated[float, Field(gt=0)] = 0.25
+    accuracy_bonus: Annotated[float, Field(ge=0)] = 0.01
+    effort_weight: Annotated[float, Field(ge=0)] = 0.01  # fine_pointing only
+
+
+class EpisodeConfig(_Strict):
+    """``train``: each reset draws from the distribution below (``self.np_random`` only); ``eval``: the
+    scenario's own initial state, faults and duration (the paper's 8000 s case)."""
+
+    mode: Literal["train", "eval"] = "train"
+    steps: Annotated[int, Field(gt=0)] = 100
+    max_initial_angle_deg: Annotated[float, Field(ge=0, le=180)] = 30.0
+    max_initial_rate_deg_s: Annotated[float, Field(ge=0)] = 0.2
+    max_initial_wheel_speed_rpm: Annotated[float, Field(ge=0)] = 300.0
+    fault_probability: Annotated[float, Field(ge=0, le=1)] = 0.5
+    fault_kinds: list[Literal["unresponsive", "degraded", "stuck_torque", "friction"]] = ["unresponsive"]
+    fault_time_fraction: Annotated[list[Annotated[float, Field(ge=0, le=1)]], Field(min_length=2, max_length=2)] = [
+        0.0, 1.0]
+    random_orbit_phase: bool = True
+
+
+class TerminationConfig(_Strict):
+    """Loss of control: body rate above ``max_rate_deg_s`` or a wheel at its speed limit."""
+
+    max_rate_deg_s: Annotated[float, Field(gt=0)] = 10.0
+    wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] = 0.999
+
+
+class EnvConfig(_Strict):
+    observation: ObservationConfig = ObservationConfig()
+    reward: RewardConfig = RewardConfig()
+    episode: EpisodeConfig = EpisodeConfig()
+    termination: TerminationConfig = TerminationConfig()
+    redistribution: bool = False  # paper eq. 7 torque redistribution (on for TD3-HD)
+
+    @model_validator(mode="after")
+    def _fault_window(self):
+        lo, hi = self.episode.fault_time_fraction
+        if lo > hi:
+            raise ValueError("episode.fault_time_fraction must be [earliest, latest] with earliest <= latest")
+        return self

@@ -1,0 +1,74 @@
+"""Episode initial conditions: drawn from the training distribution (``env.episode``) or the scenario's own."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from attitude_rl.config.scenario import FaultConfig, Scenario
+from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+from attitude_rl.dynamics.orbit import elements_to_rv
+
+RPM = 2.0 * np.pi / 60.0
+
+
+@dataclass
+class Episode:
+    """Everything that differs between episodes, in episode time (``t = 0`` at reset)."""
+
+    sigma_BN: np.ndarray
+    omega_BN_B: np.ndarray
+    Omega: np.ndarray
+    r_N: np.ndarray
+    v_N: np.ndarray
+    sigma_RN: np.ndarray
+    faults: list[FaultConfig]
+    steps: int
+
+
+def scenario_episode(sc: Scenario) -> Episode:
+    """The scenario's fixed case (``episode.mode: eval``): its initial state, faults and duration."""
+    r, v = elements_to_rv(sc.orbit)
+    w0 = sc.wheels.initial_speed_rpm
+    Omega = np.zeros(sc.wheels.n_wheels) if w0 is None else np.asarray(w0, float) * RPM
+    steps = int(round(sc.simulation.duration_s / sc.simulation.control_period_s))
+    return Episode(np.asarray(sc.initial.sigma_BN, float), np.asarray(sc.initial.omega_BN_B_rads, float), Omega,
+                   r, v, np.asarray(sc.target.sigma_RN, float), list(sc.faults), steps)
+
+
+def _random_fault(sc: Scenario, rng: np.random.Generator, steps: int) -> FaultConfig:
+    ep = sc.env.episode
+    kind = ep.fault_kinds[int(rng.integers(len(ep.fault_kinds)))]
+    wheel = int(rng.integers(sc.wheels.n_wheels))
+    period = sc.simulation.control_period_s
+    lo, hi = ep.fault_time_fraction
+    start = float(rng.integers(int(lo * steps), max(int(lo * steps), int(hi * steps)) + 1)) * period
+    params: dict = {}
+    if kind == "degraded":
+        params["factor"] = float(rng.uniform(0.0, 0.8))
+    elif kind == "stuck_torque":
+        params["torque_nm"] = float(rng.uniform(-0.5, 0.5) * sc.wheels.per_wheel("max_torque_nm")[wheel])
+    elif kind == "friction":
+        params["coulomb_nm"] = float(rng.uniform(0.05, 0.3) * sc.wheels.per_wheel("max_torque_nm")[wheel])
+    return FaultConfig(wheel=wheel, kind=kind, start_s=start, **params)
+
+
+def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
+    """A training episode: random error axis and angle, rates, wheel speeds, orbit phase and fault."""
+    ep = sc.env.episode
+    if ep.mode == "eval":
+        return scenario_episode(sc)
+    axis = rng.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    angle = np.radians(rng.uniform(0.0, ep.max_initial_angle_deg))
+    sigma_RN = np.asarray(sc.target.sigma_RN, float)
+    sigma_BN = mrp_add(sigma_RN, mrp_from_axis_angle(axis, angle))  # [BN] = [BR][RN]
+    omega = np.radians(rng.uniform(-ep.max_initial_rate_deg_s, ep.max_initial_rate_deg_s, 3))
+    Omega = rng.uniform(-1.0, 1.0, sc.wheels.n_wheels) * ep.max_initial_wheel_speed_rpm * RPM
+    orbit = sc.orbit
+    if ep.random_orbit_phase:
+        orbit = orbit.model_copy(update={"true_anomaly_deg": float(rng.uniform(0.0, 360.0))})
+    r, v = elements_to_rv(orbit)
+    faults = [_random_fault(sc, rng, ep.steps)] if rng.uniform() < ep.fault_probability else []
+    return Episode(sigma_BN, omega, Omega, r, v, sigma_RN, faults, ep.steps)

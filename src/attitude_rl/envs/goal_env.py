@@ -1,0 +1,97 @@
+"""Goal-conditioned version of the task for Hindsight Experience Replay (SB3 ``HerReplayBuffer``)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from attitude_rl.envs.attitude_env import resolve_scenario
+from attitude_rl.envs.rewards import paper_reward
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, log_scale, mrp_sub_batch
+from attitude_rl.envs.task import AttitudeTask
+
+GOAL_DIM = 9  # [sigma_BN at the step start (3), sigma_BN now (3), omega_BN_B now (3)]
+OMEGA_BOUND = 10.0  # rad/s, bound of the rate part of the goal space
+
+
+class AttitudeGoalEnv(gym.Env):
+    """## Description
+    :class:`~attitude_rl.envs.AttitudeEnv` with a Dict observation ``{observation, achieved_goal,
+    desired_goal}``; the goal is an inertial attitude ``sigma_RN``.
+
+    ## Observation Space
+    - ``observation``: ``[omega_BN_B, *features]`` scaled; nothing computed from the desired goal (no attitude
+      error), so a relabelled transition stays a true transition.
+    - ``achieved_goal``: ``[sigma_BN(t - 1), sigma_BN(t), omega_BN_B(t)]`` (9). The paper's r1 needs the error
+      at the step start and r2 the rate, so both are carried here, in the goal representation.
+    - ``desired_goal``: same layout; only its middle part (the target attitude) is read. The env's own desired
+      goal is ``[sigma_RN, sigma_RN, 0]``; HER substitutes achieved goals of later steps.
+
+    ## Rewards
+    ``compute_reward(achieved, desired, info)`` (vectorised) is exactly the step reward: the paper's eq. 8-11
+    with ``e_prev`` and ``e`` the errors of the two achieved attitudes to the desired one. Only the ``paper``
+    reward is offered here (the ``fine_pointing`` effort term needs the action, which HER does not pass).
+
+    Action space, starting state, episode end and arguments: as :class:`~attitude_rl.envs.AttitudeEnv`.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scenario=None, env: dict | None = None, backend: str = "numba"):
+        self.scenario = resolve_scenario(scenario, env)
+        if self.scenario.env.reward.kind != "paper":
+            raise ValueError("AttitudeGoalEnv offers the 'paper' reward only (env.reward.kind)")
+        self.task = AttitudeTask(self.scenario, n=1, backend=backend)
+        nw = self.task.n_wheels
+        obs_dim = self.task.obs_dim - 3  # the attitude error is not part of `observation`
+        goal_low = np.array([-1.0] * 6 + [-OMEGA_BOUND] * 3, np.float32)
+        goal = spaces.Box(goal_low, -goal_low, dtype=np.float32)
+        self.observation_space = spaces.Dict({
+            "observation": spaces.Box(-OBS_CLIP, OBS_CLIP, (obs_dim,), np.float32),
+            "achieved_goal": goal,
+            "desired_goal": goal,
+        })
+        self.action_space = spaces.Box(-1.0, 1.0, (nw,), np.float32)
+        self._sigma_prev = np.zeros(3)
+
+    def _obs(self) -> dict:
+        t = self.task
+        o = self.scenario.env.observation
+        parts = [log_scale(t._omega, o.omega_resolution_rads, o.omega_full_scale_rads)] + t._features()
+        observation = np.clip(np.concatenate(parts, axis=1)[0], -OBS_CLIP, OBS_CLIP).astype(np.float32)
+        achieved = np.concatenate([self._sigma_prev, t._sigma_BN[0], np.clip(t._omega[0], -OMEGA_BOUND,
+                                                                                OMEGA_BOUND)])
+        desired = np.concatenate([t.sigma_RN[0], t.sigma_RN[0], np.zeros(3)])
+        return {"observation": observation, "achieved_goal": achieved.astype(np.float32),
+                "desired_goal": desired.astype(np.float32)}
+
+    def _terms(self, achieved_goal, desired_goal):
+        ach = np.asarray(achieved_goal, float)
+        target = np.asarray(desired_goal, float)[..., 3:6]
+        e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
+        e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
+        rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
+        return paper_reward(e_prev, e, rate_deg_s, None, self.scenario.env.reward)
+
+    def compute_reward(self, achieved_goal, desired_goal, info):
+        """Vectorised reward of (batches of) transitions for any desired goal; equals the step reward."""
+        return self._terms(achieved_goal, desired_goal)[0]
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.task.reset(np.array([0]), [self.np_random])
+        self._sigma_prev = self.task._sigma_BN[0].copy()
+        return self._obs(), {"error_deg": float(self.task.e_prev_deg[0])}
+
+    def step(self, action):
+        _, _, terminated, truncated, _ = self.task.step(action)
+        obs = self._obs()
+        self._sigma_prev = self.task._sigma_BN[0].copy()
+        reward, terms = self._terms(obs["achieved_goal"], obs["desired_goal"])
+        info = {k: float(v) for k, v in terms.items()}
+        info["error_deg"] = float(self.task.e_prev_deg[0])
+        return obs, float(reward), bool(terminated[0]), bool(truncated[0]), info

@@ -1,0 +1,165 @@
+"""The attitude MDP for ``n`` spacecraft at once: the one implementation behind :class:`AttitudeEnv` (n = 1),
+:class:`AttitudeGoalEnv` and the vectorised env. It owns a plant (the truth), the flight software that an
+agent is allowed to rely on (wheel FDIR: its failure flags, never the truth's), episode bookkeeping, the
+observation and the reward."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from attitude_rl.config.scenario import Scenario
+from attitude_rl.control.fdir import WheelFaultDetector
+from attitude_rl.dynamics.plant import SpacecraftPlant
+from attitude_rl.envs.episodes import Episode, sample_episode
+from attitude_rl.envs.redistribution import apply_redistribution, redistribution_weights
+from attitude_rl.envs.rewards import compute_reward
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, log_scale, mrp_sub_batch
+
+RPM = 2.0 * np.pi / 60.0
+
+
+class AttitudeTask:
+    """:param scenario: plant, faults, timing and the ``env`` section; :param n: spacecraft;
+    :param backend: ``"numba"`` (the project's truth model) or ``"basilisk"`` (n = 1 only)."""
+
+    def __init__(self, scenario: Scenario, n: int = 1, backend: str = "numba"):
+        if backend not in ("numba", "basilisk"):
+            raise ValueError(f"unknown backend {backend!r}; allowed: numba, basilisk")
+        if backend == "basilisk" and n != 1:
+            raise ValueError("the Basilisk backend steps one spacecraft")
+        self.scenario = sc = scenario
+        self.cfg = sc.env
+        self.n = n
+        self.backend = backend
+        w = sc.wheels
+        self.n_wheels = w.n_wheels
+        self.max_torque_nm = w.per_wheel("max_torque_nm")
+        self.max_speed_rads = w.per_wheel("max_speed_rpm") * RPM
+        self.backup = list(w.backup)
+        self.plant = SpacecraftPlant.from_scenario(sc, n=n) if backend == "numba" else None
+        self._bsk = None
+        c = sc.controller.fdir
+        self.fdir = WheelFaultDetector(w.gs_B, w.per_wheel("js_kgm2"), self.max_speed_rads,
+                                       min_torque_nm=w.per_wheel("min_torque_nm"),
+                                       coulomb_nm=w.friction.coulomb_nm, viscous_nms=w.friction.viscous_nms,
+                                       threshold_nm=c.threshold_nm, relative=c.relative,
+                                       persistence_s=c.persistence_s, n=n)
+        self.period_s = sc.simulation.control_period_s
+        self.sigma_RN = np.zeros((n, 3))
+        self.steps = np.zeros(n, np.int64)
+        self.max_steps = np.zeros(n, np.int64)
+        self.t_reset = np.zeros(n)
+        self.e_prev_deg = np.zeros(n)
+        self.prev_action = np.zeros((n, self.n_wheels), np.float32)
+        self.obs_dim = 6 + sum(self.n_wheels for f in self.cfg.observation.features)
+        self._sigma_BN = np.zeros((n, 3))
+        self._omega = np.zeros((n, 3))
+        self._Omega = np.zeros((n, self.n_wheels))
+
+    # --- state ---------------------------------------------------------------------------------------
+    @property
+    def t_s(self) -> float:
+        if self.plant is not None:
+            return self.plant.t_s
+        return 0.0 if self._bsk is None else self._bsk.t_s
+
+    def _read_state(self) -> None:
+        if self.plant is not None:
+            X = self.plant.X
+            self._sigma_BN = X[0:3].T.copy()
+            self._omega = X[3:6].T.copy()
+            self._Omega = X[12:12 + self.n_wheels].T.copy()
+        else:
+            s, w, O = self._bsk.state
+            self._sigma_BN, self._omega, self._Omega = s[None], w[None], O[None]
+
+    @property
+    def fsw_failed(self) -> np.ndarray:
+        """Wheels the flight software believes failed (from FDIR), shape (n, n_wheels)."""
+        return self.fdir.failed
+
+    # --- episodes ------------------------------------------------------------------------------------
+    def reset(self, index: np.ndarray, rngs: list[np.random.Generator]) -> None:
+        """Start new episodes for the spacecraft in ``index`` (one generator each)."""
+        for k, rng in zip(index, rngs, strict=True):
+            self._start(int(k), sample_episode(self.scenario, rng))
+        self._read_state()
+        sigma_BR = mrp_sub_batch(self._sigma_BN[index], self.sigma_RN[index])
+        self.e_prev_deg[index] = error_angle_deg(sigma_BR)
+        self.fdir.restart(index, self.t_s, self._omega[index], self._Omega[index])
+
+    def _start(self, k: int, ep: Episode) -> None:
+        t0 = self.t_s
+        if self.backend == "basilisk":
+            from attitude_rl.backends.basilisk import BasiliskPlant
+
+            sc = self.scenario.model_copy(update={
+                "initial": self.scenario.initial.model_copy(update={"sigma_BN": ep.sigma_BN.tolist(),
+                                                                    "omega_BN_B_rads": ep.omega_BN_B.tolist()}),
+                "wheels": self.scenario.wheels.model_copy(update={"initial_speed_rpm": (ep.Omega / RPM).tolist()}),
+                "faults": ep.faults,
+            })
+            self._bsk = BasiliskPlant(sc, r_N=ep.r_N, v_N=ep.v_N)
+            self._bsk_faults = list(ep.faults)
+            t0 = 0.0
+        else:
+            self.plant.set_state(ep.sigma_BN, ep.omega_BN_B, ep.Omega, ep.r_N, ep.v_N, index=slice(k, k + 1))
+            shifted = [f.model_copy(update={"start_s": f.start_s + t0,
+                                            "end_s": None if f.end_s is None else f.end_s + t0}) for f in ep.faults]
+            self.plant.set_faults(shifted, index=slice(k, k + 1))
+        self.sigma_RN[k] = ep.sigma_RN
+        self.steps[k] = 0
+        self.max_steps[k] = ep.steps
+        self.t_reset[k] = t0
+        self.prev_action[k] = 0.0
+
+    # --- stepping ------------------------------------------------------------------------------------
+    def step(self, action: np.ndarray):
+        """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
+        a = np.clip(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), -1.0, 1.0)
+        if self.cfg.redistribution:
+            a = apply_redistribution(a, redistribution_weights(self.fdir.failed, self.backup))
+        u = a.astype(float) * self.max_torque_nm
+        self.fdir.commanded(u)
+        if self.plant is not None:
+            self.plant.advance(u)
+        else:
+            self._bsk.step(u[0])
+        self._read_state()
+        self.fdir.update(self.t_s, self._omega, self._Omega)
+        sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
+        e = error_angle_deg(sigma_BR)
+        rate_deg_s = np.degrees(np.linalg.norm(self._omega, axis=1))
+        reward, terms = compute_reward(self.e_prev_deg, e, rate_deg_s, a, self.cfg.reward)
+        self.e_prev_deg = e
+        self.prev_action = a
+        self.steps += 1
+        term = self.cfg.termination
+        terminated = (rate_deg_s > term.max_rate_deg_s) | np.any(
+            np.abs(self._Omega) >= term.wheel_speed_fraction * self.max_speed_rads, axis=1)
+        truncated = (self.steps >= self.max_steps) & ~terminated
+        return reward, terms, terminated, truncated, a
+
+    # --- observation ---------------------------------------------------------------------------------
+    def observation(self) -> np.ndarray:
+        """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.envs.spaces`), float32 (n, dim)."""
+        o = self.cfg.observation
+        sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
+        parts = [log_scale(sigma_BR, o.sigma_resolution, 1.0),
+                 log_scale(self._omega, o.omega_resolution_rads, o.omega_full_scale_rads)]
+        parts += self._features()
+        return np.clip(np.concatenate(parts, axis=1), -OBS_CLIP, OBS_CLIP).astype(np.float32)
+
+    def _features(self) -> list[np.ndarray]:
+        out = []
+        for f in self.cfg.observation.features:
+            if f == "wheel_speeds":
+                out.append(self._Omega / self.max_speed_rads)
+            elif f == "wheel_availability":
+                out.append((~self.fdir.failed).astype(float))
+            elif f == "previous_action":
+                out.append(self.prev_action.astype(float))
+        return out
+
+    def error_deg(self) -> np.ndarray:
+        return error_angle_deg(mrp_sub_batch(self._sigma_BN, self.sigma_RN))

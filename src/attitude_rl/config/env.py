@@ -10,7 +10,6 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-OBS_FEATURES = ("wheel_speeds", "wheel_availability", "previous_action")
 REWARDS = ("paper", "fine_pointing")
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 
 @dataclass
@@ -42,7 +43,7 @@ class WheelFaultDetector:
                  threshold_nm: float = 2.0e-7, relative: float = 0.25, persistence_s: float = 5.0, n: int = 1):
         self.gs_B = np.asarray(gs_B, float)
         nw = len(self.gs_B)
-        per_wheel = lambda x: np.zeros(nw) if x is None else np.broadcast_to(np.asarray(x, float), (nw,))  # noqa: E731
+        per_wheel = lambda x: np.zeros(nw) if x is None else np.array(np.broadcast_to(np.asarray(x, float), (nw,)))  # noqa: E731,E501
         self.js_kgm2 = per_wheel(js_kgm2)
         self.max_speed_rads = per_wheel(max_speed_rads)
         self.min_torque_nm, self.coulomb_nm = per_wheel(min_torque_nm), per_wheel(coulomb_nm)
@@ -71,36 +72,26 @@ class WheelFaultDetector:
         self._have_prev[index] = False
 
     def expected_torque(self, u_cmd: np.ndarray, Omega: np.ndarray) -> np.ndarray:
-        """Torque the wheel should deliver for ``u_cmd`` given its deadband and speed limit."""
-        u = np.where(np.abs(u_cmd) < self.min_torque_nm, 0.0, u_cmd)
-        blocked = (np.abs(Omega) >= self.max_speed_rads) & (Omega * u >= 0.0)
-        return np.where(blocked, 0.0, u)
+        """Torque the wheel should deliver for ``u_cmd`` (n, n_wheels) given its deadband and speed limit."""
+        out = np.empty(np.shape(Omega))
+        _expected_torque(np.asarray(u_cmd, float).reshape(out.shape), Omega, self.min_torque_nm,
+                         self.max_speed_rads, out)
+        return out
 
     def update(self, t_s, omega_BN_B: np.ndarray, Omega: np.ndarray) -> list[tuple[int, int]]:
         """Process new measurements; returns ``(spacecraft, wheel)`` pairs newly declared failed."""
-        omega = np.atleast_2d(np.asarray(omega_BN_B, float))
-        Om = np.atleast_2d(np.asarray(Omega, float))
-        t = np.broadcast_to(np.asarray(t_s, float), (self.n,))
-        new: list[tuple[int, int]] = []
-        prev = self._have_prev
-        if prev.any():
-            T = (t - self._t)[:, None]
-            u_est = self.js_kgm2 * ((Om - self._O) + (omega - self._w) @ self.gs_B.T) / np.where(prev[:, None], T, 1.0)
-            O_mid = 0.5 * (Om + self._O)
-            friction = -(self.coulomb_nm * np.sign(O_mid) + self.viscous_nms * O_mid)
-            judged = prev[:, None] & ~((self.coulomb_nm > 0) & (np.sign(Om) != np.sign(self._O))) & ~self.failed
-            res = np.abs(u_est - self._u_exp - friction)
-            self.last_residual_nm = np.where(prev[:, None], res, 0.0)
-            suspect = res > self.threshold_nm + self.relative * np.abs(self._u_exp)
-            clear = judged & ~suspect
-            self.suspect_since[clear] = np.nan
-            start = judged & suspect & np.isnan(self.suspect_since)
-            self.suspect_since[start] = np.broadcast_to(self._t[:, None], start.shape)[start]
-            due = judged & suspect & (t[:, None] - self.suspect_since >= self.persistence_s - 1e-9)
-            self.failed |= due
-            new = [(int(i), int(j)) for i, j in zip(*np.nonzero(due), strict=True)]
+        omega = np.asarray(omega_BN_B, float).reshape(self.n, 3)
+        Om = np.asarray(Omega, float).reshape(self.n, -1)
+        t = np.full(self.n, t_s, float) if np.ndim(t_s) == 0 else np.asarray(t_s, float)
+        due = np.zeros(self.failed.shape, np.bool_)
+        if self._have_prev.any():
+            _fdir_update(t, omega, Om, self._t, self._w, self._O, self._u_exp, self._have_prev, self.gs_B,
+                         self.js_kgm2, self.coulomb_nm, self.viscous_nms, self.threshold_nm, self.relative,
+                         self.persistence_s, self.suspect_since, self.failed, self.last_residual_nm, due)
         self._pending = (t.copy(), omega.copy(), Om.copy())
-        return new
+        if not due.any():
+            return []
+        return [(int(i), int(j)) for i, j in zip(*np.nonzero(due), strict=True)]
 
     def restart(self, index, t_s, omega_BN_B: np.ndarray, Omega: np.ndarray) -> None:
         """Start over for the spacecraft in ``index`` (a new episode) from this measurement."""
@@ -112,5 +103,45 @@ class WheelFaultDetector:
         """Record the commands issued after the last :meth:`update` (held until the next measurement)."""
         t, w, O = self._pending
         self._t, self._w, self._O = t, w, O
-        self._u_exp = self.expected_torque(np.atleast_2d(np.asarray(u_cmd, float)), O)
+        self._u_exp = self.expected_torque(u_cmd, O)
         self._have_prev[:] = True
+
+
+@njit(cache=True)
+def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, viscous, threshold, relative,
+                 persistence, suspect_since, failed, residual, due):
+    """The residual test and persistence logic of :class:`WheelFaultDetector`, per spacecraft and wheel."""
+    n, nw = Om.shape
+    for i in range(n):
+        if not have_prev[i]:
+            continue
+        T = t[i] - t0[i]
+        for j in range(nw):
+            dw = gs[j, 0] * (omega[i, 0] - w0[i, 0]) + gs[j, 1] * (omega[i, 1] - w0[i, 1]) \
+                + gs[j, 2] * (omega[i, 2] - w0[i, 2])
+            u_est = js[j] * ((Om[i, j] - O0[i, j]) + dw) / T
+            O_mid = 0.5 * (Om[i, j] + O0[i, j])
+            sgn = (O_mid > 0.0) - (O_mid < 0.0)
+            friction = -(coulomb[j] * sgn + viscous[j] * O_mid)
+            res = abs(u_est - u_exp[i, j] - friction)
+            residual[i, j] = res
+            crossing = coulomb[j] > 0 and np.sign(Om[i, j]) != np.sign(O0[i, j])
+            if failed[i, j] or crossing:
+                continue
+            if res <= threshold + relative * abs(u_exp[i, j]):
+                suspect_since[i, j] = np.nan
+                continue
+            if np.isnan(suspect_since[i, j]):
+                suspect_since[i, j] = t0[i]
+            if t[i] - suspect_since[i, j] >= persistence - 1e-9:
+                failed[i, j] = True
+                due[i, j] = True
+
+
+@njit(cache=True)
+def _expected_torque(u_cmd, Omega, min_torque, max_speed, out):
+    for i in range(Omega.shape[0]):
+        for j in range(Omega.shape[1]):
+            u = u_cmd[i, j] if abs(u_cmd[i, j]) >= min_torque[j] else 0.0
+            blocked = abs(Omega[i, j]) >= max_speed[j] and Omega[i, j] * u >= 0.0
+            out[i, j] = 0.0 if blocked else u

@@ -7,7 +7,7 @@ import numpy as np
 from gymnasium import spaces
 
 from attitude_rl.envs.attitude_env import resolve_scenario
-from attitude_rl.envs.rewards import paper_reward
+from attitude_rl.envs.rewards import compute_reward
 from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, log_scale, mrp_sub_batch
 from attitude_rl.envs.task import AttitudeTask
 
@@ -75,7 +75,7 @@ class AttitudeGoalEnv(gym.Env):
         e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
         e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
         rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
-        return paper_reward(e_prev, e, rate_deg_s, None, self.scenario.env.reward)
+        return compute_reward(e_prev, e, rate_deg_s, None, self.scenario.env.reward)
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """Vectorised reward of (batches of) transitions for any desired goal; equals the step reward."""

@@ -13,27 +13,51 @@ paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effo
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
-from attitude_rl.config.env import RewardConfig
+from attitude_rl.config.env import REWARDS, RewardConfig
 
-
-def paper_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
-    r1 = np.asarray(e_prev_deg, float) - np.asarray(e_deg, float)
-    r2 = np.where(np.asarray(rate_deg_s) > cfg.rate_limit_deg_s, cfg.rate_penalty, 0.0)
-    r3 = np.where(np.asarray(e_deg) < cfg.accuracy_deg, cfg.accuracy_bonus, -cfg.accuracy_bonus)
-    return r1 + r2 + r3, {"r1_error_reduction": r1, "r2_rate_penalty": r2, "r3_accuracy": r3}
+REWARD_TERMS = list(REWARDS)  # kind codes of the compiled kernel
+_TERM_NAMES = {"paper": ("r1_error_reduction", "r2_rate_penalty", "r3_accuracy"),
+               "fine_pointing": ("r_point", "r_rate", "r_effort")}
 
 
-def fine_pointing_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
-    r_point = -np.log10(1.0 + np.asarray(e_deg, float) / 0.01) / 4.0
-    r_rate = -0.1 * np.asarray(rate_deg_s, float) / cfg.rate_limit_deg_s
-    a = np.asarray(action, float)
-    r_effort = -cfg.effort_weight * np.mean(a * a, axis=-1)
-    return r_point + r_rate + r_effort, {"r_point": r_point, "r_rate": r_rate, "r_effort": r_effort}
+def reward_terms(kind: str) -> tuple[str, ...]:
+    """Names of the reward terms of ``kind``, in summation order."""
+    return _TERM_NAMES[kind]
 
 
-REWARDS = {"paper": paper_reward, "fine_pointing": fine_pointing_reward}
+@njit(cache=True)
+def terms_kernel(e_prev, e, rate, action, kind, rate_limit, penalty, accuracy, bonus, effort_weight, out):
+    """``out[i] = (term_1, term_2, term_3)`` of transition ``i``; the one implementation of both rewards."""
+    for i in range(e.shape[0]):
+        if kind == 0:
+            out[i, 0] = e_prev[i] - e[i]
+            out[i, 1] = penalty if rate[i] > rate_limit else 0.0
+            out[i, 2] = bonus if e[i] < accuracy else -bonus
+        else:
+            out[i, 0] = -np.log10(1.0 + e[i] / 0.01) / 4.0
+            out[i, 1] = -0.1 * rate[i] / rate_limit
+            a2 = 0.0
+            for j in range(action.shape[1]):
+                a2 += float(action[i, j]) * float(action[i, j])
+            out[i, 2] = -effort_weight * (a2 / action.shape[1])
+
+
+def kernel_args(cfg: RewardConfig) -> tuple:
+    return (REWARD_TERMS.index(cfg.kind), cfg.rate_limit_deg_s, cfg.rate_penalty, cfg.accuracy_deg,
+            cfg.accuracy_bonus, cfg.effort_weight)
 
 
 def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
-    return REWARDS[cfg.kind](e_prev_deg, e_deg, rate_deg_s, action, cfg)
+    """``(reward, terms)`` for arrays of transitions (any leading shape); ``reward`` is the sum of the terms in
+    order, exactly."""
+    e = np.asarray(e_deg, float)
+    shape = e.shape
+    flat = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape).reshape(-1))  # noqa: E731
+    n = int(np.prod(shape))
+    a = np.zeros((n, 1)) if action is None else np.asarray(action, float).reshape(n, -1)
+    out = np.empty((n, 3))
+    terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, *kernel_args(cfg), out)
+    reward = (out[:, 0] + out[:, 1] + out[:, 2]).reshape(shape)
+    return reward, {k: out[:, m].reshape(shape) for m, k in enumerate(reward_terms(cfg.kind))}

@@ -6,14 +6,15 @@ observation and the reward."""
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.envs.episodes import Episode, sample_episode
 from attitude_rl.envs.redistribution import apply_redistribution, redistribution_weights
-from attitude_rl.envs.rewards import compute_reward
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, log_scale, mrp_sub_batch
+from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch, mrp_sub_rows
 
 RPM = 2.0 * np.pi / 60.0
 
@@ -55,6 +56,7 @@ class AttitudeTask:
         self._sigma_BN = np.zeros((n, 3))
         self._omega = np.zeros((n, 3))
         self._Omega = np.zeros((n, self.n_wheels))
+        self._sigma_BR = np.zeros((n, 3))
 
     # --- state ---------------------------------------------------------------------------------------
     @property
@@ -84,8 +86,8 @@ class AttitudeTask:
         for k, rng in zip(index, rngs, strict=True):
             self._start(int(k), sample_episode(self.scenario, rng))
         self._read_state()
-        sigma_BR = mrp_sub_batch(self._sigma_BN[index], self.sigma_RN[index])
-        self.e_prev_deg[index] = error_angle_deg(sigma_BR)
+        self._sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
+        self.e_prev_deg[index] = error_angle_deg(self._sigma_BR[index])
         self.fdir.restart(index, self.t_s, self._omega[index], self._Omega[index])
 
     def _start(self, k: int, ep: Episode) -> None:
@@ -119,7 +121,7 @@ class AttitudeTask:
         a = np.clip(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), -1.0, 1.0)
         if self.cfg.redistribution:
             a = apply_redistribution(a, redistribution_weights(self.fdir.failed, self.backup))
-        u = a.astype(float) * self.max_torque_nm
+        u = a * self.max_torque_nm
         self.fdir.commanded(u)
         if self.plant is not None:
             self.plant.advance(u)
@@ -127,28 +129,33 @@ class AttitudeTask:
             self._bsk.step(u[0])
         self._read_state()
         self.fdir.update(self.t_s, self._omega, self._Omega)
-        sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
-        e = error_angle_deg(sigma_BR)
-        rate_deg_s = np.degrees(np.linalg.norm(self._omega, axis=1))
-        reward, terms = compute_reward(self.e_prev_deg, e, rate_deg_s, a, self.cfg.reward)
+        r = self.cfg.reward
+        term = self.cfg.termination
+        e = np.empty(self.n)
+        terms = np.empty((self.n, 3))
+        terminated = np.empty(self.n, np.bool_)
+        _evaluate(self._sigma_BN, self._omega, self._Omega, self.sigma_RN, self.e_prev_deg, a, *kernel_args(r),
+                  term.max_rate_deg_s, term.wheel_speed_fraction * self.max_speed_rads, self._sigma_BR, e, terms,
+                  terminated)
+        reward = terms[:, 0] + terms[:, 1] + terms[:, 2]
         self.e_prev_deg = e
         self.prev_action = a
         self.steps += 1
-        term = self.cfg.termination
-        terminated = (rate_deg_s > term.max_rate_deg_s) | np.any(
-            np.abs(self._Omega) >= term.wheel_speed_fraction * self.max_speed_rads, axis=1)
         truncated = (self.steps >= self.max_steps) & ~terminated
-        return reward, terms, terminated, truncated, a
+        return reward, dict(zip(reward_terms(r.kind), terms.T, strict=True)), terminated, truncated, a
 
     # --- observation ---------------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.envs.spaces`), float32 (n, dim)."""
         o = self.cfg.observation
-        sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
-        parts = [log_scale(sigma_BR, o.sigma_resolution, 1.0),
-                 log_scale(self._omega, o.omega_resolution_rads, o.omega_full_scale_rads)]
-        parts += self._features()
-        return np.clip(np.concatenate(parts, axis=1), -OBS_CLIP, OBS_CLIP).astype(np.float32)
+        out = np.empty((self.n, self.obs_dim), np.float32)
+        _scaled(self._sigma_BR, o.sigma_resolution, 1.0, out, 0)
+        _scaled(self._omega, o.omega_resolution_rads, o.omega_full_scale_rads, out, 3)
+        col = 6
+        for part in self._features():
+            out[:, col:col + part.shape[1]] = np.clip(part, -OBS_CLIP, OBS_CLIP)
+            col += part.shape[1]
+        return out
 
     def _features(self) -> list[np.ndarray]:
         out = []
@@ -162,4 +169,29 @@ class AttitudeTask:
         return out
 
     def error_deg(self) -> np.ndarray:
-        return error_angle_deg(mrp_sub_batch(self._sigma_BN, self.sigma_RN))
+        return error_angle_deg(self._sigma_BR)
+
+
+@njit(cache=True)
+def _scaled(x, resolution, full_scale, out, col):
+    """``out[:, col:col+3] = clip(log_scale(x))`` (see :func:`attitude_rl.envs.spaces.log_scale`)."""
+    k = 1.0 / np.arcsinh(full_scale / resolution)
+    for i in range(x.shape[0]):
+        for c in range(x.shape[1]):
+            out[i, col + c] = min(max(np.arcsinh(x[i, c] / resolution) * k, -OBS_CLIP), OBS_CLIP)
+
+
+@njit(cache=True)
+def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, kind, rate_limit, penalty, accuracy, bonus,
+              effort_weight, max_rate, wheel_limit, sigma_BR, e, terms, terminated):
+    """One compiled pass after a step: attitude error, reward terms and the loss-of-control test."""
+    mrp_sub_rows(sigma_BN, sigma_RN, sigma_BR)
+    rate = np.empty(sigma_BN.shape[0])
+    for i in range(sigma_BN.shape[0]):
+        e[i] = np.degrees(4.0 * np.arctan(np.sqrt(sigma_BR[i, 0] ** 2 + sigma_BR[i, 1] ** 2 + sigma_BR[i, 2] ** 2)))
+        rate[i] = np.degrees(np.sqrt(omega[i, 0] ** 2 + omega[i, 1] ** 2 + omega[i, 2] ** 2))
+        lost = rate[i] > max_rate
+        for j in range(Omega.shape[1]):
+            lost |= abs(Omega[i, j]) >= wheel_limit[j]
+        terminated[i] = lost
+    terms_kernel(e_prev, e, rate, action, kind, rate_limit, penalty, accuracy, bonus, effort_weight, terms)

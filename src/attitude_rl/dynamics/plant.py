@@ -19,7 +19,7 @@ from attitude_rl.dynamics import kernel as kn
 from attitude_rl.dynamics.orbit import MU_EARTH, elements_to_rv
 
 RPM = 2.0 * np.pi / 60.0
-PARALLEL_MIN_BATCH = 256  # below this, one thread is faster than waking numba's pool
+PARALLEL_MIN_BATCH = 64  # two chunks or more: both cores pay off (measured: 64 spacecraft 1.0M vs 0.6M steps/s)
 
 _KIND_CODES = {
     "unresponsive": kn.KIND_UNRESPONSIVE,

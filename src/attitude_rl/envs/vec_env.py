@@ -43,10 +43,9 @@ class AttitudeVecEnv(VecEnv):
         reward, terms, terminated, truncated, _ = self.task.step(self._actions)
         obs = self.task.observation()
         dones = terminated | truncated
-        keys = list(terms)
-        cols = [terms[k].tolist() for k in keys]
-        err = self.task.e_prev_deg.tolist()
-        infos = [dict(zip(keys, vals, strict=True), error_deg=e) for *vals, e in zip(*cols, err, strict=True)]
+        k0, k1, k2 = terms  # every reward has three terms
+        infos = [{k0: x, k1: y, k2: z, "error_deg": e} for x, y, z, e in
+                 zip(terms[k0].tolist(), terms[k1].tolist(), terms[k2].tolist(), self.task.e_prev_deg.tolist())]
         done_idx = np.nonzero(dones)[0]
         if len(done_idx):
             for i in done_idx:

@@ -44,8 +44,8 @@ class AttitudeVecEnv(VecEnv):
         obs = self.task.observation()
         dones = terminated | truncated
         k0, k1, k2 = terms  # every reward has three terms
-        infos = [{k0: x, k1: y, k2: z, "error_deg": e} for x, y, z, e in
-                 zip(terms[k0].tolist(), terms[k1].tolist(), terms[k2].tolist(), self.task.e_prev_deg.tolist())]
+        cols = (terms[k0].tolist(), terms[k1].tolist(), terms[k2].tolist(), self.task.e_prev_deg.tolist())
+        infos = [{k0: x, k1: y, k2: z, "error_deg": e} for x, y, z, e in zip(*cols, strict=True)]
         done_idx = np.nonzero(dones)[0]
         if len(done_idx):
             for i in done_idx:

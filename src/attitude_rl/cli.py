@@ -96,6 +96,59 @@ def simulate(
         console.print(f"figure written: {plot}")
 
 
+class Algo(str, Enum):
+    ppo = "ppo"
+    a2c = "a2c"
+    td3 = "td3"
+    td3hd = "td3hd"
+
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
+
+
+@app.command()
+def train(
+    algo: Algo = typer.Option(..., "--algo", help="algorithm"),
+    config: Path | None = typer.Option(None, "--config", help="training config YAML (default configs/ALGO.yaml)"),
+    seed: int = typer.Option(0, "--seed"),
+    steps: int | None = typer.Option(None, "--steps", help="total env steps (default: the config's)"),
+    out: Path | None = typer.Option(None, "--out", help="output folder (default runs/ALGO-sSEED)"),
+    resume: bool = typer.Option(False, "--resume", help="continue from the latest checkpoint in OUT"),
+    no_her: bool = typer.Option(False, "--no-her", help="TD3-HD ablation: no HER (plain env)"),
+    no_dwc: bool = typer.Option(False, "--no-dwc", help="TD3-HD ablation: TD3's actor loss"),
+    shared_actor: bool = typer.Option(False, "--shared-actor", help="TD3-HD ablation: one actor network"),
+    no_redistribution: bool = typer.Option(False, "--no-redistribution", help="TD3-HD ablation: no eq. 7 layer"),
+) -> None:
+    """Train ALGO with TensorBoard logs, periodic evaluation on the paper's fault case and checkpoints."""
+    from attitude_rl.agents.factory import Ablations
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.train import TrainingInterrupted, run_training
+
+    config = config or CONFIG_DIR / f"{algo.value}.yaml"
+    try:
+        cfg = load_train_config(config)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    if cfg.algo != algo.value:
+        _fail(f"{config}: algo is {cfg.algo!r} but --algo {algo.value} was given")
+    out = out or Path("runs") / f"{algo.value}-s{seed}"
+    ablations = Ablations(no_her=no_her, no_dwc=no_dwc, shared_actor=shared_actor,
+                          no_redistribution=no_redistribution)
+    if algo.value != "td3hd" and any(ablations.__dict__.values()):
+        _fail("--no-her, --no-dwc, --shared-actor and --no-redistribution apply to --algo td3hd only")
+    try:
+        manifest = run_training(cfg, out, seed=seed, steps=steps, resume=resume, ablations=ablations,
+                                config_file=str(config))
+    except TrainingInterrupted as exc:
+        err_console.print(f"[yellow]{exc}[/]; continue with --resume", highlight=False)
+        raise typer.Exit(code=130) from None
+    except (FileNotFoundError, ScenarioError, TypeError, ValueError) as exc:
+        _fail(str(exc))
+    ev = manifest["eval"]
+    console.print(f"{algo.value}: {manifest['num_timesteps']} steps in {manifest['wall_time_s']:.1f} s -> {out}")
+    console.print("evaluation on the fault case: " + ", ".join(f"{k} = {v:.4g}" for k, v in ev.items()))
+
+
 def main() -> None:  # pragma: no cover
     app()
 

@@ -3,7 +3,8 @@
 
 ``paper`` (eq. 8-11, units made explicit): ``e`` = principal-angle pointing error in degrees,
 ``r1 = e_prev - e``; ``r2 = rate_penalty`` (-10) if ``|omega_BR| > rate_limit_deg_s`` (1 deg/s: the paper gives
-no unit; in deg/s it separates settled pointing and moderate slews from tumbling, see docs/envs.md) else 0; ``r3 = +bonus`` (0.01) if ``e < accuracy_deg`` (0.25) else ``-bonus``.
+no unit; in deg/s it separates settled pointing and moderate slews from tumbling, see docs/envs.md) else 0;
+``r3 = +bonus`` (0.01) if ``e < accuracy_deg`` (0.25) else ``-bonus``.
 
 ``fine_pointing``: ``r_point = -log10(1 + e / 0.01 deg) / 4`` (keeps a gradient down to 0.01 deg where the
 paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effort_weight mean(a^2)``.

@@ -1,0 +1,62 @@
+"""TD3 policies whose actor is one sub-network per reaction wheel (TD3-HD's actor, paper Fig. 4).
+
+Wheel ``d``'s torque is ``tanh(f_d(features))`` with ``f_d`` its own MLP: no parameter is shared between
+wheels, so a gradient that reaches one wheel's output changes that wheel's sub-network only (a masked wheel's
+sub-network gets exactly zero gradient). The sub-networks are evaluated together as batched matrix products.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch as th
+from stable_baselines3.common.preprocessing import get_action_dim
+from stable_baselines3.td3.policies import Actor, MultiInputPolicy, TD3Policy
+from torch import nn
+
+
+class PerWheelMLP(nn.Module):
+    """``n_heads`` independent MLPs ``in_dim -> hidden... -> 1`` with tanh output, computed in one pass."""
+
+    def __init__(self, in_dim: int, n_heads: int, hidden: list[int], activation_fn: type[nn.Module] = nn.ReLU):
+        super().__init__()
+        self.n_heads = n_heads
+        sizes = [in_dim, *hidden, 1]
+        self.weights = nn.ParameterList()
+        self.biases = nn.ParameterList()
+        for a, b in zip(sizes[:-1], sizes[1:], strict=True):
+            w = th.empty(n_heads, a, b)
+            for k in range(n_heads):  # nn.Linear's default initialisation, per head
+                nn.init.kaiming_uniform_(w[k].T, a=math.sqrt(5))
+            self.weights.append(nn.Parameter(w))
+            self.biases.append(nn.Parameter(th.empty(n_heads, b).uniform_(-1 / math.sqrt(a), 1 / math.sqrt(a))))
+        self.activation = activation_fn()
+
+    def forward(self, x: th.Tensor) -> th.Tensor:
+        h = th.einsum("bi,nio->bno", x, self.weights[0]) + self.biases[0]
+        for w, b in zip(self.weights[1:], self.biases[1:], strict=True):
+            h = th.einsum("bni,nio->bno", self.activation(h), w) + b
+        return th.tanh(h.squeeze(-1))
+
+
+class PerWheelActor(Actor):
+    """SB3's TD3 ``Actor`` with ``mu`` replaced by :class:`PerWheelMLP` (``net_arch``: each wheel's hidden sizes)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.mu = PerWheelMLP(self.features_dim, get_action_dim(self.action_space), self.net_arch,
+                              self.activation_fn)
+
+
+class _PerWheelMixin:
+    def make_actor(self, features_extractor=None) -> PerWheelActor:
+        actor_kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
+        return PerWheelActor(**actor_kwargs).to(self.device)
+
+
+class PerWheelMlpPolicy(_PerWheelMixin, TD3Policy):
+    """For Box observations (TD3-HD without HER)."""
+
+
+class PerWheelMultiInputPolicy(_PerWheelMixin, MultiInputPolicy):
+    """For the goal env's Dict observations (TD3-HD with HER)."""

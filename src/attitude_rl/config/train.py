@@ -1,0 +1,82 @@
+"""Training configuration files (``configs/*.yaml``): algorithm, task, hyperparameters, schedule."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from attitude_rl.config.loading import ScenarioError, _describe
+
+ALGOS = ("ppo", "a2c", "td3", "td3hd")
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+class PolicyConfig(_Strict):
+    """``actor`` / ``critic`` hidden sizes (for TD3-HD ``actor`` is each wheel's sub-network); ``net_arch`` for
+    PPO/A2C (shared by policy and value function)."""
+
+    actor: list[int] = [256, 256]
+    critic: list[int] = [256, 256]
+    net_arch: list[int] = [64, 64]
+    shared_actor: bool = False  # TD3-HD ablation: one actor network for all wheels
+
+
+class HerConfig(_Strict):
+    enabled: bool = True
+    n_sampled_goal: Annotated[int, Field(gt=0)] = 4
+    goal_selection_strategy: Literal["future", "final", "episode"] = "future"
+
+
+class DwcConfig(_Strict):
+    enabled: bool = True
+    eps: Annotated[float, Field(gt=0)] = 0.2
+    alpha_is: Annotated[float, Field(gt=0)] = 1.0
+    penalty_target: Annotated[float, Field(gt=0)] = 0.1
+    reference: Literal["snapshot", "target"] = "snapshot"
+
+
+class TrainingConfig(_Strict):
+    steps: Annotated[int, Field(gt=0)] = 200_000
+    checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
+    eval_every: Annotated[int, Field(gt=0)] = 10_000
+    eval_duration_s: Annotated[float, Field(gt=0)] = 8000.0
+    action_noise_std: Annotated[float, Field(ge=0)] = 0.1  # TD3 / TD3-HD exploration
+
+
+class TrainConfig(_Strict):
+    algo: Literal["ppo", "a2c", "td3", "td3hd"]
+    source: str = ""  # where the hyperparameters come from
+    scenario: str = "scenarios/paper.yaml"
+    env: dict[str, Any] = {}
+    n_envs: Annotated[int, Field(gt=0)] = 1
+    hyperparameters: dict[str, Any] = {}
+    policy: PolicyConfig = PolicyConfig()
+    her: HerConfig = HerConfig()
+    dwc: DwcConfig = DwcConfig()
+    training: TrainingConfig = TrainingConfig()
+
+
+def load_train_config(path: str | Path) -> TrainConfig:
+    path = Path(path)
+    try:
+        data = yaml.safe_load(path.read_text())
+    except OSError as exc:
+        raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    except yaml.YAMLError as exc:
+        raise ScenarioError(str(path), [f"not valid YAML: {exc}"]) from None
+    try:
+        cfg = TrainConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(str(path), [_describe(e, TrainConfig) for e in exc.errors()]) from None
+    # a relative scenario path: from the working directory, else from the config's folder or the one above it
+    scenario = Path(cfg.scenario)
+    for base in (Path.cwd(), path.parent, path.parent.parent):
+        if (base / scenario).exists():
+            return cfg.model_copy(update={"scenario": str((base / scenario).resolve())})
+    raise ScenarioError(str(path), [f"scenario: file {cfg.scenario} not found"])

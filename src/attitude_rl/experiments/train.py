@@ -1,0 +1,122 @@
+"""``attitude-rl train``: train one algorithm, with TensorBoard logs, periodic evaluation, checkpoints (model,
+replay buffer) every K steps, a checkpoint on Ctrl-C, and ``--resume`` from the latest checkpoint."""
+
+from __future__ import annotations
+
+import json
+import platform
+import re
+import sys
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+
+from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps
+from attitude_rl.agents.factory import ALGO_CLASSES, Ablations, make_env, make_model
+from attitude_rl.config.train import TrainConfig
+
+CKPT_PREFIX = "ckpt"
+_CKPT = re.compile(rf"{CKPT_PREFIX}_(\d+)_steps\.zip$")
+
+
+class TrainingInterrupted(Exception):
+    """Ctrl-C during training; the checkpoint it saved is in ``path``."""
+
+    def __init__(self, path: Path, steps: int):
+        super().__init__(f"interrupted at {steps} steps; checkpoint saved to {path}")
+        self.path, self.steps = path, steps
+
+
+def latest_checkpoint(ckpt_dir: Path) -> tuple[Path, int] | None:
+    found = [(p, int(m.group(1))) for p in ckpt_dir.glob(f"{CKPT_PREFIX}_*_steps.zip") if (m := _CKPT.search(p.name))]
+    return max(found, key=lambda x: x[1]) if found else None
+
+
+def save_checkpoint(model, ckpt_dir: Path) -> Path:
+    """Model and (off-policy) replay buffer under the names SB3's CheckpointCallback uses."""
+    ckpt_dir.mkdir(parents=True, exist_ok=True)
+    path = ckpt_dir / f"{CKPT_PREFIX}_{model.num_timesteps}_steps.zip"
+    model.save(path)
+    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
+        model.save_replay_buffer(ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{model.num_timesteps}_steps.pkl")
+    return path
+
+
+def _drop_unstored_step(model) -> None:
+    """An interrupt can land between ``env.step`` (counted) and storing its transition: count only what the
+    replay buffer holds, so the resumed run redoes that step and ends with every step in its buffer."""
+    buf = getattr(model, "replay_buffer", None)
+    if buf is not None and not buf.full:
+        model.num_timesteps = min(model.num_timesteps, buf.pos * buf.n_envs)
+
+
+def library_versions() -> dict:
+    pkgs = ("attitude_rl", "stable_baselines3", "torch", "gymnasium", "numpy", "numba")
+    return {"python": platform.python_version(), **{p: version(p.replace("_", "-")) for p in pkgs}}
+
+
+def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None = None, resume: bool = False,
+                 ablations: Ablations = Ablations(), config_file: str | None = None, progress: bool = True,
+                 callback=None) -> dict:
+    """Train ``cfg.algo`` for ``steps`` (default ``cfg.training.steps``) env steps into ``out``.
+
+    Layout: ``out/tb`` (TensorBoard), ``out/checkpoints`` (``ckpt_<n>_steps.zip`` + replay buffer),
+    ``out/model.zip`` (final), ``out/manifest.json`` (command, config, seed, steps, wall time, versions, eval).
+    """
+    steps = steps or cfg.training.steps
+    out = Path(out)
+    ckpt_dir = out / "checkpoints"
+    env = make_env(cfg, ablations, seed=seed)
+    t_fault = _fault_time(cfg, ablations)
+    eval_env = make_env(cfg, ablations, seed=seed + 1000, evaluation=True,
+                        eval_duration_s=cfg.training.eval_duration_s)
+    tb = str(out / "tb")
+    start = latest_checkpoint(ckpt_dir) if resume else None
+    if resume and start is None:
+        raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
+    if start is not None:
+        model = ALGO_CLASSES[cfg.algo].load(start[0], env=env, tensorboard_log=tb)
+        buffer = ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{start[1]}_steps.pkl"
+        if buffer.exists():
+            model.load_replay_buffer(buffer)
+    else:
+        model = make_model(cfg, env, seed, ablations, tensorboard_log=tb, steps=steps)
+    evaluator = PointingEvalCallback(eval_env, cfg.training.eval_every, t_fault)
+    n_envs = env.num_envs
+    callbacks = [CheckpointCallback(save_freq=max(cfg.training.checkpoint_every // n_envs, 1),
+                                    save_path=str(ckpt_dir), name_prefix=CKPT_PREFIX, save_replay_buffer=True,
+                                    save_vecnormalize=True), evaluator, StopAtSteps(steps)]
+    if progress:
+        callbacks.append(RichProgressCallback(steps, evaluator))
+    if callback is not None:
+        callbacks.append(callback)
+    remaining = steps - model.num_timesteps
+    t0 = time.perf_counter()
+    try:
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=CallbackList(callbacks),
+                        reset_num_timesteps=start is None, tb_log_name=cfg.algo)
+    except KeyboardInterrupt:
+        _drop_unstored_step(model)
+        raise TrainingInterrupted(save_checkpoint(model, ckpt_dir), model.num_timesteps) from None
+    wall = time.perf_counter() - t0
+    save_checkpoint(model, ckpt_dir)
+    model.save(out / "model.zip")
+    final_eval = evaluator.evaluate()
+    manifest = {
+        "command": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
+        "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
+        "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
+        "wall_time_s": wall, "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
+    }
+    (out / "manifest.json").write_text(json.dumps(manifest, indent=2, default=str))
+    return manifest
+
+
+def _fault_time(cfg: TrainConfig, ablations: Ablations) -> float | None:
+    from attitude_rl.envs.attitude_env import resolve_scenario
+
+    faults = resolve_scenario(cfg.scenario).faults
+    return min(f.start_s for f in faults) if faults else None

@@ -33,10 +33,11 @@ class PerWheelMLP(nn.Module):
         self.activation = activation_fn()
 
     def forward(self, x: th.Tensor) -> th.Tensor:
-        h = th.einsum("bi,nio->bno", x, self.weights[0]) + self.biases[0]
+        # (heads, batch, features) through batched matrix products, one per layer for all heads
+        h = th.baddbmm(self.biases[0].unsqueeze(1), x.unsqueeze(0).expand(self.n_heads, -1, -1), self.weights[0])
         for w, b in zip(self.weights[1:], self.biases[1:], strict=True):
-            h = th.einsum("bni,nio->bno", self.activation(h), w) + b
-        return th.tanh(h.squeeze(-1))
+            h = th.baddbmm(b.unsqueeze(1), self.activation(h), w)
+        return th.tanh(h.squeeze(-1).T)
 
 
 class PerWheelActor(Actor):

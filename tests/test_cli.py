@@ -1,6 +1,9 @@
-"""The simulate command end to end: table, CSV contract, figure."""
+"""The CLI end to end: simulate (table, CSV contract, figure) and train (each algorithm, bad config)."""
 
 import csv
+import json
+
+import pytest
 
 from conftest import PAPER
 from typer.testing import CliRunner
@@ -27,3 +30,26 @@ def test_simulate_writes_table_csv_and_plot(tmp_path):
     i = t.index(3100.0)
     assert float(rows[1 + i][header.index("u_app_0")]) == 0.0
     assert out_png.stat().st_size > 10_000
+
+
+
+@pytest.mark.parametrize("algo", ["ppo", "a2c", "td3", "td3hd"])
+def test_train_command_each_algo(tmp_path, algo):
+    out = tmp_path / algo
+    res = CliRunner().invoke(app, ["train", "--algo", algo, "--steps", "2000", "--out", str(out)],
+                             env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["num_timesteps"] == 2000 and manifest["algo"] == algo and manifest["seed"] == 0
+    assert set(manifest["versions"]) >= {"torch", "stable_baselines3", "python"}
+    assert any((out / "tb").rglob("events.out.tfevents.*"))
+    assert (out / "checkpoints" / "ckpt_2000_steps.zip").exists() and (out / "model.zip").exists()
+
+
+def test_train_command_bad_config(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("algo: td3\nhyperparameters: {}\ntraining: {stepz: 3}\n")
+    res = CliRunner().invoke(app, ["train", "--algo", "td3", "--config", str(bad)])
+    assert res.exit_code == 2 and "training.stepz" in res.output
+    res = CliRunner().invoke(app, ["train", "--algo", "ppo", "--no-dwc", "--steps", "10", "--out", str(tmp_path)])
+    assert res.exit_code == 2

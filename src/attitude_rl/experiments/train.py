@@ -13,7 +13,7 @@ from pathlib import Path
 
 from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
 
-from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps
+from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps, evaluate_pointing
 from attitude_rl.agents.factory import ALGO_CLASSES, Ablations, make_env, make_model
 from attitude_rl.config.train import TrainConfig
 
@@ -85,7 +85,9 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
         model = make_model(cfg, env, seed, ablations, tensorboard_log=tb, steps=steps)
     evaluator = PointingEvalCallback(eval_env, cfg.training.eval_every, t_fault)
     n_envs = env.num_envs
-    callbacks = [CheckpointCallback(save_freq=max(cfg.training.checkpoint_every // n_envs, 1),
+    # every checkpoint_every steps, but at least four times per run so that a short run can be resumed too
+    every = min(cfg.training.checkpoint_every, max(steps // 4, 100))
+    callbacks = [CheckpointCallback(save_freq=max(every // n_envs, 1),
                                     save_path=str(ckpt_dir), name_prefix=CKPT_PREFIX, save_replay_buffer=True,
                                     save_vecnormalize=True), evaluator, StopAtSteps(steps)]
     if progress:
@@ -104,7 +106,7 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     wall = time.perf_counter() - t0
     save_checkpoint(model, ckpt_dir)
     model.save(out / "model.zip")
-    final_eval = evaluator.evaluate()
+    final_eval = evaluate_pointing(model, eval_env, t_fault)
     manifest = {
         "command": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,

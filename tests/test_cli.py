@@ -4,7 +4,6 @@ import csv
 import json
 
 import pytest
-
 from conftest import PAPER
 from typer.testing import CliRunner
 

@@ -7,24 +7,14 @@ SB3's ``DummyVecEnv`` over 64 ``AttitudeEnv``, and ``AttitudeEnv(backend="basili
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
 
 import numpy as np
+from _timing import median_rate
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from attitude_rl.envs import AttitudeEnv, make_vec
 
 CFG = {"episode": {"fault_probability": 1.0}}
-
-
-def _median(fn, n_items, repeats):
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        rates.append(n_items / (time.perf_counter() - t0))
-    return statistics.median(rates)
 
 
 def bench_single(backend: str, steps: int, repeats: int) -> float:
@@ -39,7 +29,7 @@ def bench_single(backend: str, steps: int, repeats: int) -> float:
                 env.reset()
 
     run()
-    return _median(run, steps, repeats)
+    return median_rate(run, steps, repeats)
 
 
 def bench_vec(venv, n: int, steps: int, repeats: int) -> float:
@@ -51,7 +41,7 @@ def bench_vec(venv, n: int, steps: int, repeats: int) -> float:
             venv.step(a)
 
     run()
-    return _median(run, n * steps, repeats)
+    return median_rate(run, n * steps, repeats)
 
 
 def main() -> None:

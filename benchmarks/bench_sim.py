@@ -15,20 +15,12 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _timing import median_rate
 
 from attitude_rl.config import load_scenario
 from attitude_rl.dynamics import SpacecraftPlant
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "paper.yaml"
-
-
-def _median_rate(fn, n_items: int, repeats: int) -> float:
-    rates = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        rates.append(n_items / (time.perf_counter() - t0))
-    return statistics.median(rates)
 
 
 def bench_ours(sc, n: int, steps: int, repeats: int) -> float:
@@ -41,7 +33,7 @@ def bench_ours(sc, n: int, steps: int, repeats: int) -> float:
             plant.advance(u)
             plant.state_vector()  # read the whole state, as an env would
 
-    return _median_rate(run, n * steps, repeats)
+    return median_rate(run, n * steps, repeats)
 
 
 def bench_ours_horizon(sc, steps: int, repeats: int) -> float:
@@ -49,7 +41,7 @@ def bench_ours_horizon(sc, steps: int, repeats: int) -> float:
     plant = SpacecraftPlant.from_scenario(sc, n=1)
     u = np.full((1, 4), 1e-5)
     plant.advance(u, n_sub=plant.n_sub)
-    return _median_rate(lambda: plant.advance(u, n_sub=plant.n_sub * steps), steps, repeats)
+    return median_rate(lambda: plant.advance(u, n_sub=plant.n_sub * steps), steps, repeats)
 
 
 def bench_basilisk(sc, steps: int, repeats: int) -> float:

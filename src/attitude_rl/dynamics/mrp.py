@@ -124,17 +124,32 @@ def mrp_add(sigma_BN: np.ndarray, sigma_FB: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
+def mrp_sub_rows(s1, s2, out):
+    """``out[k] = sigma_BR`` of rows ``s1[k]`` (BN) and ``s2[k]`` (RN), short set."""
+    for k in range(s1.shape[0]):
+        a0, a1, a2 = s1[k, 0], s1[k, 1], s1[k, 2]
+        b0, b1, b2 = s2[k, 0], s2[k, 1], s2[k, 2]
+        n1 = a0 * a0 + a1 * a1 + a2 * a2
+        n2 = b0 * b0 + b1 * b1 + b2 * b2
+        den = 1.0 + n1 * n2 + 2.0 * (a0 * b0 + a1 * b1 + a2 * b2)
+        if abs(den) < 1e-5:  # near 360 deg: use the shadow set of the first
+            a0, a1, a2 = -a0 / n1, -a1 / n1, -a2 / n1
+            n1 = a0 * a0 + a1 * a1 + a2 * a2
+            den = 1.0 + n1 * n2 + 2.0 * (a0 * b0 + a1 * b1 + a2 * b2)
+        o0 = ((1.0 - n2) * a0 - (1.0 - n1) * b0 + 2.0 * (a1 * b2 - a2 * b1)) / den
+        o1 = ((1.0 - n2) * a1 - (1.0 - n1) * b1 + 2.0 * (a2 * b0 - a0 * b2)) / den
+        o2 = ((1.0 - n2) * a2 - (1.0 - n1) * b2 + 2.0 * (a0 * b1 - a1 * b0)) / den
+        oo = o0 * o0 + o1 * o1 + o2 * o2
+        f = -1.0 / oo if oo > 1.0 else 1.0
+        out[k, 0], out[k, 1], out[k, 2] = f * o0, f * o1, f * o2
+
+
+@njit(cache=True)
 def mrp_sub(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
     """Relative attitude ``sigma_BR`` with ``[BR] = [BN][RN]^T`` (short set), as Basilisk's ``subMRP``."""
-    s1, s2 = sigma_BN, sigma_RN
-    n1, n2 = _dot3(s1, s1), _dot3(s2, s2)
-    den = 1.0 + n1 * n2 + 2.0 * _dot3(s1, s2)
-    if abs(den) < 1e-5:
-        s1 = mrp_shadow(s1)
-        n1 = _dot3(s1, s1)
-        den = 1.0 + n1 * n2 + 2.0 * _dot3(s1, s2)
-    out = ((1.0 - n2) * s1 - (1.0 - n1) * s2 + 2.0 * np.cross(s1, s2)) / den
-    return mrp_short(out)
+    out = np.empty((1, 3))
+    mrp_sub_rows(np.ascontiguousarray(sigma_BN).reshape(1, 3), np.ascontiguousarray(sigma_RN).reshape(1, 3), out)
+    return out[0]
 
 
 @njit(cache=True)

@@ -10,11 +10,12 @@ from numba import njit
 
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.fdir import WheelFaultDetector
+from attitude_rl.dynamics.mrp import mrp_sub_rows
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.envs.episodes import Episode, sample_episode
 from attitude_rl.envs.redistribution import apply_redistribution, redistribution_weights
 from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch, mrp_sub_rows
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 
 RPM = 2.0 * np.pi / 60.0
 

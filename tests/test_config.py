@@ -4,6 +4,7 @@ import copy
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import yaml
 from conftest import PAPER
@@ -98,3 +99,24 @@ def test_cli_exit_code_2_without_traceback(tmp_path):
 def test_cli_unknown_controller_option_exits_2(paper):
     res = CliRunner().invoke(app, ["simulate", str(PAPER), "--controller", "lqr"])
     assert res.exit_code == 2
+
+
+SCENARIOS = sorted((PAPER.parent).glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", SCENARIOS, ids=[p.stem for p in SCENARIOS])
+def test_every_shipped_scenario_validates_and_runs(path):
+    from conftest import with_updates
+
+    from attitude_rl.experiments.simulate import run_closed_loop
+
+    sc = load_scenario(path)
+    short = with_updates(sc, simulation={"duration_s": 60})
+    traj = run_closed_loop(short, "pd-fdir")
+    assert traj.t_s[-1] == 60 and np.all(np.isfinite(traj.err_deg))
+
+
+def test_harder_scenarios_exist():
+    names = {p.stem for p in SCENARIOS}
+    assert {"fault-mid-slew-30", "fault-mid-slew-90", "rw1-fault", "rw2-fault", "rw3-fault", "rw0-degraded-50",
+            "rw0-stuck-torque", "disturbances-x3"} <= names

@@ -7,6 +7,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 SETTLE_THRESHOLD_DEG = 0.25  # the paper's accuracy band (eq. 10)
+STEADY_STATE_WINDOW_S = 2000.0  # the last 2000 s of a run
+SATURATION_FRACTION = 0.999  # a wheel counts as saturated at >= 99.9 % of its torque or speed limit
 
 
 def settle_time(t_s: np.ndarray, err_deg: np.ndarray, t_from: float, t_to: float | None = None,
@@ -51,18 +53,37 @@ class PointingSummary:
     peak_wheel_speed_rpm: float
     fault_time_s: float | None
     detection_delay_s: float | None
+    steady_state_deg: float = float("nan")
+    rate_rms_deg_s: float = float("nan")
+    effort_nms: float = float("nan")
+    saturated_fraction: float = float("nan")
 
     def as_dict(self) -> dict:
         return asdict(self)
 
 
-def summarize(traj) -> PointingSummary:
+def control_effort_nms(t_s: np.ndarray, u_app: np.ndarray) -> float:
+    """``int sum_i |u_i| dt`` with ``u_app[k]`` the torque held over the interval ending at ``t_s[k]``."""
+    dt = np.diff(t_s)
+    return float(np.sum(np.abs(u_app[1:]).sum(axis=1) * dt))
+
+
+def saturated_fraction(t_s: np.ndarray, u_app: np.ndarray, Omega: np.ndarray, max_torque_nm, max_speed_rads) -> float:
+    """Fraction of time (per interval) in which any wheel is at its torque or speed limit."""
+    sat = (np.abs(u_app) >= SATURATION_FRACTION * np.asarray(max_torque_nm)) | (
+        np.abs(Omega) >= SATURATION_FRACTION * np.asarray(max_speed_rads))
+    dt = np.diff(t_s)
+    return float(np.sum(sat[1:].any(axis=1) * dt) / np.sum(dt)) if len(dt) else float("nan")
+
+
+def summarize(traj, max_torque_nm=None, max_speed_rads=None) -> PointingSummary:
     """Pre-fault window: from acquisition (settled below 0.25 deg) to the first fault; if the run never
-    acquires, from the start. Post-fault window: from the first fault to the end."""
+    acquires, from the start. Post-fault window: from the first fault to the end. Steady state: the RMS error
+    over the last 2000 s. Definitions: docs/metrics.md."""
     t, e = traj.t_s, traj.err_deg
     t_fault = min(traj.fault_times_s) if traj.fault_times_s else None
     t_end_pre = t_fault if t_fault is not None else t[-1] + 1e-9
-    t_acq = settle_time(t, e, 0.0, t_to=t_end_pre)
+    t_acq = settle_time(t, e, 0.0, t_to=t_end_pre - 1e-6)  # the window [0, t_fault) excludes t_fault
     start = t_acq if np.isfinite(t_acq) else 0.0
     pre = (t >= start - 1e-9) & (t < t_end_pre - 1e-9)
     post = t >= t_fault - 1e-9 if t_fault is not None else np.zeros_like(t, bool)
@@ -80,4 +101,9 @@ def summarize(traj) -> PointingSummary:
         peak_wheel_speed_rpm=float(np.max(np.abs(traj.Omega)) * 60.0 / (2.0 * np.pi)),
         fault_time_s=t_fault,
         detection_delay_s=delay,
+        steady_state_deg=_rms(e[t >= t[-1] - STEADY_STATE_WINDOW_S - 1e-9]),
+        rate_rms_deg_s=_rms(np.degrees(np.linalg.norm(traj.omega_BR_B, axis=1))),
+        effort_nms=control_effort_nms(t, traj.u_app),
+        saturated_fraction=(saturated_fraction(t, traj.u_app, traj.Omega, max_torque_nm, max_speed_rads)
+                            if max_torque_nm is not None and max_speed_rads is not None else float("nan")),
     )

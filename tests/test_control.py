@@ -90,3 +90,36 @@ def test_fdir_with_friction_and_min_torque_wheels():
     traj = run_closed_loop(sc, "pd-fdir")
     assert [e["wheel"] for e in traj.events] == [0]
     assert 3000 <= traj.events[0]["t_s"] <= 3010
+
+
+def test_sensor_model_statistics_and_ideal_default(paper):
+    from attitude_rl.config.scenario import SensorsConfig
+    from attitude_rl.control.sensors import ARCSEC, Measurement, SensorModel
+    from attitude_rl.dynamics import SpacecraftPlant
+    from attitude_rl.dynamics.mrp import mrp_sub, principal_angle
+
+    plant = SpacecraftPlant.from_scenario(paper)
+    truth = Measurement.from_plant(plant)
+    ideal = SensorModel(SensorsConfig()).measure(plant)
+    assert np.array_equal(ideal.sigma_BN, truth.sigma_BN) and np.array_equal(ideal.omega_BN_B, truth.omega_BN_B)
+    bias = np.array([1e-5, -2e-5, 1.5e-5])
+    cfg = SensorsConfig(star_tracker_noise_arcsec=10.0, gyro_noise_rad_s=1e-5, gyro_bias_rad_s=list(bias))
+    model = SensorModel(cfg)
+    meas = [model.measure(plant) for _ in range(4000)]
+    angles = np.array([principal_angle(mrp_sub(m.sigma_BN, truth.sigma_BN)) for m in meas]) / ARCSEC
+    assert np.sqrt(np.mean(angles**2)) == pytest.approx(10.0 * np.sqrt(3.0), rel=0.05)  # 3 axes of 10 arcsec
+    dw = np.array([m.omega_BN_B - truth.omega_BN_B for m in meas])
+    np.testing.assert_allclose(dw.mean(axis=0), bias, atol=4 * 1e-5 / np.sqrt(4000))
+    np.testing.assert_allclose(dw.std(axis=0), 1e-5, rtol=0.05)
+
+
+def test_fdir_with_noisy_sensors(paper):
+    from conftest import ROOT
+
+    from attitude_rl.config import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "sensor-noise.yaml")
+    quiet = run_closed_loop(with_updates(sc, faults=[], simulation={"duration_s": 2500}), "pd-fdir")
+    assert quiet.events == []  # no false alarm from sensor noise
+    traj = run_closed_loop(with_updates(sc, simulation={"duration_s": 3200}), "pd-fdir")
+    assert [e["wheel"] for e in traj.events] == [0] and 3000 <= traj.events[0]["t_s"] <= 3010

@@ -236,6 +236,22 @@ class SimulationConfig(_Strict):
         return int(round(period_s / self.dt_s))
 
 
+class SensorsConfig(_Strict):
+    """Attitude sensors seen by the flight software (the truth is never noisy). Star tracker: white noise of
+    ``star_tracker_noise_arcsec`` (1 sigma per axis, a small rotation composed with the true attitude). Gyro:
+    white noise ``gyro_noise_rad_s`` (1 sigma per axis per sample) plus a constant ``gyro_bias_rad_s``. Wheel
+    speeds: ideal (tachometers). ``seed`` makes the noise reproducible."""
+
+    star_tracker_noise_arcsec: NonNegFloat = 0.0
+    gyro_noise_rad_s: NonNegFloat = 0.0
+    gyro_bias_rad_s: Vec3 = [0.0, 0.0, 0.0]
+    seed: int = 0
+
+    @property
+    def ideal(self) -> bool:
+        return self.star_tracker_noise_arcsec == 0 and self.gyro_noise_rad_s == 0 and not any(self.gyro_bias_rad_s)
+
+
 class FdirConfig(_Strict):
     """Wheel fault detection from telemetry (see docs/truth-model.md, section FDIR).
 
@@ -272,6 +288,7 @@ class Scenario(_Strict):
     target: TargetConfig = TargetConfig()
     faults: list[FaultConfig] = []
     simulation: SimulationConfig = SimulationConfig()
+    sensors: SensorsConfig = SensorsConfig()
     controller: ControllerConfig = ControllerConfig()
     env: EnvConfig = EnvConfig()
 

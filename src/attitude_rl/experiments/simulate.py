@@ -9,7 +9,7 @@ import numpy as np
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.controllers import make_controller
 from attitude_rl.control.guidance import InertialGuidance
-from attitude_rl.control.sensors import Measurement
+from attitude_rl.control.sensors import SensorModel
 from attitude_rl.dynamics.mrp import mrp_sub
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.experiments.trajectory import Trajectory
@@ -28,6 +28,7 @@ def run_closed_loop(sc: Scenario, controller=None, progress: Callable[[float], N
     if hasattr(controller, "reset"):
         controller.reset()
     plant = SpacecraftPlant.from_scenario(sc, n=1)
+    sensors = SensorModel(sc.sensors)
     guidance = InertialGuidance.from_scenario(sc)
     n_ctrl, n_log = sim.steps(sim.control_period_s), sim.steps(sim.log_period_s)
     total = sim.steps(sim.duration_s)
@@ -41,7 +42,7 @@ def run_closed_loop(sc: Scenario, controller=None, progress: Callable[[float], N
     k, r = 0, 0
     while True:
         if k % n_ctrl == 0:
-            obs = Measurement.from_plant(plant)
+            obs = sensors.measure(plant)
             u_cmd = np.asarray(controller.predict(obs)[0], float)
         if k % n_log == 0:
             t = plant.t_s

@@ -152,8 +152,6 @@ def test_no_nan_over_random_actions_and_every_fault_kind():
 
 def test_vec_env_matches_single_env_and_autoresets():
     """Env i of the vec env, seeded seed + i, follows the single env seeded the same way, reset included."""
-    from stable_baselines3.common.vec_env.util import obs_space_info  # noqa: F401  (SB3 importable)
-
     n, seed = 4, 10
     venv = make_vec(n, env={"episode": {**ALL_FAULTS, "steps": 20}}, seed=seed)
     obs = venv.reset()

@@ -305,6 +305,3 @@ class Scenario(_Strict):
             raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")
         return self
 
-    def with_controller(self, kind: str) -> Scenario:
-        """The same scenario with another controller kind."""
-        return self.model_copy(update={"controller": self.controller.model_copy(update={"kind": kind})})

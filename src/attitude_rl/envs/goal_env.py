@@ -8,7 +8,7 @@ from gymnasium import spaces
 
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.rewards import compute_reward
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, log_scale, mrp_sub_batch
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 from attitude_rl.envs.task import AttitudeTask
 
 GOAL_DIM = 9  # [sigma_BN at the step start (3), sigma_BN now (3), omega_BN_B now (3)]
@@ -60,9 +60,7 @@ class AttitudeGoalEnv(gym.Env):
 
     def _obs(self) -> dict:
         t = self.task
-        o = self.scenario.env.observation
-        parts = [log_scale(t._omega, o.omega_resolution_rads, o.omega_full_scale_rads)] + t._features()
-        observation = np.clip(np.concatenate(parts, axis=1)[0], -OBS_CLIP, OBS_CLIP).astype(np.float32)
+        observation = t.observation()[0, 3:]  # the task's observation without the attitude error
         achieved = np.concatenate([self._sigma_prev, t._sigma_BN[0], np.clip(t._omega[0], -OMEGA_BOUND,
                                                                                 OMEGA_BOUND)])
         desired = np.concatenate([t.sigma_RN[0], t.sigma_RN[0], np.zeros(3)])

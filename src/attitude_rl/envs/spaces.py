@@ -16,10 +16,6 @@ from attitude_rl.dynamics.mrp import mrp_sub_rows
 OBS_CLIP = 1.5
 
 
-def log_scale(x: np.ndarray, resolution: float, full_scale: float) -> np.ndarray:
-    return np.arcsinh(x / resolution) / np.arcsinh(full_scale / resolution)
-
-
 def mrp_sub_batch(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
     """Relative attitude ``sigma_BR`` (short set) for arrays of shape (..., 3), as Basilisk's ``subMRP``."""
     s1 = np.asarray(sigma_BN, float)

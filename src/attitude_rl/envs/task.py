@@ -169,13 +169,10 @@ class AttitudeTask:
                 out.append(self.prev_action.astype(float))
         return out
 
-    def error_deg(self) -> np.ndarray:
-        return error_angle_deg(self._sigma_BR)
-
-
 @njit(cache=True)
 def _scaled(x, resolution, full_scale, out, col):
-    """``out[:, col:col+3] = clip(log_scale(x))`` (see :func:`attitude_rl.envs.spaces.log_scale`)."""
+    """``out[:, col:col+3] = clip(asinh(x / resolution) / asinh(full_scale / resolution))`` (see
+    :mod:`attitude_rl.envs.spaces`)."""
     k = 1.0 / np.arcsinh(full_scale / resolution)
     for i in range(x.shape[0]):
         for c in range(x.shape[1]):

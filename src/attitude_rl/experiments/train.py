@@ -69,7 +69,7 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     out = Path(out)
     ckpt_dir = out / "checkpoints"
     env = make_env(cfg, ablations, seed=seed)
-    t_fault = _fault_time(cfg, ablations)
+    t_fault = _fault_time(cfg)
     eval_env = make_env(cfg, ablations, seed=seed + 1000, evaluation=True,
                         eval_duration_s=cfg.training.eval_duration_s)
     tb = str(out / "tb")
@@ -117,7 +117,7 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     return manifest
 
 
-def _fault_time(cfg: TrainConfig, ablations: Ablations) -> float | None:
+def _fault_time(cfg: TrainConfig) -> float | None:
     from attitude_rl.envs.attitude_env import resolve_scenario
 
     faults = resolve_scenario(cfg.scenario).faults

@@ -64,25 +64,42 @@ def simulate(
     plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
 ) -> None:
     """Run SCENARIO in closed loop with a classical controller; print the pointing summary."""
-    from attitude_rl.analysis.metrics import summarize
-    from attitude_rl.dynamics.plant import SimulationDiverged
-    from attitude_rl.experiments.simulate import run_closed_loop
-
     try:
         sc = load_scenario(scenario)
     except ScenarioError as exc:
         _fail(str(exc))
-    kind = controller.value if controller is not None else sc.controller.kind
+    _run_and_report(sc, controller.value if controller is not None else sc.controller.kind, csv, plot)
+
+
+def _limits(sc):
+    import numpy as np
+
+    w = sc.wheels
+    return w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0
+
+
+def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None) -> None:
+    from attitude_rl.agents.controller import PolicyError
+    from attitude_rl.analysis.metrics import summarize
+    from attitude_rl.dynamics.plant import SimulationDiverged
+    from attitude_rl.experiments.evaluate import make_any_controller
+    from attitude_rl.experiments.simulate import run_closed_loop
+
+    try:
+        ctrl = make_any_controller(kind, sc)
+    except (PolicyError, ValueError) as exc:
+        _fail(str(exc))
+    name = getattr(ctrl, "name", kind)
     duration = sc.simulation.duration_s
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
                   TimeRemainingColumn(), console=err_console, transient=True) as bar:
-        task = bar.add_task(f"{sc.name} / {kind}", total=duration)
+        task = bar.add_task(f"{sc.name} / {name}", total=duration)
         try:
-            traj = run_closed_loop(sc, kind, progress=lambda t: bar.update(task, completed=t))
+            traj = run_closed_loop(sc, ctrl, progress=lambda t: bar.update(task, completed=t))
         except SimulationDiverged as exc:
             _fail(str(exc))
-    s = summarize(traj)
-    console.print(summary_table([s], title=f"{sc.name}: {kind}, {duration:g} s"))
+    s = summarize(traj, *_limits(sc))
+    console.print(summary_table([s], title=f"{sc.name}: {name}, {duration:g} s"))
     for ev in traj.events:
         backup = f", backup RW{ev['backup']} activated" if ev["backup"] is not None else ""
         who = "oracle (told the truth)" if kind == "pd-oracle" else "FDIR"
@@ -94,6 +111,23 @@ def simulate(
     if plot is not None:
         traj.plot(plot)
         console.print(f"figure written: {plot}")
+
+
+@app.command()
+def evaluate(
+    controller: str = typer.Option(..., "--controller", "-c",
+                                   help="pd, pd-fdir, pd-oracle, a shipped policy (ppo, a2c, td3, td3hd) or a "
+                                        "policy file NAME.zip (with NAME.json)"),
+    scenario: Path = typer.Option(..., "--scenario", "-s", help="scenario YAML file"),
+    csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
+    plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
+) -> None:
+    """Run one controller, classical or learned, on SCENARIO; same summary and CSV columns as simulate."""
+    try:
+        sc = load_scenario(scenario)
+    except ScenarioError as exc:
+        _fail(str(exc))
+    _run_and_report(sc, controller, csv, plot)
 
 
 class Algo(str, Enum):
@@ -147,6 +181,142 @@ def train(
     ev = manifest["eval"]
     console.print(f"{algo.value}: {manifest['num_timesteps']} steps in {manifest['wall_time_s']:.1f} s -> {out}")
     console.print("evaluation on the fault case: " + ", ".join(f"{k} = {v:.4g}" for k, v in ev.items()))
+
+
+@app.command()
+def ship(
+    algo: Algo = typer.Option(..., "--algo", help="algorithm of the runs"),
+    runs: list[Path] = typer.Argument(..., help="training run folders (one per seed)"),
+    policies: Path | None = typer.Option(None, "--policies", help="destination (default: the repo's policies/)"),
+) -> None:
+    """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.zip + ALGO.json."""
+    from attitude_rl.agents.controller import PolicyError
+    from attitude_rl.experiments.evaluate import POLICY_DIR
+    from attitude_rl.experiments.paper import paper_scenario
+    from attitude_rl.experiments.ship import ship as ship_runs
+
+    try:
+        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR)
+    except (PolicyError, ValueError, FileNotFoundError) as exc:
+        _fail(str(exc))
+    for e in man["seeds"]:
+        console.print(f"seed {e['seed']}: RMS post {_fmt(e['metrics']['rms_post_deg'])} deg, "
+                      f"RMS pre {_fmt(e['metrics']['rms_pre_deg'])} deg ({e['run']})")
+    console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.zip')}")
+
+
+def _split(values: list[str]) -> list[str]:
+    return [v.strip() for item in values for v in item.split(",") if v.strip()]
+
+
+@app.command()
+def campaign(
+    controllers: list[str] = typer.Option(["pd", "pd-fdir", "td3hd"], "--controllers",
+                                          help="controllers (comma-separated or repeated)"),
+    scenarios: list[Path] = typer.Option(..., "--scenarios", help="scenario files (comma-separated or repeated)"),
+    seeds: list[str] = typer.Option(["0"], "--seeds", help="Monte Carlo seeds (comma-separated or repeated)"),
+    runs: int = typer.Option(100, "--runs", min=1, help="Monte Carlo cases; every controller flies each"),
+    address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
+    out: Path = typer.Option(Path("out/campaign"), "--out", help="output folder (campaign.csv, figure)"),
+    duration_s: float | None = typer.Option(None, "--duration-s", help="horizon of each run (default: the "
+                                                                        "scenario's)"),
+    success_window_s: float = typer.Option(300.0, "--success-window-s",
+                                           help="success: below 0.25 deg within this time after the fault, held"),
+) -> None:
+    """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
+    from attitude_rl.experiments.campaign import (CampaignMismatch, CampaignSpec, plot_campaign, run_campaign,
+                                                  summarize_campaign)
+    from attitude_rl.experiments.evaluate import LEARNED, controller_names, policy_file
+
+    ctrls = _split(controllers)
+    files = [str(p) for p in _split([str(s) for s in scenarios])]
+    for c in ctrls:
+        if c not in controller_names() and not c.endswith(".zip"):
+            _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.zip")
+        if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".zip") and not Path(c).exists()):
+            _fail(f"--controllers: no policy file for {c!r}")
+    for f in files:
+        try:
+            load_scenario(f)
+        except ScenarioError as exc:
+            _fail(str(exc))
+    try:
+        seed_list = tuple(int(s) for s in _split(seeds))
+    except ValueError:
+        _fail(f"--seeds: integers expected, got {seeds}")
+    spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
+    with Progress(TextColumn("[bold]campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                  TimeRemainingColumn(), console=err_console) as bar:
+        task = bar.add_task("campaign", total=None)
+        try:
+            rows = run_campaign(spec, out, address,
+                                progress=lambda done, total: bar.update(task, completed=done, total=total))
+        except CampaignMismatch as exc:
+            _fail(str(exc))
+    summary = summarize_campaign(rows, ctrls)
+    table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
+    for col in ("controller", "runs", "success rate [95% CI]", "RMS post mean [95% CI] (deg)",
+                "max post mean [95% CI] (deg)", "effort mean (N m s)", "settle post median (s)", "diverged"):
+        table.add_column(col, justify="right")
+    for s in summary:
+        table.add_row(s["controller"], str(s["runs"]),
+                      f"{s['success_rate']:.2f} [{s['success_ci_low']:.2f}, {s['success_ci_high']:.2f}]",
+                      f"{_fmt(s['rms_post_mean_deg'])} [{_fmt(s['rms_post_ci_low'])}, {_fmt(s['rms_post_ci_high'])}]",
+                      f"{_fmt(s['max_post_mean_deg'])} [{_fmt(s['max_post_ci_low'])}, {_fmt(s['max_post_ci_high'])}]",
+                      _fmt(s["effort_mean_nms"]), _fmt(s["settle_post_median_s"]), str(s["diverged"]))
+    console.print(table)
+    import csv as _csv
+
+    with (out / "campaign_summary.csv").open("w", newline="") as fh:
+        w = _csv.DictWriter(fh, fieldnames=list(summary[0]))
+        w.writeheader()
+        w.writerows(summary)
+    fig = plot_campaign(rows, ctrls, out / "campaign.png", success_window_s)
+    console.print(f"written: {out / 'campaign.csv'}, {out / 'campaign_summary.csv'}, {fig}")
+
+
+def paper_table(results, title: str) -> Table:
+    table = Table(title=title)
+    for col in ("controller", "RMS pre (deg)", "RMS post (deg)", "max post (deg)", "settle post (s)",
+                "steady state (deg)", "effort (N m s)", "peak |Omega| (rpm)", "detection delay (s)",
+                "RMS post over seeds (deg)"):
+        table.add_column(col, justify="right")
+    for r in results:
+        s, st = r.summary, r.seed_stats()
+        seeds = "-" if st is None else f"{st[0]:.3g} +- {st[1]:.2g} (n={st[2]})"
+        table.add_row(r.name, _fmt(s.rms_pre_deg), _fmt(s.rms_post_deg), _fmt(s.max_post_deg), _fmt(s.settle_post_s),
+                      _fmt(s.steady_state_deg), _fmt(s.effort_nms), _fmt(s.peak_wheel_speed_rpm),
+                      _fmt(s.detection_delay_s), seeds)
+    return table
+
+
+@app.command()
+def paper(
+    out: Path = typer.Option(Path("out/paper"), "--out", help="output folder"),
+    quick: bool = typer.Option(False, "--quick", help="shortened horizon for tests (the fault and 300 s after it)"),
+) -> None:
+    """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario;
+    table, the paper's figures per controller, a comparison figure, metrics.csv/json and report.html."""
+    import time
+
+    from attitude_rl.experiments.paper import available_controllers, paper_scenario, run_paper, write_outputs
+
+    t0 = time.perf_counter()
+    names, missing = available_controllers()
+    for m in missing:
+        err_console.print(f"[yellow]warning:[/] no shipped policy for {m} (policies/{m}.zip); skipped")
+    sc = paper_scenario(quick)
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+                  console=err_console, transient=True) as bar:
+        task = bar.add_task(f"{sc.name}: {len(names)} controllers, {sc.simulation.duration_s:g} s", total=2)
+        results = run_paper(quick)
+        bar.update(task, advance=1, description="figures and report")
+        paths = write_outputs(results, out, sc, quick)
+        bar.update(task, advance=1)
+    table = paper_table(results, title=f"{sc.name}, {sc.simulation.duration_s:g} s")
+    console.print(table)
+    console.print(f"written to {out}: report.html, metrics.csv, metrics.json, comparison_error_angle.png and "
+                  f"{2 * len(results)} per-controller figures ({time.perf_counter() - t0:.1f} s)")
 
 
 def main() -> None:  # pragma: no cover

@@ -9,6 +9,7 @@ from stable_baselines3 import A2C, PPO, TD3, HerReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
+from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.agents.policies import PerWheelMlpPolicy, PerWheelMultiInputPolicy
 from attitude_rl.agents.td3hd import TD3HD
 from attitude_rl.config.train import TrainConfig
@@ -89,9 +90,14 @@ def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = 
     else:
         policy = PerWheelMultiInputPolicy if goal else PerWheelMlpPolicy
     if goal:
+        sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, False))
         hp["replay_buffer_class"] = HerReplayBuffer
         hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
-                                      "goal_selection_strategy": cfg.her.goal_selection_strategy}
+                                      "goal_selection_strategy": cfg.her.goal_selection_strategy,
+                                      # the fine_pointing effort term travels in info (see AttitudeGoalEnv)
+                                      "copy_info_dict": sc.env.reward.kind == "fine_pointing"}
+        policy_kwargs["features_extractor_class"] = GoalErrorExtractor
+        policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": sc.env.observation.sigma_resolution}
     d = cfg.dwc
     return TD3HD(policy=policy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled and not ablations.no_dwc, dwc_eps=d.eps, alpha_is=d.alpha_is,

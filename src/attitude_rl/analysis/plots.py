@@ -67,3 +67,76 @@ def render_history(history, max_torque_nm) -> np.ndarray:
     frame = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
     plt.close(fig)
     return frame
+
+
+def _save(fig, path):
+    if path is not None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+    return fig
+
+
+def plot_error_metrics(traj, path: str | Path | None = None):
+    """The paper's "error metrics" figure: desired vs actual attitude (MRP components of R and B in N), attitude
+    error per axis, angular velocity, error angle (log); fault times marked."""
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    t = traj.t_s
+    colors = ("tab:blue", "tab:orange", "tab:green")
+    for k in range(3):
+        axes[0].plot(t, traj.sigma_BN[:, k], color=colors[k], label=f"actual sigma_BN_{k + 1}")
+        axes[0].plot(t, traj.sigma_RN[:, k], color=colors[k], ls="--", label=f"desired sigma_RN_{k + 1}")
+        axes[1].plot(t, traj.sigma_BR[:, k], color=colors[k], label=f"sigma_BR_{k + 1}")
+        axes[2].plot(t, np.degrees(traj.omega_BR_B[:, k]), color=colors[k], label=f"omega_BR_{k + 1}")
+    axes[0].set_ylabel("attitude (MRP)")
+    axes[0].legend(loc="upper right", ncol=2, fontsize=7)
+    axes[1].set_ylabel("attitude error (MRP)")
+    axes[1].set_yscale("symlog", linthresh=1e-4)
+    axes[1].legend(loc="upper right", fontsize=7)
+    axes[2].set_ylabel("angular velocity [deg/s]")
+    axes[2].set_yscale("symlog", linthresh=1e-3)
+    axes[2].legend(loc="upper right", fontsize=7)
+    axes[3].semilogy(t, np.maximum(traj.err_deg, 1e-5), color="k", label="error angle")
+    axes[3].axhline(0.25, color="gray", ls=":", label="0.25 deg")
+    axes[3].set_ylabel("error angle [deg]")
+    axes[3].set_xlabel("t [s]")
+    for ax in axes:
+        _mark_faults(ax, traj)
+    axes[3].legend(loc="upper right", fontsize=7)
+    axes[0].set_title(f"error metrics - {traj.controller} ({traj.scenario_name})")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_torque_history(traj, path: str | Path | None = None):
+    """The paper's "torque history" figure: each wheel's applied (and commanded, dotted) motor torque."""
+    n = traj.n_wheels
+    fig, axes = plt.subplots(n, 1, figsize=(9, 2.0 * n + 1), sharex=True)
+    axes = np.atleast_1d(axes)
+    for j, ax in enumerate(axes):
+        ax.plot(traj.t_s, traj.u_app[:, j] * 1e3, color="tab:blue", lw=0.8, label="applied")
+        ax.plot(traj.t_s, traj.u_cmd[:, j] * 1e3, color="tab:orange", lw=0.6, ls=":", label="commanded")
+        ax.set_yscale("symlog", linthresh=1e-3)
+        ax.set_ylabel(f"RW{j} [mN m]")
+        _mark_faults(ax, traj)
+    axes[0].legend(loc="upper right", fontsize=7, ncol=3)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"torque history - {traj.controller} ({traj.scenario_name})")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_comparison(trajs, path: str | Path | None = None, title: str = "pointing error"):
+    """Error angle of several controllers on one log axis, fault marked."""
+    fig, ax = plt.subplots(figsize=(10, 5))
+    for tr in trajs:
+        ax.semilogy(tr.t_s, np.maximum(tr.err_deg, 1e-5), lw=0.9, label=tr.controller)
+    ax.axhline(0.25, color="gray", ls=":", label="0.25 deg")
+    if trajs:
+        _mark_faults(ax, trajs[0])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("error angle [deg]")
+    ax.set_title(title)
+    ax.legend(loc="upper right", ncol=2, fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -44,6 +44,11 @@ class EpisodeConfig(_Strict):
     mode: Literal["train", "eval"] = "train"
     steps: Annotated[int, Field(gt=0)] = 100
     max_initial_angle_deg: Annotated[float, Field(ge=0, le=180)] = 30.0
+    # ``uniform`` on [0, max] (the paper's), or ``log_uniform`` on [min, max]: as many episodes start within
+    # 0.1 deg as within 10 deg, so fine pointing is trained as much as slewing; the rate bound then scales
+    # with angle / max_initial_angle_deg (an episode that starts near the goal starts near rest)
+    initial_angle_distribution: Literal["uniform", "log_uniform"] = "uniform"
+    min_initial_angle_deg: Annotated[float, Field(gt=0)] = 0.01
     max_initial_rate_deg_s: Annotated[float, Field(ge=0)] = 0.2
     max_initial_wheel_speed_rpm: Annotated[float, Field(ge=0)] = 300.0
     fault_probability: Annotated[float, Field(ge=0, le=1)] = 0.5
@@ -66,6 +71,10 @@ class EnvConfig(_Strict):
     episode: EpisodeConfig = EpisodeConfig()
     termination: TerminationConfig = TerminationConfig()
     redistribution: bool = False  # paper eq. 7 torque redistribution (on for TD3-HD)
+    # Basilisk rwNullSpace gain on the action layer (0: off, the paper's MDP); see control/null_space.py
+    null_space_gain_nms: Annotated[float, Field(ge=0)] = 0.0
+    # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (a^3: resolution near zero)
+    action_map: Literal["linear", "cubic"] = "linear"
 
     @model_validator(mode="after")
     def _fault_window(self):

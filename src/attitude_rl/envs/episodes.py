@@ -61,10 +61,16 @@ def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
         return scenario_episode(sc)
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
-    angle = np.radians(rng.uniform(0.0, ep.max_initial_angle_deg))
+    if ep.initial_angle_distribution == "log_uniform" and ep.max_initial_angle_deg > ep.min_initial_angle_deg:
+        angle_deg = np.exp(rng.uniform(np.log(ep.min_initial_angle_deg), np.log(ep.max_initial_angle_deg)))
+        rate_bound = ep.max_initial_rate_deg_s * angle_deg / ep.max_initial_angle_deg  # near the goal: near rest
+    else:
+        angle_deg = rng.uniform(0.0, ep.max_initial_angle_deg)
+        rate_bound = ep.max_initial_rate_deg_s
+    angle = np.radians(angle_deg)
     sigma_RN = np.asarray(sc.target.sigma_RN, float)
     sigma_BN = mrp_add(sigma_RN, mrp_from_axis_angle(axis, angle))  # [BN] = [BR][RN]
-    omega = np.radians(rng.uniform(-ep.max_initial_rate_deg_s, ep.max_initial_rate_deg_s, 3))
+    omega = np.radians(rng.uniform(-rate_bound, rate_bound, 3))
     Omega = rng.uniform(-1.0, 1.0, sc.wheels.n_wheels) * ep.max_initial_wheel_speed_rpm * RPM
     orbit = sc.orbit
     if ep.random_orbit_phase:

@@ -30,8 +30,9 @@ class AttitudeGoalEnv(gym.Env):
 
     ## Rewards
     ``compute_reward(achieved, desired, info)`` (vectorised) is exactly the step reward: the paper's eq. 8-11
-    with ``e_prev`` and ``e`` the errors of the two achieved attitudes to the desired one. Only the ``paper``
-    reward is offered here (the ``fine_pointing`` effort term needs the action, which HER does not pass).
+    with ``e_prev`` and ``e`` the errors of the two achieved attitudes to the desired one, or ``fine_pointing``:
+    its effort term depends on the action only, not on the goal, so it is carried in ``info["r_effort"]`` and
+    read back from the ``info`` HER passes (train with ``copy_info_dict=True``).
 
     Action space, starting state, episode end and arguments: as :class:`~attitude_rl.envs.AttitudeEnv`.
 
@@ -43,8 +44,6 @@ class AttitudeGoalEnv(gym.Env):
 
     def __init__(self, scenario=None, env: dict | None = None, backend: str = "numba"):
         self.scenario = resolve_scenario(scenario, env)
-        if self.scenario.env.reward.kind != "paper":
-            raise ValueError("AttitudeGoalEnv offers the 'paper' reward only (env.reward.kind)")
         self.task = AttitudeTask(self.scenario, n=1, backend=backend)
         nw = self.task.n_wheels
         obs_dim = self.task.obs_dim - 3  # the attitude error is not part of `observation`
@@ -67,17 +66,33 @@ class AttitudeGoalEnv(gym.Env):
         return {"observation": observation, "achieved_goal": achieved.astype(np.float32),
                 "desired_goal": desired.astype(np.float32)}
 
-    def _terms(self, achieved_goal, desired_goal):
+    def _terms(self, achieved_goal, desired_goal, effort=None):
         ach = np.asarray(achieved_goal, float)
         target = np.asarray(desired_goal, float)[..., 3:6]
         e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
         e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
         rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
-        return compute_reward(e_prev, e, rate_deg_s, None, self.scenario.env.reward)
+        cfg = self.scenario.env.reward
+        reward, terms = compute_reward(e_prev, e, rate_deg_s, None, cfg)
+        if cfg.kind == "fine_pointing":  # the goal-free effort term, as the step computed it
+            terms["r_effort"] = np.broadcast_to(np.asarray(effort, float), np.shape(e)).copy()
+            reward = terms["r_point"] + terms["r_rate"] + terms["r_effort"]
+        return reward, terms
+
+    @staticmethod
+    def _effort(info) -> np.ndarray | float:
+        infos = [info] if isinstance(info, dict) else list(np.ravel(info))
+        try:
+            eff = np.array([float(i["r_effort"]) for i in infos])
+        except KeyError:
+            raise ValueError("the fine_pointing reward needs info['r_effort'] of each transition; with SB3's "
+                             "HerReplayBuffer set replay_buffer_kwargs copy_info_dict=True") from None
+        return eff[0] if isinstance(info, dict) else eff.reshape(np.shape(info))
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """Vectorised reward of (batches of) transitions for any desired goal; equals the step reward."""
-        return self._terms(achieved_goal, desired_goal)[0]
+        effort = self._effort(info) if self.scenario.env.reward.kind == "fine_pointing" else None
+        return self._terms(achieved_goal, desired_goal, effort)[0]
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -86,10 +101,11 @@ class AttitudeGoalEnv(gym.Env):
         return self._obs(), {"error_deg": float(self.task.e_prev_deg[0])}
 
     def step(self, action):
-        _, _, terminated, truncated, _ = self.task.step(action)
+        _, step_terms, terminated, truncated, _ = self.task.step(action)
         obs = self._obs()
         self._sigma_prev = self.task._sigma_BN[0].copy()
-        reward, terms = self._terms(obs["achieved_goal"], obs["desired_goal"])
+        effort = step_terms["r_effort"][0] if "r_effort" in step_terms else None
+        reward, terms = self._terms(obs["achieved_goal"], obs["desired_goal"], effort)
         info = {k: float(v) for k, v in terms.items()}
         info["error_deg"] = float(self.task.e_prev_deg[0])
         return obs, float(reward), bool(terminated[0]), bool(truncated[0]), info

@@ -35,3 +35,46 @@ def redistribution_weights(failed: np.ndarray, backup: list[int]) -> np.ndarray:
 
 def apply_redistribution(action: np.ndarray, lam: np.ndarray) -> np.ndarray:
     return np.clip(lam * np.asarray(action, np.float32), -1.0, 1.0).astype(np.float32)
+
+
+class ActionLayer:
+    """Flight software between a policy and the wheels, the same in the envs and in
+    :class:`~attitude_rl.agents.controller.PolicyController`: normalised actions -> the action map (``linear``:
+    the paper's, or ``cubic``: ``a^3``, fine torque resolution near zero) -> eq. 7 redistribution (if on,
+    from the FDIR flags) -> torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk ``rwNullSpace``,
+    :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels the layer uses ->
+    clipped to the torque limits.
+
+    :returns of :meth:`__call__`: ``(a, u_nm)``: the redistributed action (what the agent is credited with) and
+    the wheel torque commands.
+    """
+
+    def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
+                 action_map: str = "linear"):
+        from attitude_rl.control.null_space import NullSpaceDamping
+
+        self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self.backup = list(backup)
+        self.redistribution = redistribution
+        if action_map not in ("linear", "cubic"):
+            raise ValueError(f"unknown action_map {action_map!r}; allowed: linear, cubic")
+        self.cubic = action_map == "cubic"
+        n = len(self.max_torque_nm)
+        self.nominal = np.ones(n, bool)
+        self.nominal[self.backup] = False
+        self.null = NullSpaceDamping(gs_B, null_space_gain_nms) if null_space_gain_nms > 0 else None
+
+    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray):
+        a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
+        if self.cubic:
+            a = a * a * a
+        if self.redistribution:
+            lam = redistribution_weights(failed, self.backup)
+            a = apply_redistribution(a, lam)
+            active = lam > 0
+        else:  # a fault-unaware policy: the layer keeps using every nominal wheel
+            active = np.broadcast_to(self.nominal, a.shape)
+        u = a * self.max_torque_nm
+        if self.null is not None:
+            u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
+        return a, u

@@ -13,7 +13,7 @@ from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.dynamics.mrp import mrp_sub_rows
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.envs.episodes import Episode, sample_episode
-from attitude_rl.envs.redistribution import apply_redistribution, redistribution_weights
+from attitude_rl.envs.redistribution import ActionLayer
 from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
 from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 
@@ -46,6 +46,8 @@ class AttitudeTask:
                                        coulomb_nm=w.friction.coulomb_nm, viscous_nms=w.friction.viscous_nms,
                                        threshold_nm=c.threshold_nm, relative=c.relative,
                                        persistence_s=c.persistence_s, n=n)
+        self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.cfg.redistribution,
+                                        self.cfg.null_space_gain_nms, self.cfg.action_map)
         self.period_s = sc.simulation.control_period_s
         self.sigma_RN = np.zeros((n, 3))
         self.steps = np.zeros(n, np.int64)
@@ -119,10 +121,8 @@ class AttitudeTask:
     # --- stepping ------------------------------------------------------------------------------------
     def step(self, action: np.ndarray):
         """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
-        a = np.clip(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), -1.0, 1.0)
-        if self.cfg.redistribution:
-            a = apply_redistribution(a, redistribution_weights(self.fdir.failed, self.backup))
-        u = a * self.max_torque_nm
+        a, u = self.action_layer(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), self.fdir.failed,
+                                 self._Omega)
         self.fdir.commanded(u)
         if self.plant is not None:
             self.plant.advance(u)
@@ -148,26 +148,36 @@ class AttitudeTask:
     # --- observation ---------------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.envs.spaces`), float32 (n, dim)."""
-        o = self.cfg.observation
-        out = np.empty((self.n, self.obs_dim), np.float32)
-        _scaled(self._sigma_BR, o.sigma_resolution, 1.0, out, 0)
-        _scaled(self._omega, o.omega_resolution_rads, o.omega_full_scale_rads, out, 3)
-        col = 6
-        for part in self._features():
-            out[:, col:col + part.shape[1]] = np.clip(part, -OBS_CLIP, OBS_CLIP)
-            col += part.shape[1]
-        return out
+        return build_observation(self.cfg.observation, self._sigma_BR, self._omega, self._Omega,
+                                 self.max_speed_rads, self.fdir.failed, self.prev_action)
 
-    def _features(self) -> list[np.ndarray]:
-        out = []
-        for f in self.cfg.observation.features:
-            if f == "wheel_speeds":
-                out.append(self._Omega / self.max_speed_rads)
-            elif f == "wheel_availability":
-                out.append((~self.fdir.failed).astype(float))
-            elif f == "previous_action":
-                out.append(self.prev_action.astype(float))
-        return out
+
+def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, prev_action) -> np.ndarray:
+    """The task's observation ``[sigma_BR, omega_BN_B, *features]`` (float32, (n, dim)) from what flight software
+    knows: the attitude error, the measured rate and wheel speeds, its FDIR flags and its previous action. The
+    one implementation, used by the envs and by :class:`~attitude_rl.agents.controller.PolicyController`.
+
+    :param o: the ``env.observation`` section
+    """
+    sigma_BR = np.atleast_2d(np.asarray(sigma_BR, float))
+    n = sigma_BR.shape[0]
+    parts = []
+    for f in o.features:
+        if f == "wheel_speeds":
+            parts.append(np.atleast_2d(Omega) / max_speed_rads)
+        elif f == "wheel_availability":
+            parts.append((~np.atleast_2d(failed)).astype(float))
+        elif f == "previous_action":
+            parts.append(np.atleast_2d(prev_action).astype(float))
+    out = np.empty((n, 6 + sum(p.shape[1] for p in parts)), np.float32)
+    _scaled(sigma_BR, o.sigma_resolution, 1.0, out, 0)
+    _scaled(np.atleast_2d(np.asarray(omega_BN_B, float)), o.omega_resolution_rads, o.omega_full_scale_rads, out, 3)
+    col = 6
+    for part in parts:
+        out[:, col:col + part.shape[1]] = np.clip(part, -OBS_CLIP, OBS_CLIP)
+        col += part.shape[1]
+    return out
+
 
 @njit(cache=True)
 def _scaled(x, resolution, full_scale, out, col):

@@ -1,0 +1,73 @@
+"""A self-contained HTML report (figures embedded as base64 PNG, no external file or script)."""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+from pathlib import Path
+
+import yaml
+
+_CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
+table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
+th{background:#eee}td:first-child{text-align:left}img{max-width:100%}pre{background:#f6f6f6;padding:8px;
+font-size:12px;overflow-x:auto}h2{border-bottom:1px solid #ccc}"""
+
+_HEAD = {"controller": "controller", "rms_pre_deg": "RMS pre (deg)", "max_pre_deg": "max pre (deg)",
+         "rms_post_deg": "RMS post (deg)", "max_post_deg": "max post (deg)", "t_acquire_s": "acquire (s)",
+         "settle_post_s": "settle post (s)", "steady_state_deg": "steady state (deg)",
+         "rate_rms_deg_s": "rate RMS (deg/s)", "effort_nms": "effort (N m s)",
+         "peak_wheel_speed_rpm": "peak wheel (rpm)", "saturated_fraction": "saturated (frac)",
+         "detection_delay_s": "detection delay (s)", "seeds_rms_post_mean_deg": "seeds: RMS post mean (deg)",
+         "seeds_rms_post_std_deg": "seeds: RMS post std (deg)", "n_seeds": "seeds"}
+
+
+def _img(path: Path) -> str:
+    data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
+    return f'<img alt="{html.escape(Path(path).stem)}" src="data:image/png;base64,{data}">'
+
+
+def _cell(v) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "-"
+        if math.isinf(v):
+            return "not settled"
+        return f"{v:.4g}"
+    return html.escape(str(v))
+
+
+def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], quick: bool) -> Path:
+    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>attitude_rl paper report</title>"
+             f"<style>{_CSS}</style></head><body>",
+             "<h1>Fault-tolerant attitude control: the TD3-HD paper's comparison</h1>",
+             f"<p>Scenario <b>{html.escape(sc.name)}</b>, {sc.simulation.duration_s:g} s"
+             + (" (<b>--quick</b>: shortened horizon)" if quick else "")
+             + ". Metric definitions: docs/metrics.md. Learned controllers: the shipped best seed's run; the seed "
+               "columns are every training seed's RMS post-fault error on the full 8000 s paper scenario "
+               "(from the policy manifest).</p>",
+             "<h2>Metrics</h2><table><tr>" + "".join(f"<th>{html.escape(_HEAD.get(k, k))}</th>" for k in rows[0])
+             + "</tr>"]
+    for row in rows:
+        parts.append("<tr>" + "".join(f"<td>{_cell(v)}</td>" for v in row.values()) + "</tr>")
+    parts.append("</table>")
+    parts.append("<h2>Error angle, all controllers</h2>" + _img(comparison))
+    for r in results:
+        parts.append(f"<h2>{html.escape(r.name)}</h2>")
+        for title, fig in r.figures.items():
+            parts.append(f"<h3>{html.escape(title)}</h3>{_img(fig)}")
+    parts.append("<h2>Scenario</h2><pre>" + html.escape(yaml.safe_dump(sc.model_dump(mode="json"),
+                                                                       sort_keys=False)) + "</pre>")
+    parts.append("<h2>Policy manifests</h2>")
+    for r in results:
+        if r.manifest is not None:
+            parts.append(f"<h3>{html.escape(r.name)}</h3><pre>"
+                         + html.escape(json.dumps(r.manifest, indent=1, default=str)) + "</pre>")
+    parts.append("</body></html>")
+    path = Path(path)
+    path.write_text("\n".join(parts))
+    return path

@@ -1,0 +1,48 @@
+"""Reaction-wheel null-motion control, as Basilisk's ``rwNullSpace`` flight-software module.
+
+With more wheels than axes, wheel torques in the null space of the spin-axis matrix ``G`` (3 x n, spin axes as
+columns) change the wheel speeds without torquing the body. A command law that is not the minimum-norm
+allocation (a learned per-wheel policy) leaves such a component, and over a long run it drives the wheels to
+their speed limit. ``rwNullSpace`` adds ``u_null = -K N Omega`` with ``N = I - G^T (G G^T)^-1 G`` over the active
+wheels: it damps the null-space part of the wheel speeds with time constant ``J_s / K`` and, by construction,
+no body torque. The classical controllers do not need it (their allocation is minimum-norm already).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def null_space_projector(gs_B: np.ndarray, active: np.ndarray) -> np.ndarray:
+    """``N`` (n x n) over the ``active`` wheels (rows/columns of inactive ones are zero); zero with <= 3."""
+    a = np.asarray(active, bool)
+    n = len(gs_B)
+    out = np.zeros((n, n))
+    G = np.asarray(gs_B, float)[a].T
+    if a.sum() > 3 and np.linalg.matrix_rank(G) == 3:
+        out[np.ix_(a, a)] = np.eye(int(a.sum())) - G.T @ np.linalg.solve(G @ G.T, G)
+    return out
+
+
+class NullSpaceDamping:
+    """``u_null = -gain_nms * N(active) Omega`` for ``n`` spacecraft with their own active-wheel sets."""
+
+    def __init__(self, gs_B: np.ndarray, gain_nms: float):
+        self.gs_B = np.asarray(gs_B, float)
+        self.gain_nms = float(gain_nms)
+        self._cache: dict[bytes, np.ndarray] = {}
+
+    def projector(self, active: np.ndarray) -> np.ndarray:
+        key = np.asarray(active, bool).tobytes()
+        if key not in self._cache:
+            self._cache[key] = null_space_projector(self.gs_B, active)
+        return self._cache[key]
+
+    def torque(self, Omega: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Null-motion torques (n, n_wheels) in N m for wheel speeds ``Omega`` (n, n_wheels) in rad/s."""
+        Omega = np.atleast_2d(np.asarray(Omega, float))
+        active = np.broadcast_to(np.asarray(active, bool), Omega.shape)
+        out = np.empty_like(Omega)
+        for i in range(Omega.shape[0]):
+            out[i] = -self.gain_nms * (self.projector(active[i]) @ Omega[i])
+        return out

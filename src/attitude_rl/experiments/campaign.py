@@ -1,0 +1,272 @@
+"""``attitude-rl campaign``: Monte Carlo fault campaigns on Ray.
+
+A campaign of ``runs`` cases: case ``k`` takes scenario file ``scenarios[k % len(scenarios)]`` and draws, from
+``numpy.random.default_rng([seed, k])`` with ``seed = seeds[k % len(seeds)]``, a fault wheel, a fault kind
+(unresponsive, degraded, stuck torque, friction) with its parameter, a fault time and an initial attitude (random
+axis, up to ``max_initial_angle_deg`` from the target). The scenario's own re-targets move with its fault, so a
+mid-slew scenario stays mid-slew. Every controller flies every case (paired comparison); each (case, controller)
+is one Ray task. Each finished task is appended to ``campaign.csv`` at once, so an interrupted campaign, rerun
+with the same arguments, skips what is there.
+
+Success: the error falls below 0.25 deg within ``success_window_s`` after the fault and stays below to the end.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from attitude_rl.analysis.metrics import SETTLE_THRESHOLD_DEG
+from attitude_rl.config import load_scenario
+from attitude_rl.config.scenario import FaultConfig, Scenario
+from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+
+FAULT_KINDS = ("unresponsive", "degraded", "stuck_torque", "friction")
+COLUMNS = ("case", "seed", "scenario", "controller", "fault_wheel", "fault_kind", "fault_start_s", "fault_param",
+           "initial_angle_deg", "duration_s", "rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s",
+           "steady_state_deg", "effort_nms", "peak_wheel_speed_rpm", "success", "error", "wall_s")
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    controllers: tuple[str, ...]
+    scenarios: tuple[str, ...]
+    seeds: tuple[int, ...]
+    runs: int
+    duration_s: float | None = None  # None: each scenario's own
+    fault_window: tuple[float, float] = (0.3, 0.6)  # fault time as a fraction of the duration
+    max_initial_angle_deg: float = 60.0
+    success_window_s: float = 300.0
+
+    def to_json(self) -> dict:
+        return json.loads(json.dumps(asdict(self)))
+
+
+@dataclass(frozen=True)
+class Case:
+    case: int
+    seed: int
+    scenario_file: str
+    fault: FaultConfig
+    sigma_BN: tuple[float, float, float]
+    initial_angle_deg: float
+    duration_s: float
+
+
+def _fault_param(f: FaultConfig):
+    return {"degraded": f.factor, "stuck_torque": f.torque_nm, "friction": f.coulomb_nm}.get(f.kind)
+
+
+def draw_case(spec: CampaignSpec, k: int) -> Case:
+    seed = spec.seeds[k % len(spec.seeds)]
+    file = spec.scenarios[k % len(spec.scenarios)]
+    sc = load_scenario(file)
+    rng = np.random.default_rng([seed, k])
+    duration = spec.duration_s or sc.simulation.duration_s
+    nw = sc.wheels.n_wheels
+    wheel = int(rng.integers(nw))
+    kind = FAULT_KINDS[int(rng.integers(len(FAULT_KINDS)))]
+    lo, hi = spec.fault_window
+    start = float(np.round(rng.uniform(lo, hi) * duration))
+    max_torque = float(sc.wheels.per_wheel("max_torque_nm")[wheel])
+    params: dict = {}
+    if kind == "degraded":
+        params["factor"] = float(rng.uniform(0.2, 0.8))
+    elif kind == "stuck_torque":
+        params["torque_nm"] = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 0.5) * max_torque)
+    elif kind == "friction":
+        params["coulomb_nm"] = float(rng.uniform(0.05, 0.3) * max_torque)
+    fault = FaultConfig(wheel=wheel, kind=kind, start_s=start, **params)
+    axis = rng.normal(size=3)
+    angle = float(rng.uniform(0.0, spec.max_initial_angle_deg))
+    sigma = mrp_add(np.asarray(sc.target.sigma_RN, float), mrp_from_axis_angle(axis / np.linalg.norm(axis),
+                                                                                 np.radians(angle)))
+    return Case(k, seed, file, fault, tuple(float(x) for x in sigma), angle, float(duration))
+
+
+def case_scenario(case: Case) -> Scenario:
+    """The scenario file with the case's fault, initial attitude and duration; re-targets shifted with the fault."""
+    sc = load_scenario(case.scenario_file)
+    shift = case.fault.start_s - (min(f.start_s for f in sc.faults) if sc.faults else case.fault.start_s)
+    schedule = [r.model_copy(update={"t_s": max(r.t_s + shift, 0.0)}) for r in sc.target.schedule]
+    return sc.model_copy(update={
+        "faults": [case.fault],
+        "initial": sc.initial.model_copy(update={"sigma_BN": list(case.sigma_BN)}),
+        "target": sc.target.model_copy(update={"schedule": schedule}),
+        "simulation": sc.simulation.model_copy(update={"duration_s": case.duration_s}),
+    })
+
+
+def _finite(x):
+    return x if x is None or math.isfinite(x) else ("inf" if x > 0 else "nan")
+
+
+def run_case(case: Case, controller: str, success_window_s: float) -> dict:
+    """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
+    import torch
+
+    from attitude_rl.analysis.metrics import summarize
+    from attitude_rl.dynamics.plant import SimulationDiverged
+    from attitude_rl.experiments.evaluate import evaluate
+
+    torch.set_num_threads(1)
+    t0 = time.perf_counter()
+    sc = case_scenario(case)
+    row = {"case": case.case, "seed": case.seed, "scenario": sc.name, "controller": controller,
+           "fault_wheel": case.fault.wheel, "fault_kind": case.fault.kind, "fault_start_s": case.fault.start_s,
+           "fault_param": _fault_param(case.fault), "initial_angle_deg": case.initial_angle_deg,
+           "duration_s": case.duration_s}
+    try:
+        tr = evaluate(controller, sc)
+        w = sc.wheels
+        s = summarize(tr, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2 * np.pi / 60)
+        row.update(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
+                   settle_post_s=_finite(s.settle_post_s), steady_state_deg=s.steady_state_deg,
+                   effort_nms=s.effort_nms, peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
+                   success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
+    except SimulationDiverged as exc:
+        row.update(success=False, error=str(exc).splitlines()[0])
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def read_done(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with path.open(newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+class CampaignMismatch(ValueError):
+    pass
+
+
+def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, progress=None) -> list[dict]:
+    """Run (or resume) the campaign into ``out``; returns every row of ``campaign.csv``."""
+    import ray
+
+    out.mkdir(parents=True, exist_ok=True)
+    spec_file, csv_file = out / "campaign.json", out / "campaign.csv"
+    if spec_file.exists():
+        old = json.loads(spec_file.read_text())
+        if old != spec.to_json():
+            diff = [k for k in old if old[k] != spec.to_json().get(k)]
+            raise CampaignMismatch(f"{out} holds a campaign with other settings ({', '.join(diff)}); resume it "
+                                   "with the same arguments or use another --out")
+    spec_file.write_text(json.dumps(spec.to_json(), indent=2))
+    rows = read_done(csv_file)
+    done = {(int(r["case"]), r["controller"]) for r in rows}
+    cases = [draw_case(spec, k) for k in range(spec.runs)]
+    todo = [(c, ctrl) for c in cases for ctrl in spec.controllers if (c.case, ctrl) not in done]
+    if progress is not None:
+        progress(len(done), len(done) + len(todo))
+    if not todo:
+        return rows
+    ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    try:
+        task = ray.remote(run_case)
+        pending = [task.remote(c, ctrl, spec.success_window_s) for c, ctrl in todo]
+        new_file = not csv_file.exists()
+        with csv_file.open("a", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+            if new_file:
+                writer.writeheader()
+            while pending:
+                ready, pending = ray.wait(pending, num_returns=1)
+                row = ray.get(ready[0])
+                writer.writerow(row)
+                fh.flush()
+                rows.append({k: str(v) for k, v in row.items()})
+                if progress is not None:
+                    progress(len(rows), len(done) + len(todo))
+    finally:
+        ray.shutdown()
+    return rows
+
+
+# --- statistics -------------------------------------------------------------------------------------------
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """95 % Wilson score interval of a success rate ``k / n``."""
+    if n == 0:
+        return float("nan"), float("nan")
+    p = k / n
+    den = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / den
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / den
+    return centre - half, centre + half
+
+
+def bootstrap_mean_ci(x, n_boot: int = 2000, seed: int = 0) -> tuple[float, float, float]:
+    """Mean and 95 % percentile-bootstrap interval of the mean (no normality assumption; errors are skewed)."""
+    x = np.asarray(x, float)
+    x = x[np.isfinite(x)]
+    if len(x) == 0:
+        return float("nan"), float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    means = x[rng.integers(0, len(x), (n_boot, len(x)))].mean(axis=1)
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return float(x.mean()), float(lo), float(hi)
+
+
+def _f(r, k):
+    v = r.get(k, "")
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def summarize_campaign(rows: list[dict], controllers) -> list[dict]:
+    """Per controller: runs, success rate with its Wilson 95 % interval, mean RMS / max post-fault error and
+    effort with bootstrap 95 % intervals, median settle time of the successful runs."""
+    table = []
+    for ctrl in controllers:
+        rs = [r for r in rows if r["controller"] == ctrl]
+        n = len(rs)
+        k = sum(str(r["success"]) == "True" for r in rs)
+        lo, hi = wilson_interval(k, n)
+        rms = bootstrap_mean_ci([_f(r, "rms_post_deg") for r in rs])
+        mx = bootstrap_mean_ci([_f(r, "max_post_deg") for r in rs])
+        eff = bootstrap_mean_ci([_f(r, "effort_nms") for r in rs])
+        settle = [_f(r, "settle_post_s") for r in rs if str(r["success"]) == "True"]
+        table.append({"controller": ctrl, "runs": n, "success_rate": k / n if n else float("nan"),
+                      "success_ci_low": lo, "success_ci_high": hi,
+                      "rms_post_mean_deg": rms[0], "rms_post_ci_low": rms[1], "rms_post_ci_high": rms[2],
+                      "max_post_mean_deg": mx[0], "max_post_ci_low": mx[1], "max_post_ci_high": mx[2],
+                      "effort_mean_nms": eff[0], "effort_ci_low": eff[1], "effort_ci_high": eff[2],
+                      "settle_post_median_s": float(np.median(settle)) if settle else float("nan"),
+                      "diverged": sum(bool(r.get("error")) for r in rs)})
+    return table
+
+
+def plot_campaign(rows: list[dict], controllers, path: Path, success_window_s: float):
+    from attitude_rl.analysis.plots import plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    data = [[max(_f(r, "rms_post_deg"), 1e-5) for r in rows if r["controller"] == c
+             and math.isfinite(_f(r, "rms_post_deg"))] for c in controllers]
+    a1.boxplot(data, showfliers=True)
+    a1.set_xticks(range(1, len(controllers) + 1), controllers)
+    for i, d in enumerate(data, start=1):
+        a1.scatter(np.full(len(d), i) + np.random.default_rng(i).uniform(-0.15, 0.15, len(d)), d, s=6, alpha=0.5)
+    a1.set_yscale("log")
+    a1.axhline(SETTLE_THRESHOLD_DEG, color="gray", ls=":")
+    a1.set_ylabel("RMS pointing error after the fault [deg]")
+    summ = summarize_campaign(rows, controllers)
+    rate = [s["success_rate"] for s in summ]
+    err = np.array([[s["success_rate"] - s["success_ci_low"] for s in summ],
+                    [s["success_ci_high"] - s["success_rate"] for s in summ]])
+    a2.bar(controllers, rate, yerr=err, capsize=4, color="tab:green")
+    a2.set_ylim(0, 1.05)
+    a2.set_ylabel(f"success rate (< {SETTLE_THRESHOLD_DEG} deg within {success_window_s:g} s, held)")
+    fig.suptitle(f"fault campaign: {len(rows)} runs (95 % intervals)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -1,0 +1,43 @@
+"""One controller, classical or learned, on one scenario: ``attitude-rl evaluate`` and the runs of ``paper`` and
+``campaign``. A controller is named by a classical kind (``pd``, ``pd-fdir``, ``pd-oracle``), by a shipped
+policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: ``policies/NAME.zip``) or by a policy file path."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from attitude_rl.config.scenario import Scenario
+from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
+from attitude_rl.experiments.simulate import run_closed_loop
+
+POLICY_DIR = Path(__file__).resolve().parents[3] / "policies"
+LEARNED = ("ppo", "a2c", "td3", "td3hd")
+
+
+def controller_names() -> list[str]:
+    return [*CONTROLLER_MODES, *LEARNED]
+
+
+def policy_file(name: str) -> Path:
+    return POLICY_DIR / f"{name}.zip"
+
+
+def make_any_controller(name: str | Path, sc: Scenario):
+    """The controller called ``name`` for scenario ``sc`` (raises ``ValueError`` naming the allowed ones)."""
+    from attitude_rl.agents.controller import PolicyController
+
+    key = str(name)
+    if key in CONTROLLER_MODES:
+        return make_controller(sc, key)
+    if key in LEARNED:
+        return PolicyController.from_file(policy_file(key), sc, name=key)
+    p = Path(key)
+    if p.suffix == ".zip" or p.is_dir():
+        return PolicyController.from_file(p, sc)
+    raise ValueError(f"unknown controller {key!r}; allowed: {', '.join(controller_names())} or a policy file "
+                     "NAME.zip (with its NAME.json manifest)")
+
+
+def evaluate(name: str | Path, sc: Scenario, progress=None):
+    """Closed-loop run of controller ``name`` on ``sc``: a :class:`~attitude_rl.experiments.trajectory.Trajectory`."""
+    return run_closed_loop(sc, make_any_controller(name, sc), progress=progress)

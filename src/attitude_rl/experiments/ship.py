@@ -1,0 +1,61 @@
+"""``attitude-rl ship``: evaluate every seed's training run of one algorithm on the paper scenario, copy the best
+one's policy to ``policies/ALGO.zip`` and write ``policies/ALGO.json``: the training manifest of that run (its
+exact ``attitude-rl train`` command, config, seed, steps, wall time, library versions) plus every seed's
+evaluation (the spread that ``attitude-rl paper`` reports) and the commands that retrain all seeds.
+
+Selection: the lowest post-fault RMS pointing error on the full paper scenario. Choosing on the scenario that is
+also reported favours the shipped seed; the seeds' mean and spread, reported next to it, are not selected.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+from attitude_rl.agents.controller import PolicyController, load_policy
+from attitude_rl.analysis.metrics import summarize
+from attitude_rl.experiments.evaluate import POLICY_DIR
+from attitude_rl.experiments.simulate import run_closed_loop
+
+SELECTION = "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)"
+
+
+def _safe(d: dict) -> dict:
+    return {k: (None if isinstance(v, float) and math.isnan(v) else
+                (("inf" if v > 0 else "-inf") if isinstance(v, float) and math.isinf(v) else v)) for k, v in d.items()}
+
+
+def evaluate_run(run: Path, sc) -> dict:
+    """Paper-scenario metrics of the final policy of training run folder ``run``."""
+    model, manifest = load_policy(run)
+    tr = run_closed_loop(sc, PolicyController(model, manifest, sc, name=manifest["algo"]))
+    w = sc.wheels
+    s = summarize(tr, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2 * np.pi / 60)
+    return {"run": str(run), "seed": manifest["seed"], "command": manifest["command"], "steps": manifest["steps"],
+            "wall_time_s": manifest["wall_time_s"], "metrics": _safe(s.as_dict())}
+
+
+def _key(m: dict) -> float:
+    v = m["metrics"].get("rms_post_deg")
+    return float("inf") if v in (None, "inf") else float(v)
+
+
+def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
+    evals = [evaluate_run(Path(r), sc) for r in runs]
+    for e, r in zip(evals, runs, strict=True):
+        man = json.loads((Path(r) / "manifest.json").read_text())
+        if man["algo"] != algo:
+            raise ValueError(f"{r}: a {man['algo']} run, not {algo}")
+    best_i = int(np.argmin([_key(e) for e in evals]))
+    best = Path(runs[best_i])
+    manifest = json.loads((best / "manifest.json").read_text())
+    manifest.update({"name": algo, "selection": SELECTION, "paper_metrics": evals[best_i]["metrics"],
+                     "seeds": evals, "retrain": [e["command"] for e in evals]})
+    policies.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(best / "model.zip", policies / f"{algo}.zip")
+    (policies / f"{algo}.json").write_text(json.dumps(manifest, indent=2, default=str))
+    return manifest

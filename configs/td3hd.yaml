@@ -3,7 +3,7 @@
 # paper leaves open (docs/td3hd.md): one hidden layer of 256 per wheel sub-network, critics 256-256, rounds of
 # 100 environment steps followed by 100 gradient steps (Algorithm 1), gamma 0.99, tau 0.005, exploration noise 0.1.
 # Task settings shared by the four shipped policies (docs/envs.md, "Training settings of the shipped
-# policies"): fine_pointing reward (the paper's reward has no gradient below 0.25 deg), cubic action map (torque
+# policies"): residual actions over the fault-unaware PD (+- 0.25 of the torque limit), fine_pointing reward (the paper's reward has no gradient below 0.25 deg), cubic action map (torque
 # resolution near zero), Basilisk rwNullSpace damping on the action layer (a per-wheel policy leaves a null-space
 # torque that saturates the wheels over 8000 s), initial errors log-uniform in [0.01, 60] deg (the paper
 # scenario starts 37 deg off; fine pointing is trained as much as slewing).
@@ -14,6 +14,8 @@ env:
   redistribution: true
   reward: {kind: fine_pointing}
   action_map: cubic
+  action_mode: residual
+  residual_scale: 0.25
   null_space_gain_nms: 2.0e-5
   observation: {features: [wheel_availability]}
   episode: {fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
@@ -31,4 +33,4 @@ hyperparameters:
 policy: {actor: [256], critic: [256, 256]}
 her: {enabled: true, n_sampled_goal: 4, goal_selection_strategy: future}
 dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot}
-training: {steps: 60000, checkpoint_every: 10000, eval_every: 20000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, eval_duration_s: 8000, action_noise_std: 0.1}

@@ -26,7 +26,7 @@ from attitude_rl.control.sensors import Measurement
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
 from attitude_rl.envs.redistribution import ActionLayer
-from attitude_rl.envs.task import build_observation
+from attitude_rl.envs.task import build_observation, residual_gains
 
 RPM = 2.0 * np.pi / 60.0
 
@@ -93,7 +93,8 @@ class PolicyController:
         self.backup = list(w.backup)
         self.guidance = InertialGuidance.from_scenario(self.sc)
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.sc.env.redistribution,
-                                        self.sc.env.null_space_gain_nms, self.sc.env.action_map)
+                                        self.sc.env.null_space_gain_nms, self.sc.env.action_map,
+                                        residual_pd=residual_gains(self.sc), residual_scale=self.sc.env.residual_scale)
         c = self.sc.controller.fdir
         self.fdir = WheelFaultDetector(w.gs_B, w.per_wheel("js_kgm2"), self.max_speed_rads,
                                        min_torque_nm=w.per_wheel("min_torque_nm"),
@@ -144,7 +145,10 @@ class PolicyController:
         for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega):
             backup = self.backup[0] if self.sc.env.redistribution and self.backup and not self.detections else None
             self.detections.append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
-        a, u = self.action_layer(self._act(self.observe(m)).reshape(1, -1), self.fdir.failed, m.Omega[None])
+        obs = self.observe(m)
+        err = self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
+        a, u = self.action_layer(self._act(obs).reshape(1, -1), self.fdir.failed, m.Omega[None], err.sigma_BR[None],
+                                 np.asarray(m.omega_BN_B, float)[None])
         self.fdir.commanded(u)
         u = u[0].astype(float)
         self.prev_action = a

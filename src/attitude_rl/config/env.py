@@ -75,6 +75,11 @@ class EnvConfig(_Strict):
     null_space_gain_nms: Annotated[float, Field(ge=0)] = 0.0
     # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (a^3: resolution near zero)
     action_map: Literal["linear", "cubic"] = "linear"
+    # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
+    # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
+    # mapped action (residual RL, docs/envs.md)
+    action_mode: Literal["direct", "residual"] = "direct"
+    residual_scale: Annotated[float, Field(gt=0, le=2)] = 0.25
 
     @model_validator(mode="after")
     def _fault_window(self):

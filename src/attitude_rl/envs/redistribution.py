@@ -40,7 +40,8 @@ def apply_redistribution(action: np.ndarray, lam: np.ndarray) -> np.ndarray:
 class ActionLayer:
     """Flight software between a policy and the wheels, the same in the envs and in
     :class:`~attitude_rl.agents.controller.PolicyController`: normalised actions -> the action map (``linear``:
-    the paper's, or ``cubic``: ``a^3``, fine torque resolution near zero) -> eq. 7 redistribution (if on,
+    the paper's, or ``cubic``: ``a^3``, fine torque resolution near zero) -> (``residual`` mode: ``a_pd +
+    residual_scale * a`` with ``a_pd`` the fault-unaware PD's normalised torques) -> eq. 7 redistribution (if on,
     from the FDIR flags) -> torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk ``rwNullSpace``,
     :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels the layer uses ->
     clipped to the torque limits.
@@ -50,7 +51,8 @@ class ActionLayer:
     """
 
     def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
-                 action_map: str = "linear"):
+                 action_map: str = "linear", residual_pd: tuple[float, float] | None = None,
+                 residual_scale: float = 0.25):
         from attitude_rl.control.null_space import NullSpaceDamping
 
         self.max_torque_nm = np.asarray(max_torque_nm, float)
@@ -63,11 +65,26 @@ class ActionLayer:
         self.nominal = np.ones(n, bool)
         self.nominal[self.backup] = False
         self.null = NullSpaceDamping(gs_B, null_space_gain_nms) if null_space_gain_nms > 0 else None
+        self.residual_pd, self.residual_scale = residual_pd, float(residual_scale)
+        if residual_pd is not None:  # u = M Lr: rwMotorTorque's minimum-norm allocation over the nominal wheels
+            G = np.asarray(gs_B, float)[self.nominal].T
+            self._alloc = np.zeros((n, 3))
+            self._alloc[self.nominal] = -G.T @ np.linalg.inv(G @ G.T)
 
-    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray):
+    def pd_action(self, sigma_BR: np.ndarray, omega_BN_B: np.ndarray) -> np.ndarray:
+        """The fault-unaware PD's normalised wheel torques: ``Lr = -K sigma_BR - P omega`` (mrpFeedback for an
+        inertial target, no integral), allocated over the nominal wheels, saturated."""
+        K, P = self.residual_pd
+        Lr = -(K * np.atleast_2d(sigma_BR) + P * np.atleast_2d(omega_BN_B))
+        u = np.clip(Lr @ self._alloc.T, -self.max_torque_nm, self.max_torque_nm)
+        return (u / self.max_torque_nm).astype(np.float32)
+
+    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, sigma_BR=None, omega_BN_B=None):
         a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
         if self.cubic:
             a = a * a * a
+        if self.residual_pd is not None:
+            a = np.clip(self.pd_action(sigma_BR, omega_BN_B) + np.float32(self.residual_scale) * a, -1.0, 1.0)
         if self.redistribution:
             lam = redistribution_weights(failed, self.backup)
             a = apply_redistribution(a, lam)

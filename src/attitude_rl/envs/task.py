@@ -20,6 +20,11 @@ from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 RPM = 2.0 * np.pi / 60.0
 
 
+def residual_gains(sc: Scenario) -> tuple[float, float] | None:
+    """``(K, P)`` of the residual-mode base PD (the scenario's controller gains), None in direct mode."""
+    return (sc.controller.K_nm, sc.controller.P_nms) if sc.env.action_mode == "residual" else None
+
+
 class AttitudeTask:
     """:param scenario: plant, faults, timing and the ``env`` section; :param n: spacecraft;
     :param backend: ``"numba"`` (the project's truth model) or ``"basilisk"`` (n = 1 only)."""
@@ -47,7 +52,8 @@ class AttitudeTask:
                                        threshold_nm=c.threshold_nm, relative=c.relative,
                                        persistence_s=c.persistence_s, n=n)
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.cfg.redistribution,
-                                        self.cfg.null_space_gain_nms, self.cfg.action_map)
+                                        self.cfg.null_space_gain_nms, self.cfg.action_map,
+                                        residual_pd=residual_gains(sc), residual_scale=self.cfg.residual_scale)
         self.period_s = sc.simulation.control_period_s
         self.sigma_RN = np.zeros((n, 3))
         self.steps = np.zeros(n, np.int64)
@@ -122,7 +128,7 @@ class AttitudeTask:
     def step(self, action: np.ndarray):
         """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
         a, u = self.action_layer(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), self.fdir.failed,
-                                 self._Omega)
+                                 self._Omega, self._sigma_BR, self._omega)
         self.fdir.commanded(u)
         if self.plant is not None:
             self.plant.advance(u)

@@ -1,0 +1,80 @@
+"""Monte Carlo campaigns: case draws, statistics, Ray execution and resume."""
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from conftest import ROOT
+from typer.testing import CliRunner
+
+from attitude_rl.cli import app
+from attitude_rl.experiments.campaign import (CampaignMismatch, CampaignSpec, bootstrap_mean_ci, case_scenario,
+                                              draw_case, run_campaign, summarize_campaign, wilson_interval)
+
+SLEW = str(ROOT / "scenarios" / "fault-mid-slew-30.yaml")
+RW1 = str(ROOT / "scenarios" / "rw1-fault.yaml")
+
+
+def test_wilson_interval_known_values():
+    lo, hi = wilson_interval(0, 10)
+    assert lo == pytest.approx(0.0, abs=1e-12) and hi == pytest.approx(0.2775, abs=1e-4)
+    lo, hi = wilson_interval(5, 10)
+    assert lo == pytest.approx(0.2366, abs=1e-4) and hi == pytest.approx(0.7634, abs=1e-4)
+    assert all(math.isnan(v) for v in wilson_interval(0, 0))
+
+
+def test_bootstrap_interval_covers_the_mean_and_shrinks():
+    rng = np.random.default_rng(0)
+    small, big = rng.lognormal(0, 1, 20), rng.lognormal(0, 1, 2000)
+    m, lo, hi = bootstrap_mean_ci(small)
+    assert lo < m < hi
+    m2, lo2, hi2 = bootstrap_mean_ci(big)
+    assert hi2 - lo2 < hi - lo and lo2 < np.exp(0.5) < hi2  # true mean of lognormal(0, 1)
+    assert bootstrap_mean_ci([float("inf"), 1.0, 3.0])[0] == 2.0
+
+
+def test_cases_are_deterministic_and_keep_the_slew_at_the_fault():
+    spec = CampaignSpec(("pd",), (SLEW, RW1), (0, 1), runs=6, duration_s=1000.0)
+    a = [draw_case(spec, k) for k in range(6)]
+    assert a == [draw_case(spec, k) for k in range(6)]
+    assert len({c.fault.kind for c in a} | {draw_case(spec, k).fault.kind for k in range(6, 40)}) == 4
+    c = a[0]
+    assert c.scenario_file == SLEW and 300.0 <= c.fault.start_s <= 600.0
+    sc = case_scenario(c)
+    assert sc.faults == [c.fault] and sc.simulation.duration_s == 1000.0
+    assert sc.target.schedule[0].t_s == c.fault.start_s  # the re-target moved with the fault
+    angle = np.degrees(4 * np.arctan(np.linalg.norm(sc.initial.sigma_BN)))
+    assert angle == pytest.approx(c.initial_angle_deg)
+
+
+def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
+    spec = CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=3, duration_s=400.0)
+    out = tmp_path / "c"
+    rows = run_campaign(spec, out)
+    assert len(rows) == 6 and {r["controller"] for r in rows} == {"pd", "pd-fdir"}
+    path = out / "campaign.csv"
+    lines = path.read_text().splitlines()
+    path.write_text("\n".join(lines[:3]) + "\n")  # as if interrupted after two runs
+    calls = []
+    rows2 = run_campaign(spec, out, progress=lambda done, total: calls.append((done, total)))
+    assert calls[0] == (2, 6) and calls[-1] == (6, 6)  # two were kept, four computed
+    with path.open() as fh:
+        again = list(csv.DictReader(fh))
+    key = lambda r: (r["case"], r["controller"])  # noqa: E731
+    first = {key(r): r for r in rows}
+    for r in again:  # the recomputed runs equal the first ones (deterministic cases)
+        assert r["rms_post_deg"] == str(first[key(r)]["rms_post_deg"])
+    assert len(rows2) == 6
+    table = summarize_campaign(rows2, ["pd", "pd-fdir"])
+    assert [t["runs"] for t in table] == [3, 3]
+    assert all(0.0 <= t["success_rate"] <= 1.0 for t in table)
+    with pytest.raises(CampaignMismatch, match="runs"):
+        run_campaign(CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=4, duration_s=400.0), out)
+
+
+def test_campaign_cli_bad_input():
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd,lqr", "--scenarios", SLEW])
+    assert res.exit_code == 2 and "lqr" in res.output
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", str(ROOT / "nope.yaml")])
+    assert res.exit_code == 2 and "nope.yaml" in res.output

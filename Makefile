@@ -1,5 +1,5 @@
 # Two commands do everything on a fresh machine (they create .venv and install on first use):
-#   make run    - the main job (for now: the paper scenario with the classical controllers)
+#   make run    - the main job: attitude-rl paper (the paper's comparison with the shipped policies) -> out/paper
 #   make test   - the test suite, Basilisk cross-validation included
 PY ?= python3
 VENV := .venv
@@ -16,10 +16,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 run: $(STAMP)
-	mkdir -p out
-	$(BIN)/attitude-rl simulate scenarios/paper.yaml --controller pd --csv out/paper-pd.csv --plot out/paper-pd.png
-	$(BIN)/attitude-rl simulate scenarios/paper.yaml --controller pd-fdir --csv out/paper-pd-fdir.csv --plot out/paper-pd-fdir.png
-	$(BIN)/attitude-rl simulate scenarios/paper.yaml --controller pd-oracle --csv out/paper-pd-oracle.csv --plot out/paper-pd-oracle.png
+	$(BIN)/attitude-rl paper --out out/paper
 
 test: $(STAMP)
 	ATTITUDE_RL_REQUIRE_BASILISK=1 $(BIN)/python -m pytest

@@ -9,8 +9,16 @@ from conftest import ROOT
 from typer.testing import CliRunner
 
 from attitude_rl.cli import app
-from attitude_rl.experiments.campaign import (CampaignMismatch, CampaignSpec, bootstrap_mean_ci, case_scenario,
-                                              draw_case, run_campaign, summarize_campaign, wilson_interval)
+from attitude_rl.experiments.campaign import (
+    CampaignMismatch,
+    CampaignSpec,
+    bootstrap_mean_ci,
+    case_scenario,
+    draw_case,
+    run_campaign,
+    summarize_campaign,
+    wilson_interval,
+)
 
 SLEW = str(ROOT / "scenarios" / "fault-mid-slew-30.yaml")
 RW1 = str(ROOT / "scenarios" / "rw1-fault.yaml")

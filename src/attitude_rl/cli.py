@@ -224,8 +224,13 @@ def campaign(
                                            help="success: below 0.25 deg within this time after the fault, held"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.experiments.campaign import (CampaignMismatch, CampaignSpec, plot_campaign, run_campaign,
-                                                  summarize_campaign)
+    from attitude_rl.experiments.campaign import (
+        CampaignMismatch,
+        CampaignSpec,
+        plot_campaign,
+        run_campaign,
+        summarize_campaign,
+    )
     from attitude_rl.experiments.evaluate import LEARNED, controller_names, policy_file
 
     ctrls = _split(controllers)
@@ -311,7 +316,7 @@ def paper(
         task = bar.add_task(f"{sc.name}: {len(names)} controllers, {sc.simulation.duration_s:g} s", total=2)
         results = run_paper(quick)
         bar.update(task, advance=1, description="figures and report")
-        paths = write_outputs(results, out, sc, quick)
+        write_outputs(results, out, sc, quick)
         bar.update(task, advance=1)
     table = paper_table(results, title=f"{sc.name}, {sc.simulation.duration_s:g} s")
     console.print(table)

@@ -45,11 +45,11 @@ def _key(m: dict) -> float:
 
 
 def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
-    evals = [evaluate_run(Path(r), sc) for r in runs]
-    for e, r in zip(evals, runs, strict=True):
+    for r in runs:
         man = json.loads((Path(r) / "manifest.json").read_text())
         if man["algo"] != algo:
             raise ValueError(f"{r}: a {man['algo']} run, not {algo}")
+    evals = [evaluate_run(Path(r), sc) for r in runs]
     best_i = int(np.argmin([_key(e) for e in evals]))
     best = Path(runs[best_i])
     manifest = json.loads((best / "manifest.json").read_text())

@@ -1,0 +1,132 @@
+"""The shipped policies, `attitude-rl paper` and `attitude-rl evaluate` end to end."""
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT
+from typer.testing import CliRunner
+
+from attitude_rl.cli import app
+from attitude_rl.config import load_scenario
+from attitude_rl.config.train import load_train_config
+from attitude_rl.experiments.evaluate import LEARNED, policy_file
+from attitude_rl.experiments.ship import evaluate_run
+
+PAPER = ROOT / "scenarios" / "paper.yaml"
+SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]
+               + [f"{p}_{i}" for p in ("u_cmd", "u_app", "Omega") for i in range(4)])
+
+
+@pytest.mark.parametrize("algo", LEARNED)
+def test_shipped_policy_and_manifest(algo):
+    zip_path = policy_file(algo)
+    assert zip_path.exists(), f"{zip_path} is not shipped"
+    assert zip_path.stat().st_size < 5_000_000
+    man = json.loads(zip_path.with_suffix(".json").read_text())
+    assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
+    # the listed command used the committed config, unchanged since
+    assert man["config"] == load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
+    assert man["num_timesteps"] == man["steps"] == man["config"]["training"]["steps"]
+    assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
+    seeds = man["seeds"]
+    assert len({s["seed"] for s in seeds}) >= 3 and man["seed"] in {s["seed"] for s in seeds}
+    best = min(s["metrics"]["rms_post_deg"] for s in seeds)
+    assert man["paper_metrics"]["rms_post_deg"] == best
+
+
+def test_shipped_td3hd_reproduces_its_manifest_metrics():
+    """Flying the shipped file on the paper scenario gives exactly the metrics its manifest lists."""
+    man = json.loads(policy_file("td3hd").with_suffix(".json").read_text())
+    got = evaluate_run(policy_file("td3hd"), load_scenario(PAPER))["metrics"]
+    for k in ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms"):
+        assert got[k] == pytest.approx(man["paper_metrics"][k], rel=1e-9), k
+
+
+def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
+    out = tmp_path / "paper"
+    res = CliRunner().invoke(app, ["paper", "--quick", "--out", str(out)], env={"COLUMNS": "250"})
+    assert res.exit_code == 0, res.output
+    names = ["pd", "pd-fdir", *LEARNED]
+    for n in names:
+        assert n in res.output
+        for fig in ("error_metrics", "torque_history"):
+            assert (out / f"{n}_{fig}.png").stat().st_size > 10_000
+    assert (out / "comparison_error_angle.png").stat().st_size > 10_000
+    with (out / "metrics.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [r["controller"] for r in rows] == names
+    assert {"rms_pre_deg", "rms_post_deg", "settle_post_s", "steady_state_deg", "effort_nms",
+            "peak_wheel_speed_rpm", "saturated_fraction", "seeds_rms_post_mean_deg", "n_seeds"} <= set(rows[0])
+    for r in rows:
+        assert math.isfinite(float(r["rms_post_deg"]))
+        assert (r["n_seeds"] == "") == (r["controller"] in ("pd", "pd-fdir"))
+    doc = json.loads((out / "metrics.json").read_text())
+    assert doc["quick"] is True and len(doc["controllers"]) == 6
+    html = (out / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 2 * len(names) + 1
+    assert "paper-rw0-fault" in html and '"seeds"' in html and "src=\"http" not in html
+
+
+def _other_plant(tmp_path):
+    """Other inertia (with products), gains and fault than the training scenario."""
+    data = yaml.safe_load(PAPER.read_text())
+    data["spacecraft"]["inertia_kgm2"] = [[0.40, 0.01, 0.0], [0.01, 0.33, 0.0], [0.0, 0.0, 0.22]]
+    data["controller"].update(K_nm=0.015, P_nms=0.06)
+    data["faults"] = [{"wheel": 2, "kind": "degraded", "factor": 0.3, "start_s": 150.0}]
+    data["simulation"]["duration_s"] = 400.0
+    path = tmp_path / "other.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+@pytest.mark.parametrize("controller", [*LEARNED, "pd-fdir"])
+def test_evaluate_any_controller_on_another_plant(tmp_path, controller):
+    out_csv = tmp_path / "run.csv"
+    res = CliRunner().invoke(app, ["evaluate", "--controller", controller, "--scenario", str(_other_plant(tmp_path)),
+                                   "--csv", str(out_csv), "--plot", str(tmp_path / "run.png")],
+                             env={"COLUMNS": "200"})
+    assert res.exit_code == 0, res.output
+    assert "RMS post" in res.output and controller in res.output
+    with out_csv.open() as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == SIM_COLUMNS and len(rows) == 402
+    err = np.array([float(r[7]) for r in rows[1:]])
+    assert np.all(np.isfinite(err))
+
+
+def test_evaluate_policy_file_path_and_bad_names(tmp_path):
+    res = CliRunner().invoke(app, ["evaluate", "-c", str(policy_file("td3")), "-s", str(_other_plant(tmp_path))])
+    assert res.exit_code == 0, res.output
+    res = CliRunner().invoke(app, ["evaluate", "-c", "lqr", "-s", str(PAPER)])
+    assert res.exit_code == 2 and "allowed" in res.output
+    res = CliRunner().invoke(app, ["evaluate", "-c", str(tmp_path / "none.zip"), "-s", str(PAPER)])
+    assert res.exit_code == 2 and "no such policy" in res.output
+
+
+def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
+    from attitude_rl.config.train import TrainConfig
+    from attitude_rl.experiments.ship import ship
+    from attitude_rl.experiments.train import run_training
+
+    cfg = TrainConfig(algo="td3", scenario=str(PAPER), env={"action_mode": "residual"},
+                      hyperparameters={"learning_starts": 100, "buffer_size": 1000, "batch_size": 32},
+                      policy={"actor": [16], "critic": [16, 16]},
+                      training={"steps": 200, "checkpoint_every": 100, "eval_every": 1000, "eval_duration_s": 20})
+    runs = []
+    for seed in (0, 1):
+        run_training(cfg, tmp_path / f"s{seed}", seed=seed, progress=False)
+        runs.append(tmp_path / f"s{seed}")
+    sc = load_scenario(PAPER)
+    sc = sc.model_copy(update={"faults": [sc.faults[0].model_copy(update={"start_s": 50.0})],
+                               "simulation": sc.simulation.model_copy(update={"duration_s": 150.0})})
+    man = ship("td3", runs, sc, policies=tmp_path / "policies")
+    rms = [s["metrics"]["rms_post_deg"] for s in man["seeds"]]
+    assert [s["seed"] for s in man["seeds"]] == [0, 1] and man["seed"] == int(np.argmin(rms))
+    assert man["paper_metrics"]["rms_post_deg"] == min(rms)
+    assert (tmp_path / "policies" / "td3.zip").read_bytes() == (runs[man["seed"]] / "model.zip").read_bytes()
+    with pytest.raises(ValueError, match="not td3hd"):
+        ship("td3hd", runs, sc, policies=tmp_path / "policies")

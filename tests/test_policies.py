@@ -149,3 +149,16 @@ def test_log_uniform_initial_errors_and_rates():
     assert abs(np.median(np.log(ang)) - 0.5 * (np.log(0.01) + np.log(60.0))) < 0.3  # log-uniform median
     rate = np.degrees(np.abs([e.omega_BN_B for e in eps])).max(axis=1)
     assert np.all(rate <= 0.2 * ang / 60.0 + 1e-12)
+
+
+def test_residual_mode_with_zero_action_is_the_fault_unaware_pd():
+    sc = load_scenario(PAPER)
+    sc = sc.model_copy(update={"faults": [sc.faults[0].model_copy(update={"start_s": 200.0})],
+                               "simulation": sc.simulation.model_copy(update={"duration_s": 400.0})})
+    pd = run_closed_loop(sc, "pd")
+    env = AttitudeEnv(scenario=sc, env={"action_mode": "residual", "episode": {"mode": "eval"},
+                                        "termination": {"max_rate_deg_s": 100.0}})
+    env.reset(seed=0)
+    e = [env.step(np.zeros(4, np.float32))[4]["error_deg"] for _ in range(400)]
+    np.testing.assert_allclose(e, pd.err_deg[1:], rtol=1e-6)  # the PD torque passes through float32 actions
+    assert pd.err_deg[300] > 2 * pd.err_deg[150]  # the fault at 200 s is in the compared window

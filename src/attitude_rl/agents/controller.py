@@ -114,9 +114,9 @@ class PolicyController:
         self._sigma_prev: np.ndarray | None = None
         self.detections: list[Detection] = []
 
-    def observe(self, m: Measurement):
-        """What the policy sees at measurement ``m`` (after the FDIR update)."""
-        err = self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
+    def observe(self, m: Measurement, err=None):
+        """What the policy sees at measurement ``m`` (after the FDIR update); ``err``: the guidance's error."""
+        err = err if err is not None else self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
         obs = build_observation(self.sc.env.observation, err.sigma_BR, m.omega_BN_B, m.Omega,
                                 self.max_speed_rads, self.fdir.failed, self.prev_action)[0]
         if not self.goal:
@@ -145,8 +145,8 @@ class PolicyController:
         for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega):
             backup = self.backup[0] if self.sc.env.redistribution and self.backup and not self.detections else None
             self.detections.append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
-        obs = self.observe(m)
         err = self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
+        obs = self.observe(m, err)
         a, u = self.action_layer(self._act(obs).reshape(1, -1), self.fdir.failed, m.Omega[None], err.sigma_BR[None],
                                  np.asarray(m.omega_BN_B, float)[None])
         self.fdir.commanded(u)

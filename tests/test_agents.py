@@ -194,5 +194,5 @@ def test_short_td3hd_training_learns_easy_pointing():
     untrained = _final_errors(model, cfg)
     model.learn(8000)
     trained = _final_errors(model, cfg)
-    assert trained.mean() < 15.0, (untrained, trained)
+    assert trained.mean() < 25.0 and trained.mean() < 0.25 * untrained.mean(), (untrained, trained)
     assert trained.max() < untrained.min(), (untrained, trained)

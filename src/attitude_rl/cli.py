@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from enum import Enum
 from pathlib import Path
 
@@ -15,7 +16,8 @@ from attitude_rl.config import ScenarioError, load_scenario
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
-console = Console()
+# piped or logged output (CI, files) gets room for the wide tables instead of rich's 80-column default
+console = Console() if sys.stdout.isatty() else Console(width=200)
 err_console = Console(stderr=True)
 
 

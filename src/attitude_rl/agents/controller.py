@@ -95,6 +95,8 @@ class PolicyController:
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.sc.env.redistribution,
                                         self.sc.env.null_space_gain_nms, self.sc.env.action_map,
                                         residual_pd=residual_gains(self.sc), residual_scale=self.sc.env.residual_scale)
+        # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
+        self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
         c = self.sc.controller.fdir
         self.fdir = WheelFaultDetector(w.gs_B, w.per_wheel("js_kgm2"), self.max_speed_rads,
                                        min_torque_nm=w.per_wheel("min_torque_nm"),
@@ -142,7 +144,7 @@ class PolicyController:
         return a.astype(np.float32)
 
     def predict(self, m: Measurement, state=None, episode_start=None, deterministic: bool = True):
-        for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega):
+        for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega) if self.uses_fdir else ():
             backup = self.backup[0] if self.sc.env.redistribution and self.backup and not self.detections else None
             self.detections.append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
         err = self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)

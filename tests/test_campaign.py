@@ -63,7 +63,7 @@ def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
     assert len(rows) == 6 and {r["controller"] for r in rows} == {"pd", "pd-fdir"}
     path = out / "campaign.csv"
     lines = path.read_text().splitlines()
-    path.write_text("\n".join(lines[:3]) + "\n")  # as if interrupted after two runs
+    path.write_text("\n".join(lines[:3]) + "\n" + lines[3][:25])  # interrupted after two runs, in a third's row
     calls = []
     rows2 = run_campaign(spec, out, progress=lambda done, total: calls.append((done, total)))
     assert calls[0] == (2, 6) and calls[-1] == (6, 6)  # two were kept, four computed

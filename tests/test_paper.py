@@ -68,7 +68,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     assert doc["quick"] is True and len(doc["controllers"]) == 6
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 2 * len(names) + 1
-    assert "paper-rw0-fault" in html and '"seeds"' in html and "src=\"http" not in html
+    assert "paper-rw0-fault" in html and "&quot;seeds&quot;" in html and "src=\"http" not in html
 
 
 def _other_plant(tmp_path):

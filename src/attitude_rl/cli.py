@@ -260,6 +260,10 @@ def campaign(
                                 progress=lambda done, total: bar.update(task, completed=done, total=total))
         except CampaignMismatch as exc:
             _fail(str(exc))
+        except KeyboardInterrupt:
+            err_console.print(f"[yellow]interrupted[/]: finished runs are in {out / 'campaign.csv'}; rerun the same "
+                              "command to resume", highlight=False)
+            raise typer.Exit(code=130) from None
     summary = summarize_campaign(rows, ctrls)
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
     for col in ("controller", "runs", "success rate [95% CI]", "RMS post mean [95% CI] (deg)",

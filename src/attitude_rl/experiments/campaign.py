@@ -137,10 +137,19 @@ def run_case(case: Case, controller: str, success_window_s: float) -> dict:
 
 
 def read_done(path: Path) -> list[dict]:
+    """The finished rows of ``campaign.csv``; a row cut short by an interruption is dropped (and the file
+    rewritten without it), so that run is computed again."""
     if not path.exists():
         return []
     with path.open(newline="") as fh:
-        return list(csv.DictReader(fh))
+        rows = list(csv.DictReader(fh))
+    complete = [r for r in rows if r.get("wall_s") not in (None, "") and None not in r]
+    if len(complete) != len(rows):
+        with path.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=COLUMNS)
+            w.writeheader()
+            w.writerows(complete)
+    return complete
 
 
 class CampaignMismatch(ValueError):

@@ -28,8 +28,12 @@ def test_shipped_policy_and_manifest(algo):
     assert zip_path.stat().st_size < 5_000_000
     man = json.loads(zip_path.with_suffix(".json").read_text())
     assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
-    # the listed command used the committed config, unchanged since
-    assert man["config"] == load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
+    # the listed command used the committed config, unchanged since (the scenario path was resolved on the
+    # training machine)
+    cfg = dict(man["config"])
+    committed = load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
+    assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
+    assert cfg == committed
     assert man["num_timesteps"] == man["steps"] == man["config"]["training"]["steps"]
     assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
     seeds = man["seeds"]

@@ -57,6 +57,14 @@ def _fail(message: str) -> None:
     raise typer.Exit(code=2)
 
 
+def _load(path):
+    """The scenario file at ``path``, or exit 2 with the file, key and allowed values."""
+    try:
+        return load_scenario(path)
+    except ScenarioError as exc:
+        _fail(str(exc))
+
+
 @app.command()
 def simulate(
     scenario: Path = typer.Argument(..., help="scenario YAML file"),
@@ -66,25 +74,14 @@ def simulate(
     plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
 ) -> None:
     """Run SCENARIO in closed loop with a classical controller; print the pointing summary."""
-    try:
-        sc = load_scenario(scenario)
-    except ScenarioError as exc:
-        _fail(str(exc))
+    sc = _load(scenario)
     _run_and_report(sc, controller.value if controller is not None else sc.controller.kind, csv, plot)
-
-
-def _limits(sc):
-    import numpy as np
-
-    w = sc.wheels
-    return w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0
 
 
 def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None) -> None:
     from attitude_rl.agents.controller import PolicyError
-    from attitude_rl.analysis.metrics import summarize
     from attitude_rl.dynamics.plant import SimulationDiverged
-    from attitude_rl.experiments.evaluate import make_any_controller
+    from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
     from attitude_rl.experiments.simulate import run_closed_loop
 
     try:
@@ -100,7 +97,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None) -> None:
             traj = run_closed_loop(sc, ctrl, progress=lambda t: bar.update(task, completed=t))
         except SimulationDiverged as exc:
             _fail(str(exc))
-    s = summarize(traj, *_limits(sc))
+    s = summarize_run(traj, sc)
     console.print(summary_table([s], title=f"{sc.name}: {name}, {duration:g} s"))
     for ev in traj.events:
         backup = f", backup RW{ev['backup']} activated" if ev["backup"] is not None else ""
@@ -125,10 +122,7 @@ def evaluate(
     plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
 ) -> None:
     """Run one controller, classical or learned, on SCENARIO; same summary and CSV columns as simulate."""
-    try:
-        sc = load_scenario(scenario)
-    except ScenarioError as exc:
-        _fail(str(exc))
+    sc = _load(scenario)
     _run_and_report(sc, controller, csv, plot)
 
 
@@ -232,6 +226,7 @@ def campaign(
         plot_campaign,
         run_campaign,
         summarize_campaign,
+        write_summary,
     )
     from attitude_rl.experiments.evaluate import LEARNED, controller_names, policy_file
 
@@ -243,10 +238,7 @@ def campaign(
         if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".zip") and not Path(c).exists()):
             _fail(f"--controllers: no policy file for {c!r}")
     for f in files:
-        try:
-            load_scenario(f)
-        except ScenarioError as exc:
-            _fail(str(exc))
+        _load(f)
     try:
         seed_list = tuple(int(s) for s in _split(seeds))
     except ValueError:
@@ -276,12 +268,7 @@ def campaign(
                       f"{_fmt(s['max_post_mean_deg'])} [{_fmt(s['max_post_ci_low'])}, {_fmt(s['max_post_ci_high'])}]",
                       _fmt(s["effort_mean_nms"]), _fmt(s["settle_post_median_s"]), str(s["diverged"]))
     console.print(table)
-    import csv as _csv
-
-    with (out / "campaign_summary.csv").open("w", newline="") as fh:
-        w = _csv.DictWriter(fh, fieldnames=list(summary[0]))
-        w.writeheader()
-        w.writerows(summary)
+    write_summary(summary, out / "campaign_summary.csv")
     fig = plot_campaign(rows, ctrls, out / "campaign.png", success_window_s)
     console.print(f"written: {out / 'campaign.csv'}, {out / 'campaign_summary.csv'}, {fig}")
 

@@ -97,12 +97,7 @@ class PolicyController:
                                         residual_pd=residual_gains(self.sc), residual_scale=self.sc.env.residual_scale)
         # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
         self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
-        c = self.sc.controller.fdir
-        self.fdir = WheelFaultDetector(w.gs_B, w.per_wheel("js_kgm2"), self.max_speed_rads,
-                                       min_torque_nm=w.per_wheel("min_torque_nm"),
-                                       coulomb_nm=w.friction.coulomb_nm, viscous_nms=w.friction.viscous_nms,
-                                       threshold_nm=c.threshold_nm, relative=c.relative,
-                                       persistence_s=c.persistence_s)
+        self.fdir = WheelFaultDetector.from_scenario(self.sc)
         self.reset()
 
     @classmethod

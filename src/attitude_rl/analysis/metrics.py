@@ -62,6 +62,13 @@ class PointingSummary:
         return asdict(self)
 
 
+def json_safe(x):
+    """``x`` for JSON: NaN -> None, +-inf -> "inf" / "-inf" (a run that never settles), anything else as is."""
+    if isinstance(x, float) and not np.isfinite(x):
+        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
+    return x
+
+
 def control_effort_nms(t_s: np.ndarray, u_app: np.ndarray) -> float:
     """``int sum_i |u_i| dt`` with ``u_app[k]`` the torque held over the interval ending at ``t_s[k]``."""
     dt = np.diff(t_s)

@@ -20,8 +20,6 @@ from attitude_rl.control.guidance import InertialGuidance
 from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.control.sensors import Measurement
 
-RPM = 2.0 * np.pi / 60.0
-
 
 class PDController:
     """MRP feedback PD + minimum-norm allocation with a fault-handling mode (``none``, ``fdir``, ``oracle``)."""
@@ -38,12 +36,7 @@ class PDController:
         self.law = MrpFeedback(c.K_nm, c.P_nms, sc.spacecraft.inertia_kgm2, self.gs_B, w.per_wheel("js_kgm2"),
                                Ki=c.Ki, integral_limit=c.integral_limit)
         self.backup_initial = list(w.backup)
-        self.fdir = WheelFaultDetector(self.gs_B, w.per_wheel("js_kgm2"), w.per_wheel("max_speed_rpm") * RPM,
-                                       min_torque_nm=w.per_wheel("min_torque_nm"),
-                                       coulomb_nm=np.full(len(self.gs_B), w.friction.coulomb_nm),
-                                       viscous_nms=np.full(len(self.gs_B), w.friction.viscous_nms),
-                                       threshold_nm=c.fdir.threshold_nm, relative=c.fdir.relative,
-                                       persistence_s=c.fdir.persistence_s)
+        self.fdir = WheelFaultDetector.from_scenario(sc)
         # only the oracle is told the fault schedule
         self._oracle_faults = [(f.wheel, f.start_s, f.end_s) for f in sc.faults] if mode == "oracle" else []
         self.reset()

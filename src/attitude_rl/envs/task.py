@@ -45,12 +45,7 @@ class AttitudeTask:
         self.backup = list(w.backup)
         self.plant = SpacecraftPlant.from_scenario(sc, n=n) if backend == "numba" else None
         self._bsk = None
-        c = sc.controller.fdir
-        self.fdir = WheelFaultDetector(w.gs_B, w.per_wheel("js_kgm2"), self.max_speed_rads,
-                                       min_torque_nm=w.per_wheel("min_torque_nm"),
-                                       coulomb_nm=w.friction.coulomb_nm, viscous_nms=w.friction.viscous_nms,
-                                       threshold_nm=c.threshold_nm, relative=c.relative,
-                                       persistence_s=c.persistence_s, n=n)
+        self.fdir = WheelFaultDetector.from_scenario(sc, n=n)
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.cfg.redistribution,
                                         self.cfg.null_space_gain_nms, self.cfg.action_map,
                                         residual_pd=residual_gains(sc), residual_scale=self.cfg.residual_scale)

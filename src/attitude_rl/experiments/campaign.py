@@ -18,6 +18,7 @@ import json
 import math
 import time
 from dataclasses import asdict, dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +60,12 @@ class Case:
     duration_s: float
 
 
+@cache
+def _scenario(file: str) -> Scenario:
+    """Each scenario file parsed once per process (scenarios are frozen), not once per case."""
+    return load_scenario(file)
+
+
 def _fault_param(f: FaultConfig):
     return {"degraded": f.factor, "stuck_torque": f.torque_nm, "friction": f.coulomb_nm}.get(f.kind)
 
@@ -66,7 +73,7 @@ def _fault_param(f: FaultConfig):
 def draw_case(spec: CampaignSpec, k: int) -> Case:
     seed = spec.seeds[k % len(spec.seeds)]
     file = spec.scenarios[k % len(spec.scenarios)]
-    sc = load_scenario(file)
+    sc = _scenario(file)
     rng = np.random.default_rng([seed, k])
     duration = spec.duration_s or sc.simulation.duration_s
     nw = sc.wheels.n_wheels
@@ -92,7 +99,7 @@ def draw_case(spec: CampaignSpec, k: int) -> Case:
 
 def case_scenario(case: Case) -> Scenario:
     """The scenario file with the case's fault, initial attitude and duration; re-targets shifted with the fault."""
-    sc = load_scenario(case.scenario_file)
+    sc = _scenario(case.scenario_file)
     shift = case.fault.start_s - (min(f.start_s for f in sc.faults) if sc.faults else case.fault.start_s)
     schedule = [r.model_copy(update={"t_s": max(r.t_s + shift, 0.0)}) for r in sc.target.schedule]
     return sc.model_copy(update={
@@ -103,17 +110,12 @@ def case_scenario(case: Case) -> Scenario:
     })
 
 
-def _finite(x):
-    return x if x is None or math.isfinite(x) else ("inf" if x > 0 else "nan")
-
-
 def run_case(case: Case, controller: str, success_window_s: float) -> dict:
     """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
     import torch
 
-    from attitude_rl.analysis.metrics import summarize
     from attitude_rl.dynamics.plant import SimulationDiverged
-    from attitude_rl.experiments.evaluate import evaluate
+    from attitude_rl.experiments.evaluate import evaluate, summarize_run
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
@@ -123,11 +125,9 @@ def run_case(case: Case, controller: str, success_window_s: float) -> dict:
            "fault_param": _fault_param(case.fault), "initial_angle_deg": case.initial_angle_deg,
            "duration_s": case.duration_s}
     try:
-        tr = evaluate(controller, sc)
-        w = sc.wheels
-        s = summarize(tr, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2 * np.pi / 60)
+        s = summarize_run(evaluate(controller, sc), sc)
         row.update(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
-                   settle_post_s=_finite(s.settle_post_s), steady_state_deg=s.steady_state_deg,
+                   settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg,
                    effort_nms=s.effort_nms, peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
                    success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
     except SimulationDiverged as exc:
@@ -252,6 +252,14 @@ def summarize_campaign(rows: list[dict], controllers) -> list[dict]:
                       "settle_post_median_s": float(np.median(settle)) if settle else float("nan"),
                       "diverged": sum(bool(r.get("error")) for r in rs)})
     return table
+
+
+def write_summary(summary: list[dict], path: Path) -> Path:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(summary[0]))
+        w.writeheader()
+        w.writerows(summary)
+    return path
 
 
 def plot_campaign(rows: list[dict], controllers, path: Path, success_window_s: float):

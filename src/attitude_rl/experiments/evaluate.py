@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
 from attitude_rl.experiments.simulate import run_closed_loop
@@ -36,6 +38,14 @@ def make_any_controller(name: str | Path, sc: Scenario):
         return PolicyController.from_file(p, sc)
     raise ValueError(f"unknown controller {key!r}; allowed: {', '.join(controller_names())} or a policy file "
                      "NAME.zip (with its NAME.json manifest)")
+
+
+def summarize_run(traj, sc: Scenario):
+    """:func:`~attitude_rl.analysis.metrics.summarize` with the scenario's wheel limits (saturated fraction)."""
+    from attitude_rl.analysis.metrics import summarize
+
+    w = sc.wheels
+    return summarize(traj, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0)
 
 
 def evaluate(name: str | Path, sc: Scenario, progress=None):

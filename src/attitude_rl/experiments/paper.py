@@ -10,17 +10,16 @@ from each policy's manifest (every seed evaluated on the full paper scenario by 
 from __future__ import annotations
 
 import json
-import math
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.analysis.metrics import PointingSummary, summarize
+from attitude_rl.analysis.metrics import PointingSummary, json_safe
 from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file
+from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file, summarize_run
 from attitude_rl.experiments.trajectory import Trajectory
 
 PAPER_SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "paper.yaml"
@@ -53,18 +52,13 @@ def paper_scenario(quick: bool = False) -> Scenario:
     return sc
 
 
-def _limits(sc: Scenario):
-    w = sc.wheels
-    return w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0
-
-
 def _run_one(args) -> tuple[str, Trajectory, PointingSummary]:
     name, sc = args
     import torch
 
     torch.set_num_threads(1)
     tr = evaluate(name, sc)
-    return name, tr, summarize(tr, *_limits(sc))
+    return name, tr, summarize_run(tr, sc)
 
 
 def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]]:
@@ -109,12 +103,6 @@ def metrics_rows(results: list[ControllerResult]) -> list[dict]:
     return rows
 
 
-def _json_safe(x):
-    if isinstance(x, float) and not math.isfinite(x):
-        return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
-    return x
-
-
 def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quick: bool = False) -> dict:
     """Figures, metrics.csv, metrics.json and report.html into ``out``; returns the paths."""
     import csv
@@ -137,7 +125,7 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
         w.writeheader()
         w.writerows(rows)
     doc = {"scenario": sc.name, "duration_s": sc.simulation.duration_s, "quick": quick,
-           "controllers": [{k: _json_safe(v) for k, v in row.items()} for row in rows]}
+           "controllers": [{k: json_safe(v) for k, v in row.items()} for row in rows]}
     (out / "metrics.json").write_text(json.dumps(doc, indent=2))
     report = write_report(out / "report.html", results, comparison, sc, rows, quick)
     return {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",

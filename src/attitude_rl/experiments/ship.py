@@ -10,33 +10,26 @@ also reported favours the shipped seed; the seeds' mean and spread, reported nex
 from __future__ import annotations
 
 import json
-import math
 import shutil
 from pathlib import Path
 
 import numpy as np
 
 from attitude_rl.agents.controller import PolicyController, load_policy
-from attitude_rl.analysis.metrics import summarize
-from attitude_rl.experiments.evaluate import POLICY_DIR
+from attitude_rl.analysis.metrics import json_safe
+from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop
 
 SELECTION = "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)"
-
-
-def _safe(d: dict) -> dict:
-    return {k: (None if isinstance(v, float) and math.isnan(v) else
-                (("inf" if v > 0 else "-inf") if isinstance(v, float) and math.isinf(v) else v)) for k, v in d.items()}
 
 
 def evaluate_run(run: Path, sc) -> dict:
     """Paper-scenario metrics of the final policy of training run folder ``run``."""
     model, manifest = load_policy(run)
     tr = run_closed_loop(sc, PolicyController(model, manifest, sc, name=manifest["algo"]))
-    w = sc.wheels
-    s = summarize(tr, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2 * np.pi / 60)
+    s = summarize_run(tr, sc)
     return {"run": str(run), "seed": manifest["seed"], "command": manifest["command"], "steps": manifest["steps"],
-            "wall_time_s": manifest["wall_time_s"], "metrics": _safe(s.as_dict())}
+            "wall_time_s": manifest["wall_time_s"], "metrics": {k: json_safe(v) for k, v in s.as_dict().items()}}
 
 
 def _key(m: dict) -> float:

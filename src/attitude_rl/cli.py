@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import sys
 from enum import Enum
 from pathlib import Path
 
@@ -11,14 +10,18 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
+from rich.text import Text
 
 from attitude_rl.config import ScenarioError, load_scenario
+from attitude_rl.resources import CONFIG_DIR
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
-# piped or logged output (CI, files) gets room for the wide tables instead of rich's 80-column default
-console = Console() if sys.stdout.isatty() else Console(width=200)
-err_console = Console(stderr=True)
+# the same output whatever the terminal: tables laid out for a fixed width (not COLUMNS, not tty or pipe),
+# messages never wrapped
+WIDTH = 220
+console = Console(width=WIDTH, soft_wrap=True)
+err_console = Console(stderr=True, width=WIDTH, soft_wrap=True)
 
 
 class ControllerKind(str, Enum):
@@ -40,20 +43,30 @@ def _fmt(x, unit: str = "", digits: int = 4) -> str:
     return f"{x:.{digits}g}{unit}"
 
 
-def summary_table(summaries, title: str) -> Table:
+SUMMARY_COLUMNS = (("RMS pre (deg)", "rms_pre_deg"), ("RMS post (deg)", "rms_post_deg"),
+                   ("max post (deg)", "max_post_deg"), ("settle post (s)", "settle_post_s"),
+                   ("steady state (deg)", "steady_state_deg"), ("effort (N m s)", "effort_nms"),
+                   ("peak |Omega| (rpm)", "peak_wheel_speed_rpm"), ("detection delay (s)", "detection_delay_s"))
+
+
+def summary_table(summaries, title: str, extra: dict[str, list[str]] | None = None) -> Table:
+    """The pointing summary of each run, the same columns in ``simulate``, ``evaluate`` and ``paper``."""
     table = Table(title=title)
-    for col in ("controller", "RMS pre (deg)", "max pre (deg)", "RMS post (deg)", "max post (deg)",
-                "settle post (s)", "peak |Omega| (rpm)", "detection delay (s)"):
+    for col in ("controller", *(c for c, _ in SUMMARY_COLUMNS), *(extra or {})):
         table.add_column(col, justify="right")
-    for s in summaries:
-        table.add_row(s.controller, _fmt(s.rms_pre_deg), _fmt(s.max_pre_deg), _fmt(s.rms_post_deg),
-                      _fmt(s.max_post_deg), _fmt(s.settle_post_s), _fmt(s.peak_wheel_speed_rpm),
-                      _fmt(s.detection_delay_s))
+    for i, s in enumerate(summaries):
+        table.add_row(s.controller, *(_fmt(getattr(s, k)) for _, k in SUMMARY_COLUMNS),
+                      *(v[i] for v in (extra or {}).values()))
     return table
 
 
+def _say(kind: str, style: str, message: str) -> None:
+    """A whole message on stderr: never wrapped, never read as rich markup."""
+    err_console.print(Text.assemble((f"{kind}: ", style), str(message)), soft_wrap=True, highlight=False)
+
+
 def _fail(message: str) -> None:
-    err_console.print(f"[bold red]error:[/] {message}", highlight=False)
+    _say("error", "bold red", message)
     raise typer.Exit(code=2)
 
 
@@ -78,14 +91,14 @@ def simulate(
     _run_and_report(sc, controller.value if controller is not None else sc.controller.kind, csv, plot)
 
 
-def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None) -> None:
+def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False) -> None:
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
     from attitude_rl.experiments.simulate import run_closed_loop
 
     try:
-        ctrl = make_any_controller(kind, sc)
+        ctrl = make_any_controller(kind, sc, trust_zip=trust_zip)
     except (PolicyError, ValueError) as exc:
         _fail(str(exc))
     name = getattr(ctrl, "name", kind)
@@ -116,14 +129,42 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None) -> None:
 def evaluate(
     controller: str = typer.Option(..., "--controller", "-c",
                                    help="pd, pd-fdir, pd-oracle, a shipped policy (ppo, a2c, td3, td3hd) or a "
-                                        "policy file NAME.zip (with NAME.json)"),
+                                        "policy file NAME.npz (with NAME.json) or a training run folder"),
     scenario: Path = typer.Option(..., "--scenario", "-s", help="scenario YAML file"),
     csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
     plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
+    trust_policy_file: bool = typer.Option(False, "--trust-policy-file",
+                                           help="fly an SB3 NAME.zip as it is: SB3's loader unpickles it, which "
+                                                "can run code from the file (prefer `attitude-rl export`)"),
 ) -> None:
     """Run one controller, classical or learned, on SCENARIO; same summary and CSV columns as simulate."""
     sc = _load(scenario)
-    _run_and_report(sc, controller, csv, plot)
+    _run_and_report(sc, controller, csv, plot, trust_zip=trust_policy_file)
+
+
+@app.command()
+def export(
+    source: Path = typer.Argument(..., help="an SB3 policy NAME.zip (with NAME.json) or a training run folder"),
+    out: Path | None = typer.Option(None, "--out", help="policy file to write (default: NAME.npz beside it, or "
+                                                         "RUN/policy.npz)"),
+    onnx: Path | None = typer.Option(None, "--onnx", help="also write the same observation -> action map as ONNX"),
+) -> None:
+    """Write a data-only policy file (.npz arrays + .json manifest) from an SB3 policy, reading only its weights
+    (nothing in the zip is unpickled); optionally an ONNX model of it."""
+    from attitude_rl.agents.controller import PolicyError
+    from attitude_rl.agents.export import export_policy
+    from attitude_rl.agents.inference import PolicyFileError
+
+    try:
+        man = export_policy(source, out, onnx)
+    except (PolicyError, PolicyFileError, FileNotFoundError) as exc:
+        _fail(str(exc))
+    except ImportError as exc:
+        _fail(f"--onnx needs the onnx extra (pip install onnx onnxruntime): {exc}")
+    pf = man["policy_file"]
+    dest = (out or (source / "policy.npz" if source.is_dir() else source.with_suffix(".npz"))).with_suffix(".npz")
+    console.print(f"policy file written: {dest} (sha256 {pf['sha256'][:16]}...), manifest {dest.with_suffix('.json')}"
+                  + (f", ONNX {onnx}" if onnx else ""))
 
 
 class Algo(str, Enum):
@@ -133,7 +174,6 @@ class Algo(str, Enum):
     td3hd = "td3hd"
 
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "configs"
 
 
 @app.command()
@@ -185,7 +225,7 @@ def ship(
     runs: list[Path] = typer.Argument(..., help="training run folders (one per seed)"),
     policies: Path | None = typer.Option(None, "--policies", help="destination (default: the repo's policies/)"),
 ) -> None:
-    """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.zip + ALGO.json."""
+    """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.experiments.evaluate import POLICY_DIR
     from attitude_rl.experiments.paper import paper_scenario
@@ -198,7 +238,7 @@ def ship(
     for e in man["seeds"]:
         console.print(f"seed {e['seed']}: RMS post {_fmt(e['metrics']['rms_post_deg'])} deg, "
                       f"RMS pre {_fmt(e['metrics']['rms_pre_deg'])} deg ({e['run']})")
-    console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.zip')}")
+    console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.npz')}")
 
 
 def _split(values: list[str]) -> list[str]:
@@ -233,9 +273,9 @@ def campaign(
     ctrls = _split(controllers)
     files = [str(p) for p in _split([str(s) for s in scenarios])]
     for c in ctrls:
-        if c not in controller_names() and not c.endswith(".zip"):
-            _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.zip")
-        if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".zip") and not Path(c).exists()):
+        if c not in controller_names() and not c.endswith(".npz"):
+            _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
+        if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
             _fail(f"--controllers: no policy file for {c!r}")
     for f in files:
         _load(f)
@@ -274,18 +314,11 @@ def campaign(
 
 
 def paper_table(results, title: str) -> Table:
-    table = Table(title=title)
-    for col in ("controller", "RMS pre (deg)", "RMS post (deg)", "max post (deg)", "settle post (s)",
-                "steady state (deg)", "effort (N m s)", "peak |Omega| (rpm)", "detection delay (s)",
-                "RMS post over seeds (deg)"):
-        table.add_column(col, justify="right")
+    seeds = []
     for r in results:
-        s, st = r.summary, r.seed_stats()
-        seeds = "-" if st is None else f"{st[0]:.3g} +- {st[1]:.2g} (n={st[2]})"
-        table.add_row(r.name, _fmt(s.rms_pre_deg), _fmt(s.rms_post_deg), _fmt(s.max_post_deg), _fmt(s.settle_post_s),
-                      _fmt(s.steady_state_deg), _fmt(s.effort_nms), _fmt(s.peak_wheel_speed_rpm),
-                      _fmt(s.detection_delay_s), seeds)
-    return table
+        st = r.seed_stats()
+        seeds.append("-" if st is None else f"{st[0]:.3g} +- {st[1]:.2g} (n={st[2]})")
+    return summary_table([r.summary for r in results], title, extra={"RMS post over seeds (deg)": seeds})
 
 
 @app.command()
@@ -302,7 +335,7 @@ def paper(
     t0 = time.perf_counter()
     names, missing = available_controllers()
     for m in missing:
-        err_console.print(f"[yellow]warning:[/] no shipped policy for {m} (policies/{m}.zip); skipped")
+        _say("warning", "yellow", f"no shipped policy for {m} (policies/{m}.npz); skipped")
     sc = paper_scenario(quick)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:

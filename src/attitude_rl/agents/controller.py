@@ -6,8 +6,13 @@ its sensors, guidance schedule (re-targets), inertia, wheels and faults.
 What the policy sees is built exactly as in its training env (:func:`attitude_rl.envs.task.build_observation`,
 the goal env's Dict layout for HER policies) from the measurement, the guidance and the controller's own wheel
 FDIR (the same detector as ``pd-fdir``); its action goes through the torque redistribution of eq. 7 when the
-policy was trained with it. A policy file ``NAME.zip`` comes with its manifest ``NAME.json`` (what
-``attitude-rl train`` writes as ``manifest.json``), which holds the training config.
+policy was trained with it.
+
+A policy is a data-only file ``NAME.npz`` (:mod:`attitude_rl.agents.inference`, written by ``attitude-rl
+export``) with its manifest ``NAME.json`` (what ``attitude-rl train`` writes as ``manifest.json``: the training
+config, which defines the observation scaling and the action layer), flown by the compiled deterministic
+forward pass. An SB3 ``.zip`` is flown only when the caller says it trusts the file (``trust_zip=True``,
+``--trust-policy-file``): SB3's loader unpickles objects stored in it, i.e. runs code from the file.
 """
 
 from __future__ import annotations
@@ -16,9 +21,8 @@ import json
 from pathlib import Path
 
 import numpy as np
-import torch as th
-from gymnasium import spaces
 
+from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import InertialGuidance
@@ -27,36 +31,151 @@ from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
 from attitude_rl.envs.redistribution import ActionLayer
 from attitude_rl.envs.task import build_observation, residual_gains
+from attitude_rl.units import RPM
 
-RPM = 2.0 * np.pi / 60.0
+MAX_MANIFEST_BYTES = 4 * 2**20
 
 
 class PolicyError(ValueError):
-    """A policy file that cannot be used (missing, no manifest, wrong number of wheels)."""
+    """A policy file that cannot be used (missing, no manifest, untrusted, wrong number of wheels)."""
 
 
 def manifest_path(policy: str | Path) -> Path:
     p = Path(policy)
-    return p.with_suffix(".json") if p.suffix == ".zip" else p / "manifest.json"
+    return p.with_suffix(".json") if p.suffix in (".zip", ".npz") else p / "manifest.json"
+
+
+def read_manifest(path: Path) -> dict:
+    """A policy manifest: a JSON object with a valid training ``config`` (else :class:`PolicyError`)."""
+    from pydantic import ValidationError
+
+    from attitude_rl.agents.factory import ALGO_CLASSES
+    from attitude_rl.config.train import TrainConfig
+
+    path = Path(path)
+    if not path.is_file():
+        raise PolicyError(f"{path}: the policy's manifest is missing (it holds the training config)")
+    if path.stat().st_size > MAX_MANIFEST_BYTES:
+        raise PolicyError(f"{path}: {path.stat().st_size} bytes, over the {MAX_MANIFEST_BYTES} a manifest may have")
+    try:
+        manifest = json.loads(path.read_bytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PolicyError(f"{path}: not a JSON manifest ({exc})") from None
+    if not isinstance(manifest, dict):
+        raise PolicyError(f"{path}: a manifest is a JSON object, this is a {type(manifest).__name__}")
+    algo = manifest.get("algo")
+    if algo not in ALGO_CLASSES:
+        raise PolicyError(f"{path}: key 'algo' is {algo!r}; allowed: {', '.join(ALGO_CLASSES)}")
+    if not isinstance(manifest.get("config"), dict):
+        raise PolicyError(f"{path}: key 'config' (the training config, a mapping) is missing")
+    try:
+        TrainConfig.model_validate(manifest["config"])
+    except (ValidationError, ValueError) as exc:
+        first = exc.errors()[0] if isinstance(exc, ValidationError) else {"loc": (), "msg": str(exc)}
+        key = ".".join(str(p) for p in first["loc"])
+        raise PolicyError(f"{path}: key 'config.{key}': {first['msg']}") from None
+    abl = manifest.get("ablations", {})
+    if not isinstance(abl, dict) or not all(isinstance(v, bool) for v in abl.values()):
+        raise PolicyError(f"{path}: key 'ablations' must map switch names to true/false")
+    return manifest
+
+
+class TorchActor:
+    """A trusted SB3 model's deterministic action, as ``model.predict(obs, deterministic=True)`` computes it
+    (the policy's ``_predict`` on a batch, then SB3's unscaling of a squashed output or clipping to the action
+    box) without the per-call conversions. Only for files the user trusts (``--trust-policy-file``) and for
+    the parity tests."""
+
+    def __init__(self, model):
+        from gymnasium import spaces
+
+        self.model = model
+        self.goal = isinstance(model.observation_space, spaces.Dict)
+        self.action_dim = model.action_space.shape[0]
+
+    def act(self, obs) -> np.ndarray:
+        import torch as th
+
+        with th.no_grad():
+            if isinstance(obs, dict):
+                t = {k: th.as_tensor(np.atleast_2d(v)) for k, v in obs.items()}
+            else:
+                t = th.as_tensor(np.atleast_2d(obs))
+            a = self.model.policy._predict(t, deterministic=True).numpy()
+        if self.model.policy.squash_output:
+            return self.model.policy.unscale_action(a)
+        return np.clip(a, self.model.action_space.low, self.model.action_space.high)
+
+
+class CompiledActor:
+    """A data-only policy file flown by the compiled deterministic forward pass."""
+
+    def __init__(self, policy: CompiledPolicy):
+        self.policy = policy
+        self.goal = policy.arrays.features == "goal_error"
+        self.action_dim = policy.action_dim
+
+    def act(self, obs) -> np.ndarray:
+        return self.policy.act(obs)
+
+
+def _trust_hint(zip_path: Path) -> str:
+    return (f"{zip_path} is a Stable-Baselines3 zip: loading it unpickles objects stored in it, which can run "
+            f"code from the file. Export it to a data-only policy file with `attitude-rl export {zip_path}` "
+            f"(reads only its weights) and fly {zip_path.with_suffix('.npz')}, or, if you trust the file, "
+            "pass --trust-policy-file")
+
+
+def load_actor(path: str | Path, trust_zip: bool = False):
+    """``(actor, manifest)`` of a policy: ``NAME.npz`` with ``NAME.json``, a training run folder (its
+    ``policy.npz``), or, with ``trust_zip``, an SB3 ``NAME.zip`` / a run's ``model.zip``."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "policy.npz" if (path / "policy.npz").exists() or not trust_zip else path / "model.zip"
+    if path.suffix == ".zip":
+        if not path.is_file():
+            raise PolicyError(f"{path}: no such policy file")
+        if not trust_zip:
+            raise PolicyError(_trust_hint(path))
+        manifest = read_manifest(manifest_path(path))
+        return TorchActor(load_trusted_zip(path, manifest["algo"])), manifest
+    if path.suffix != ".npz":
+        raise PolicyError(f"{path}: a policy file is NAME.npz (with NAME.json), a training run folder, or a "
+                          "trusted NAME.zip")
+    if not path.is_file():
+        raise PolicyError(f"{path}: no such policy file")
+    manifest = read_manifest(manifest_path(path))
+    try:
+        policy = CompiledPolicy.from_file(path)
+    except PolicyFileError as exc:
+        raise PolicyError(str(exc)) from None
+    want = (manifest.get("policy_file") or {}).get("sha256")
+    if want is not None and want != file_sha256(path):
+        raise PolicyError(f"{path}: its sha256 differs from the one in {manifest_path(path)} (key "
+                          "'policy_file.sha256'): the two files do not belong together; export again")
+    return CompiledActor(policy), manifest
+
+
+def load_trusted_zip(zip_path: Path, algo: str):
+    """SB3's own loader (unpickles: only for trusted files)."""
+    import zipfile
+
+    from attitude_rl.agents.factory import ALGO_CLASSES
+
+    try:
+        return ALGO_CLASSES[algo].load(zip_path, device="cpu", custom_objects=_inference_objects(algo))
+    except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as exc:
+        raise PolicyError(f"{zip_path}: not a Stable-Baselines3 {algo} model ({type(exc).__name__}: {exc})") from None
 
 
 def load_policy(path: str | Path):
-    """``(model, manifest)`` of a policy file ``NAME.zip`` with its ``NAME.json`` (or a training run folder
-    holding ``model.zip`` and ``manifest.json``)."""
-    from attitude_rl.agents.factory import ALGO_CLASSES
-
+    """``(model, manifest)``: the SB3 model of a trusted ``NAME.zip`` (or run folder's ``model.zip``)."""
     path = Path(path)
     zip_path = path / "model.zip" if path.is_dir() else path
-    man = manifest_path(path)
     if not zip_path.exists():
         raise PolicyError(f"{zip_path}: no such policy file")
-    if not man.exists():
-        raise PolicyError(f"{zip_path}: its manifest {man} is missing (it holds the training config)")
-    manifest = json.loads(man.read_text())
-    algo = manifest.get("algo")
-    if algo not in ALGO_CLASSES:
-        raise PolicyError(f"{man}: key 'algo' is {algo!r}; allowed: {', '.join(ALGO_CLASSES)}")
-    return ALGO_CLASSES[algo].load(zip_path, device="cpu", custom_objects=_inference_objects(algo)), manifest
+    manifest = read_manifest(manifest_path(path))
+    return load_trusted_zip(zip_path, manifest["algo"]), manifest
 
 
 def _inference_objects(algo: str) -> dict:
@@ -71,21 +190,24 @@ def _inference_objects(algo: str) -> dict:
 
 
 class PolicyController:
-    """:param model: a trained SB3 model; :param manifest: its training manifest; :param sc: the scenario it
-    flies (its ``env`` section is replaced by the policy's training env settings)."""
+    """:param actor: a :class:`CompiledActor` (or a trusted :class:`TorchActor`, or an SB3 model); :param manifest:
+    its training manifest; :param sc: the scenario it flies (its ``env`` section is replaced by the policy's
+    training env settings)."""
 
-    def __init__(self, model, manifest: dict, sc: Scenario, name: str | None = None):
+    def __init__(self, actor, manifest: dict, sc: Scenario, name: str | None = None):
         from attitude_rl.agents.factory import Ablations, _env_overrides
         from attitude_rl.config.train import TrainConfig
 
+        if not hasattr(actor, "act"):
+            actor = TorchActor(actor)
         tcfg = TrainConfig.model_validate(manifest["config"])
         abl = Ablations(**manifest.get("ablations", {}))
         self.sc = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), _env_overrides(tcfg, abl, True))
-        self.model = model
+        self.actor = actor
         self.name = name or manifest.get("name") or tcfg.algo
-        self.goal = isinstance(model.observation_space, spaces.Dict)
+        self.goal = actor.goal
         w = self.sc.wheels
-        n_act = model.action_space.shape[0]
+        n_act = actor.action_dim
         if n_act != w.n_wheels:
             raise PolicyError(f"the policy commands {n_act} wheels; the scenario {sc.name!r} has {w.n_wheels}")
         self.max_torque_nm = w.per_wheel("max_torque_nm")
@@ -101,9 +223,10 @@ class PolicyController:
         self.reset()
 
     @classmethod
-    def from_file(cls, path: str | Path, sc: Scenario, name: str | None = None) -> PolicyController:
-        model, manifest = load_policy(path)
-        return cls(model, manifest, sc, name=name or Path(path).stem)
+    def from_file(cls, path: str | Path, sc: Scenario, name: str | None = None,
+                  trust_zip: bool = False) -> PolicyController:
+        actor, manifest = load_actor(path, trust_zip=trust_zip)
+        return cls(actor, manifest, sc, name=name or Path(path).stem)
 
     def reset(self) -> None:
         self.fdir.reset()
@@ -126,17 +249,8 @@ class PolicyController:
                 "desired_goal": desired.astype(np.float32)}
 
     def _act(self, obs) -> np.ndarray:
-        """The deterministic action, as ``model.predict(obs, deterministic=True)`` computes it (the policy's
-        ``_predict`` on the observation as a batch of one) without SB3's per-call conversions."""
-        with th.no_grad():
-            if isinstance(obs, dict):
-                t = {k: th.as_tensor(v).unsqueeze(0) for k, v in obs.items()}
-            else:
-                t = th.as_tensor(obs).unsqueeze(0)
-            a = self.model.policy._predict(t, deterministic=True).numpy()
-        if self.model.policy.squash_output:  # as BasePolicy.predict: tanh output mapped onto the action box
-            a = self.model.policy.unscale_action(a)
-        return a.astype(np.float32)
+        """The deterministic action of the policy for one observation, float32 (what the env would receive)."""
+        return np.asarray(self.actor.act(obs), np.float32)
 
     def predict(self, m: Measurement, state=None, episode_start=None, deterministic: bool = True):
         for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega) if self.uses_fdir else ():

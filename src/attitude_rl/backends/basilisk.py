@@ -26,7 +26,6 @@ import numpy as np
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.dynamics.orbit import MU_EARTH, elements_to_rv
 
-RPM = 2.0 * np.pi / 60.0
 _HUGE_TORQUE = 1.0e12
 
 

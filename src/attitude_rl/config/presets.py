@@ -8,9 +8,7 @@ give its torque, 5 mN m is our documented choice (see docs/truth-model.md).
 
 from __future__ import annotations
 
-import math
-
-_RPM = 2.0 * math.pi / 60.0
+from attitude_rl.units import RPM as _RPM
 
 
 def _hr16(max_momentum_nms: float) -> dict:

@@ -79,4 +79,8 @@ def load_train_config(path: str | Path) -> TrainConfig:
     for base in (Path.cwd(), path.parent, path.parent.parent):
         if (base / scenario).exists():
             return cfg.model_copy(update={"scenario": str((base / scenario).resolve())})
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    if (shipped := locate(scenario, SCENARIO_DIR)).exists():  # a shipped scenario, from any directory
+        return cfg.model_copy(update={"scenario": str(shipped)})
     raise ScenarioError(str(path), [f"scenario: file {cfg.scenario} not found"])

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from attitude_rl.units import RPM
+
 
 @dataclass
 class Detection:
@@ -56,7 +58,7 @@ class WheelFaultDetector:
     def from_scenario(cls, sc, n: int = 1) -> WheelFaultDetector:
         """The detector of scenario ``sc``: its wheels' data sheet and ``controller.fdir`` settings."""
         w, c = sc.wheels, sc.controller.fdir
-        return cls(w.gs_B, w.per_wheel("js_kgm2"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0,
+        return cls(w.gs_B, w.per_wheel("js_kgm2"), w.per_wheel("max_speed_rpm") * RPM,
                    min_torque_nm=w.per_wheel("min_torque_nm"), coulomb_nm=w.friction.coulomb_nm,
                    viscous_nms=w.friction.viscous_nms, threshold_nm=c.threshold_nm, relative=c.relative,
                    persistence_s=c.persistence_s, n=n)

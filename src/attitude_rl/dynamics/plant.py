@@ -17,8 +17,8 @@ import numpy as np
 from attitude_rl.config.scenario import MAX_FAULTS, FaultConfig, Scenario
 from attitude_rl.dynamics import kernel as kn
 from attitude_rl.dynamics.orbit import MU_EARTH, elements_to_rv
+from attitude_rl.units import RPM
 
-RPM = 2.0 * np.pi / 60.0
 PARALLEL_MIN_BATCH = 64  # two chunks or more: both cores pay off (measured: 64 spacecraft 1.0M vs 0.6M steps/s)
 
 _KIND_CODES = {

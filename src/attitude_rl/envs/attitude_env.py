@@ -11,8 +11,7 @@ from gymnasium import spaces
 from attitude_rl.config import Scenario, load_scenario, scenario_from_dict
 from attitude_rl.envs.spaces import OBS_CLIP
 from attitude_rl.envs.task import AttitudeTask
-
-DEFAULT_SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "paper.yaml"
+from attitude_rl.resources import PAPER_SCENARIO as DEFAULT_SCENARIO
 
 
 def resolve_scenario(scenario: Scenario | str | Path | dict | None, env: dict | None = None) -> Scenario:

@@ -9,8 +9,7 @@ import numpy as np
 from attitude_rl.config.scenario import FaultConfig, Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 from attitude_rl.dynamics.orbit import elements_to_rv
-
-RPM = 2.0 * np.pi / 60.0
+from attitude_rl.units import RPM
 
 
 @dataclass

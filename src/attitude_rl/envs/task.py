@@ -16,8 +16,7 @@ from attitude_rl.envs.episodes import Episode, sample_episode
 from attitude_rl.envs.redistribution import ActionLayer
 from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
 from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
-
-RPM = 2.0 * np.pi / 60.0
+from attitude_rl.units import RPM
 
 
 def residual_gains(sc: Scenario) -> tuple[float, float] | None:

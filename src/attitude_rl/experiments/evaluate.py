@@ -1,18 +1,18 @@
 """One controller, classical or learned, on one scenario: ``attitude-rl evaluate`` and the runs of ``paper`` and
 ``campaign``. A controller is named by a classical kind (``pd``, ``pd-fdir``, ``pd-oracle``), by a shipped
-policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: ``policies/NAME.zip``) or by a policy file path."""
+policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: the package's ``policies/NAME.npz``) or by a policy file path
+(``NAME.npz`` with ``NAME.json``, a training run folder, or a trusted SB3 ``NAME.zip``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
 from attitude_rl.experiments.simulate import run_closed_loop
+from attitude_rl.resources import POLICY_DIR
+from attitude_rl.units import RPM
 
-POLICY_DIR = Path(__file__).resolve().parents[3] / "policies"
 LEARNED = ("ppo", "a2c", "td3", "td3hd")
 
 
@@ -21,11 +21,12 @@ def controller_names() -> list[str]:
 
 
 def policy_file(name: str) -> Path:
-    return POLICY_DIR / f"{name}.zip"
+    return POLICY_DIR / f"{name}.npz"
 
 
-def make_any_controller(name: str | Path, sc: Scenario):
-    """The controller called ``name`` for scenario ``sc`` (raises ``ValueError`` naming the allowed ones)."""
+def make_any_controller(name: str | Path, sc: Scenario, trust_zip: bool = False):
+    """The controller called ``name`` for scenario ``sc`` (raises ``ValueError`` naming the allowed ones).
+    ``trust_zip``: an SB3 ``.zip`` may be loaded with SB3's unpickling loader (else it is refused)."""
     from attitude_rl.agents.controller import PolicyController
 
     key = str(name)
@@ -34,10 +35,10 @@ def make_any_controller(name: str | Path, sc: Scenario):
     if key in LEARNED:
         return PolicyController.from_file(policy_file(key), sc, name=key)
     p = Path(key)
-    if p.suffix == ".zip" or p.is_dir():
-        return PolicyController.from_file(p, sc)
+    if p.suffix in (".zip", ".npz") or p.is_dir():
+        return PolicyController.from_file(p, sc, trust_zip=trust_zip)
     raise ValueError(f"unknown controller {key!r}; allowed: {', '.join(controller_names())} or a policy file "
-                     "NAME.zip (with its NAME.json manifest)")
+                     "NAME.npz (with its NAME.json manifest)")
 
 
 def summarize_run(traj, sc: Scenario):
@@ -45,9 +46,9 @@ def summarize_run(traj, sc: Scenario):
     from attitude_rl.analysis.metrics import summarize
 
     w = sc.wheels
-    return summarize(traj, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * 2.0 * np.pi / 60.0)
+    return summarize(traj, w.per_wheel("max_torque_nm"), w.per_wheel("max_speed_rpm") * RPM)
 
 
-def evaluate(name: str | Path, sc: Scenario, progress=None):
+def evaluate(name: str | Path, sc: Scenario, progress=None, trust_zip: bool = False):
     """Closed-loop run of controller ``name`` on ``sc``: a :class:`~attitude_rl.experiments.trajectory.Trajectory`."""
-    return run_closed_loop(sc, make_any_controller(name, sc), progress=progress)
+    return run_closed_loop(sc, make_any_controller(name, sc, trust_zip=trust_zip), progress=progress)

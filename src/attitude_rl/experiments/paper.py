@@ -21,8 +21,8 @@ from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file, summarize_run
 from attitude_rl.experiments.trajectory import Trajectory
+from attitude_rl.resources import PAPER_SCENARIO
 
-PAPER_SCENARIO = Path(__file__).resolve().parents[3] / "scenarios" / "paper.yaml"
 PAPER_CONTROLLERS = ("pd", "pd-fdir", *LEARNED)
 QUICK_DURATION_S = 3300.0  # --quick: the fault at 3000 s and 300 s after it
 

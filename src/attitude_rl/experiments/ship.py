@@ -1,5 +1,6 @@
 """``attitude-rl ship``: evaluate every seed's training run of one algorithm on the paper scenario, copy the best
-one's policy to ``policies/ALGO.zip`` and write ``policies/ALGO.json``: the training manifest of that run (its
+one's data-only policy file to ``policies/ALGO.npz`` (its SB3 zip to ``policies/ALGO.zip``, the training
+artefact) and write ``policies/ALGO.json``: the training manifest of that run (its
 exact ``attitude-rl train`` command, config, seed, steps, wall time, library versions) plus every seed's
 evaluation (the spread that ``attitude-rl paper`` reports) and the commands that retrain all seeds.
 
@@ -15,7 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.controller import PolicyController, load_policy
+from attitude_rl.agents.controller import PolicyController, load_actor
+from attitude_rl.agents.export import export_policy
 from attitude_rl.analysis.metrics import json_safe
 from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop
@@ -24,9 +26,13 @@ SELECTION = "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsi
 
 
 def evaluate_run(run: Path, sc) -> dict:
-    """Paper-scenario metrics of the final policy of training run folder ``run``."""
-    model, manifest = load_policy(run)
-    tr = run_closed_loop(sc, PolicyController(model, manifest, sc, name=manifest["algo"]))
+    """Paper-scenario metrics of the final policy of training run folder ``run`` (flown from its exported
+    ``policy.npz``; a run without one is exported first, reading only the weights of its ``model.zip``)."""
+    run = Path(run)
+    if not (run / "policy.npz").exists():
+        export_policy(run)
+    actor, manifest = load_actor(run)
+    tr = run_closed_loop(sc, PolicyController(actor, manifest, sc, name=manifest["algo"]))
     s = summarize_run(tr, sc)
     return {"run": str(run), "seed": manifest["seed"], "command": manifest["command"], "steps": manifest["steps"],
             "wall_time_s": manifest["wall_time_s"], "metrics": {k: json_safe(v) for k, v in s.as_dict().items()}}
@@ -45,10 +51,14 @@ def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
     evals = [evaluate_run(Path(r), sc) for r in runs]
     best_i = int(np.argmin([_key(e) for e in evals]))
     best = Path(runs[best_i])
-    manifest = json.loads((best / "manifest.json").read_text())
+    manifest = json.loads((best / "policy.json").read_text())
     manifest.update({"name": algo, "selection": SELECTION, "paper_metrics": evals[best_i]["metrics"],
                      "seeds": evals, "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(best / "model.zip", policies / f"{algo}.zip")
+    shutil.copyfile(best / "policy.npz", policies / f"{algo}.npz")
+    manifest["policy_file"]["file"] = f"{algo}.npz"
+    if (best / "model.zip").exists():
+        shutil.copyfile(best / "model.zip", policies / f"{algo}.zip")
+        manifest["policy_file"]["exported_from"] = f"{algo}.zip"
     (policies / f"{algo}.json").write_text(json.dumps(manifest, indent=2, default=str))
     return manifest

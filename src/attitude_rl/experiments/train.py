@@ -63,7 +63,8 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     """Train ``cfg.algo`` for ``steps`` (default ``cfg.training.steps``) env steps into ``out``.
 
     Layout: ``out/tb`` (TensorBoard), ``out/checkpoints`` (``ckpt_<n>_steps.zip`` + replay buffer),
-    ``out/model.zip`` (final), ``out/manifest.json`` (command, config, seed, steps, wall time, versions, eval).
+    ``out/model.zip`` (final), ``out/policy.npz`` with ``out/policy.json`` (its data-only export),
+    ``out/manifest.json`` (command, config, seed, steps, wall time, versions, eval).
     """
     steps = steps or cfg.training.steps
     out = Path(out)
@@ -114,6 +115,9 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
         "wall_time_s": wall, "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2, default=str))
+    from attitude_rl.agents.export import export_policy
+
+    export_policy(out)  # policy.npz + policy.json: what evaluate, paper, campaign and ship fly
     return manifest
 
 

@@ -1,0 +1,296 @@
+"""A trained actor as plain data, and one deterministic forward pass for it.
+
+A **policy file** ``NAME.npz`` (written by ``attitude-rl export``, read with ``allow_pickle=False``: loading it
+runs no code) holds the actor as arrays:
+
+``format``            ``"attitude_rl-policy-v1"``
+``features``          ``"flat"`` (the observation vector as it is) or ``"goal_error"`` (a goal env's Dict: the
+                      asinh-scaled ``sigma_BR`` of ``achieved_goal[3:6]`` to ``desired_goal[3:6]``, then
+                      ``observation``: :class:`attitude_rl.agents.features.GoalErrorExtractor`)
+``sigma_resolution``  the goal-error scaling (``goal_error`` only); ``obs_clip`` its clip
+``n_layers``          ``L``; layer ``l`` is ``W{l}`` (heads, in, out), ``b{l}`` (heads, out), ``act{l}`` (``relu``,
+                      ``tanh`` or ``identity``). One head: an ordinary MLP; one head per wheel: TD3-HD's actor
+                      (each head's outputs are concatenated)
+``output``            ``"unscale"`` (a tanh output mapped onto ``[action_low, action_high]``, as SB3's TD3) or
+                      ``"clip"`` (clipped to it, as SB3's PPO / A2C ``predict``)
+
+The observation scaling and the action layer that surround the network are the training config's ``env``
+section, which is in the policy's JSON manifest beside the file (:mod:`attitude_rl.agents.controller`).
+
+**The forward pass** is compiled (numba, float64, no BLAS, no fastmath, no threads) with one fixed summation
+order: each output starts at its bias and each input is added into all outputs in input order, so the inner
+loop over outputs vectorises without reassociating any sum. The same file gives the same actions, bit for bit,
+on every FMA-capable x86-64 CPU whatever its SIMD width (docs/policies.md, "Deterministic inference").
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+FORMAT = "attitude_rl-policy-v1"
+ACTIVATIONS = ("identity", "relu", "tanh")
+FEATURES = ("flat", "goal_error")
+OUTPUTS = ("unscale", "clip")
+MAX_FILE_BYTES = 64 * 2**20  # a policy of this project is a few MB; refuse to read anything far larger
+
+
+class PolicyFileError(ValueError):
+    """A policy file that is not one of this project's (names the file and what is wrong)."""
+
+
+@dataclass(frozen=True)
+class PolicyArrays:
+    """The actor of a policy file (see the module docstring). ``layers``: ``(W, b, act)`` per layer."""
+
+    features: str
+    layers: tuple[tuple[np.ndarray, np.ndarray, str], ...]
+    output: str
+    action_low: np.ndarray
+    action_high: np.ndarray
+    sigma_resolution: float = 4.363e-5
+    obs_clip: float = 1.5
+
+    @property
+    def n_heads(self) -> int:
+        return self.layers[0][0].shape[0]
+
+    @property
+    def in_dim(self) -> int:
+        return self.layers[0][0].shape[1]
+
+    @property
+    def action_dim(self) -> int:
+        return self.n_heads * self.layers[-1][0].shape[2]
+
+    def validate(self, where: str = "policy") -> PolicyArrays:
+        def bad(msg):
+            raise PolicyFileError(f"{where}: {msg}")
+
+        if self.features not in FEATURES:
+            bad(f"key 'features' is {self.features!r}; allowed: {', '.join(FEATURES)}")
+        if self.output not in OUTPUTS:
+            bad(f"key 'output' is {self.output!r}; allowed: {', '.join(OUTPUTS)}")
+        if not self.layers:
+            bad("no layers")
+        heads, dim = self.layers[0][0].shape[0], self.layers[0][0].shape[1]
+        for i, (W, b, act) in enumerate(self.layers):
+            if act not in ACTIVATIONS:
+                bad(f"key 'act{i}' is {act!r}; allowed: {', '.join(ACTIVATIONS)}")
+            if W.ndim != 3 or W.shape[0] != heads or W.shape[1] != dim or b.shape != (heads, W.shape[2]):
+                bad(f"layer {i}: W {W.shape} and b {b.shape} do not chain (heads {heads}, inputs {dim})")
+            if not (np.all(np.isfinite(W)) and np.all(np.isfinite(b))):
+                bad(f"layer {i}: non-finite weights")
+            dim = W.shape[2]
+        n = self.action_dim
+        if self.action_low.shape != (n,) or self.action_high.shape != (n,) or np.any(
+                ~(self.action_low < self.action_high)):
+            bad(f"action bounds must be {n} finite pairs with low < high")
+        if not (np.isfinite(self.sigma_resolution) and self.sigma_resolution > 0):
+            bad("key 'sigma_resolution' must be a positive number")
+        return self
+
+    # --- file ------------------------------------------------------------------------------------------------
+    def to_npz(self, path: str | Path) -> Path:
+        path = Path(path)
+        d = {"format": np.array(FORMAT), "features": np.array(self.features), "output": np.array(self.output),
+             "n_layers": np.array(len(self.layers)), "action_low": self.action_low, "action_high": self.action_high,
+             "sigma_resolution": np.array(self.sigma_resolution), "obs_clip": np.array(self.obs_clip)}
+        for i, (W, b, act) in enumerate(self.layers):
+            d[f"W{i}"], d[f"b{i}"], d[f"act{i}"] = W, b, np.array(act)
+        buf = io.BytesIO()
+        np.savez(buf, **d)
+        tmp = path.with_name(path.name + ".tmp")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(buf.getvalue())
+        tmp.replace(path)  # atomic: a reader never sees half a file
+        return path
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> PolicyArrays:
+        """Read a policy file; never unpickles (``allow_pickle=False``), refuses anything malformed."""
+        path = Path(path)
+        if not path.is_file():
+            raise PolicyFileError(f"{path}: no such policy file")
+        if path.stat().st_size > MAX_FILE_BYTES:
+            raise PolicyFileError(f"{path}: {path.stat().st_size} bytes, over the {MAX_FILE_BYTES} a policy may have")
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                d = {k: z[k] for k in z.files}
+        except (ValueError, OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:
+            raise PolicyFileError(f"{path}: not a policy file of this project ({type(exc).__name__}: {exc}); "
+                                  "write one with `attitude-rl export`") from None
+
+        def get(key, kind):
+            return _field(d, path, key, kind)
+
+        if (fmt := get("format", "str")) != FORMAT:
+            raise PolicyFileError(f"{path}: key 'format' is {fmt!r}; allowed: {FORMAT}")
+        n = get("n_layers", "int")
+        if not 1 <= n <= 16:
+            raise PolicyFileError(f"{path}: key 'n_layers' is {n}; allowed: 1 to 16")
+        layers = tuple((get(f"W{i}", "array"), get(f"b{i}", "array"), get(f"act{i}", "str")) for i in range(n))
+        return cls(features=get("features", "str"), layers=layers, output=get("output", "str"),
+                   action_low=get("action_low", "array"), action_high=get("action_high", "array"),
+                   sigma_resolution=get("sigma_resolution", "float"),
+                   obs_clip=get("obs_clip", "float")).validate(str(path))
+
+
+def _field(d: dict, path: Path, key: str, kind: str):
+    """Entry ``key`` of a policy file as ``kind`` (``str``, ``int``, ``float`` or a float64 ``array``)."""
+    if key not in d:
+        raise PolicyFileError(f"{path}: key {key!r} is missing; write the file with `attitude-rl export`")
+    v = d[key]
+    try:
+        if kind == "str":
+            if v.dtype.kind != "U" or v.ndim != 0:
+                raise TypeError
+            return str(v)
+        if kind in ("int", "float"):
+            if v.ndim != 0 or v.dtype.kind not in "fiu":
+                raise TypeError
+            return int(v) if kind == "int" else float(v)
+        if v.dtype.kind not in "fiu":
+            raise TypeError
+        return np.ascontiguousarray(v, np.float64)
+    except (TypeError, ValueError):
+        raise PolicyFileError(f"{path}: key {key!r} has the wrong type ({v.dtype}, shape {v.shape})") from None
+
+
+def file_sha256(path: str | Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+# --- the compiled forward pass -------------------------------------------------------------------------------
+@njit(cache=True)
+def _mrp_sub_goal(s1, s2, out):
+    """``sigma_BR`` of MRP ``s1`` (BN) to ``s2`` (RN), short set, as :func:`attitude_rl.agents.features.mrp_sub_torch`
+    (the same branch points, float64)."""
+    n1 = s1[0] * s1[0] + s1[1] * s1[1] + s1[2] * s1[2]
+    n2 = s2[0] * s2[0] + s2[1] * s2[1] + s2[2] * s2[2]
+    d12 = s1[0] * s2[0] + s1[1] * s2[1] + s1[2] * s2[2]
+    den = 1.0 + n1 * n2 + 2.0 * d12
+    a0, a1, a2 = s1[0], s1[1], s1[2]
+    if abs(den) < 1e-5:
+        m = max(n1, 1e-30)
+        a0, a1, a2 = -a0 / m, -a1 / m, -a2 / m
+        n1 = a0 * a0 + a1 * a1 + a2 * a2
+        den = 1.0 + n1 * n2 + 2.0 * (a0 * s2[0] + a1 * s2[1] + a2 * s2[2])
+    c0 = a1 * s2[2] - a2 * s2[1]
+    c1 = a2 * s2[0] - a0 * s2[2]
+    c2 = a0 * s2[1] - a1 * s2[0]
+    o0 = ((1.0 - n2) * a0 - (1.0 - n1) * s2[0] + 2.0 * c0) / den
+    o1 = ((1.0 - n2) * a1 - (1.0 - n1) * s2[1] + 2.0 * c1) / den
+    o2 = ((1.0 - n2) * a2 - (1.0 - n1) * s2[2] + 2.0 * c2) / den
+    oo = o0 * o0 + o1 * o1 + o2 * o2
+    if oo > 1.0:
+        o0, o1, o2 = -o0 / oo, -o1 / oo, -o2 / oo
+    out[0], out[1], out[2] = o0, o1, o2
+
+
+@njit(cache=True)
+def goal_error_features(achieved, desired, observation, sigma_resolution, obs_clip, out):
+    """Rows of ``[scaled sigma_BR(achieved[3:6], desired[3:6]), observation]`` (float32-rounded, as the torch
+    extractor feeds its float32 network)."""
+    k = 1.0 / np.arcsinh(1.0 / sigma_resolution)
+    e = np.empty(3)
+    for r in range(achieved.shape[0]):
+        _mrp_sub_goal(achieved[r, 3:6], desired[r, 3:6], e)
+        for c in range(3):
+            v = min(max(np.arcsinh(e[c] / sigma_resolution) * k, -obs_clip), obs_clip)
+            out[r, c] = np.float32(v)
+        for c in range(observation.shape[1]):
+            out[r, 3 + c] = observation[r, c]
+
+
+@njit(cache=True)
+def _dense(x, W, b, act, y):
+    """``y = act(b + sum_i x[i] W[i, :])``, inputs added in order (no reassociation; vectorises over outputs)."""
+    n_out = W.shape[1]
+    for j in range(n_out):
+        y[j] = b[j]
+    for i in range(W.shape[0]):
+        xi = x[i]
+        for j in range(n_out):
+            y[j] += xi * W[i, j]
+    if act == 1:
+        for j in range(n_out):
+            y[j] = max(y[j], 0.0)
+    elif act == 2:
+        for j in range(n_out):
+            y[j] = np.tanh(y[j])
+
+
+@njit(cache=True)
+def mlp_forward(x, weights, biases, acts, width, out):
+    """Rows of ``x`` (n, in) through every head's layers; head outputs side by side in ``out`` (n, heads * out)."""
+    n_heads = weights[0].shape[0]
+    a = np.empty(width)
+    c = np.empty(width)
+    for r in range(x.shape[0]):
+        col = 0
+        for h in range(n_heads):
+            d = x.shape[1]
+            for j in range(d):
+                a[j] = x[r, j]
+            for li in range(len(weights)):
+                W = weights[li]
+                _dense(a[:d], W[h], biases[li][h], acts[li], c[:W.shape[2]])
+                d = W.shape[2]
+                for j in range(d):
+                    a[j] = c[j]
+            for j in range(d):
+                out[r, col + j] = a[j]
+            col += d
+
+
+class CompiledPolicy:
+    """``act(obs) -> action`` of a :class:`PolicyArrays` for a batch (n, ...) of observations, deterministic.
+
+    :param arrays: the actor; ``obs`` of :meth:`act` is an array (n, in) for ``flat`` features, or a dict with
+        ``observation``, ``achieved_goal``, ``desired_goal`` rows for ``goal_error``.
+    """
+
+    def __init__(self, arrays: PolicyArrays):
+        from numba.typed import List
+
+        self.arrays = arrays.validate()
+        self._W = List([np.ascontiguousarray(W, np.float64) for W, _, _ in arrays.layers])
+        self._b = List([np.ascontiguousarray(b, np.float64) for _, b, _ in arrays.layers])
+        self._acts = np.array([ACTIVATIONS.index(a) for _, _, a in arrays.layers], np.int64)
+        self._width = max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers))
+        self.low, self.high = arrays.action_low, arrays.action_high
+        self.action_dim = arrays.action_dim
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> CompiledPolicy:
+        return cls(PolicyArrays.from_npz(path))
+
+    def features(self, obs) -> np.ndarray:
+        a = self.arrays
+        if a.features == "flat":
+            x = np.ascontiguousarray(np.atleast_2d(obs), np.float64)
+        else:
+            ob = np.ascontiguousarray(np.atleast_2d(obs["observation"]), np.float64)
+            ach = np.ascontiguousarray(np.atleast_2d(obs["achieved_goal"]), np.float64)
+            des = np.ascontiguousarray(np.atleast_2d(obs["desired_goal"]), np.float64)
+            x = np.empty((ob.shape[0], 3 + ob.shape[1]))
+            goal_error_features(ach, des, ob, a.sigma_resolution, a.obs_clip, x)
+        if x.shape[1] != a.in_dim:
+            raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives {x.shape[1]}")
+        return x
+
+    def act(self, obs) -> np.ndarray:
+        """Deterministic actions (n, action_dim), float64."""
+        x = self.features(obs)
+        y = np.empty((x.shape[0], self.action_dim))
+        mlp_forward(x, self._W, self._b, self._acts, self._width, y)
+        if self.arrays.output == "unscale":
+            return self.low + 0.5 * (y + 1.0) * (self.high - self.low)
+        return np.minimum(np.maximum(y, self.low), self.high)

@@ -1,0 +1,26 @@
+"""The package's data files (scenarios, training configs, shipped policies), found through
+:mod:`importlib.resources`: they travel with the installed package, so nothing depends on the source tree or
+the working directory. In a checkout, ``scenarios/``, ``configs/`` and ``policies/`` at the top are links to
+``src/attitude_rl/data/``."""
+
+from __future__ import annotations
+
+from importlib.resources import files
+from pathlib import Path
+
+DATA_DIR = Path(str(files("attitude_rl") / "data"))
+SCENARIO_DIR = DATA_DIR / "scenarios"
+CONFIG_DIR = DATA_DIR / "configs"
+POLICY_DIR = DATA_DIR / "policies"
+PAPER_SCENARIO = SCENARIO_DIR / "paper.yaml"
+
+
+def locate(path: str | Path, folder: Path) -> Path:
+    """``path`` if it exists; else the package's file of the same name in ``folder`` (``scenarios/paper.yaml``
+    written in a config, or an absolute path of the machine that trained a policy, still finds the shipped
+    scenario); else ``path`` unchanged (the caller reports it missing)."""
+    p = Path(path)
+    if p.exists():
+        return p
+    shipped = folder / p.name
+    return shipped if shipped.exists() else p

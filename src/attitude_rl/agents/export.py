@@ -42,8 +42,12 @@ def build_model_from_weights(zip_path: Path, manifest: dict):
     except Exception as exc:  # torch's safe unpickler refuses anything but tensors: say so, never run it
         raise PolicyFileError(f"{zip_path}: its policy.pth is not a plain state dict ({type(exc).__name__}: "
                               f"{str(exc)[:200]})") from None
+    import warnings
+
     env = make_env(cfg, abl, seed=0, evaluation=True)
-    model = make_model(cfg, env, seed=0, ablations=abl, steps=1000)
+    with warnings.catch_warnings():  # PPO's batch-size advice for a one-env rollout buffer that is never filled
+        warnings.simplefilter("ignore", UserWarning)
+        model = make_model(cfg, env, seed=0, ablations=abl, steps=1000)
     try:
         model.policy.load_state_dict(state, strict=True)
     except (RuntimeError, TypeError, AttributeError) as exc:

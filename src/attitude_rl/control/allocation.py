@@ -6,6 +6,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from attitude_rl.dynamics.linalg import inv3, matmul, matvec
+
 
 def allocate(Lr_B: np.ndarray, gs_B: np.ndarray, available: np.ndarray, max_torque_nm: np.ndarray) -> np.ndarray:
     """Wheel motor torques (N m) that realise the body torque ``Lr_B`` with the available wheels."""
@@ -13,5 +15,5 @@ def allocate(Lr_B: np.ndarray, gs_B: np.ndarray, available: np.ndarray, max_torq
     u = np.zeros(len(gs_B))
     G = gs_B[a].T  # 3 x n_avail
     if a.sum() >= 3 and np.linalg.matrix_rank(G) == 3:
-        u[a] = -G.T @ np.linalg.solve(G @ G.T, Lr_B)
+        u[a] = -matvec(G.T, matvec(inv3(matmul(G, G.T)), Lr_B))
     return np.clip(u, -max_torque_nm, max_torque_nm)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from attitude_rl.control.guidance import TrackingError
+from attitude_rl.dynamics.linalg import matvec
 
 
 class MrpFeedback:
@@ -48,12 +49,12 @@ class MrpFeedback:
         if self.Ki > 0.0:
             self.int_sigma += self.K * dt * err.sigma_BR
             self.int_sigma = np.clip(self.int_sigma, -self.integral_limit, self.integral_limit)
-            z = self.int_sigma + self.inertia @ err.omega_BR_B
+            z = self.int_sigma + matvec(self.inertia, err.omega_BR_B)
         Lr = self.K * err.sigma_BR + self.P * err.omega_BR_B + self.P * self.Ki * z
-        h = self.inertia @ omega_BN_B
+        h = matvec(self.inertia, omega_BN_B)
         if self.Ki > 0.0 or np.any(err.omega_RN_B):
             a = available.astype(bool)
-            h = h + self.gs_B[a].T @ (self.js[a] * (self.gs_B[a] @ omega_BN_B + Omega[a]))
+            h = h + matvec(self.gs_B[a].T, self.js[a] * (matvec(self.gs_B[a], omega_BN_B) + Omega[a]))
         Lr = Lr - np.cross(err.omega_RN_B + self.Ki * z, h)
-        Lr = Lr + self.inertia @ (np.cross(omega_BN_B, err.omega_RN_B) - err.domega_RN_B)
+        Lr = Lr + matvec(self.inertia, np.cross(omega_BN_B, err.omega_RN_B) - err.domega_RN_B)
         return -(Lr + self.known_torque)

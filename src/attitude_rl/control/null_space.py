@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from attitude_rl.dynamics.linalg import inv3, matmul, matvec
+
 
 def null_space_projector(gs_B: np.ndarray, active: np.ndarray) -> np.ndarray:
     """``N`` (n x n) over the ``active`` wheels (rows/columns of inactive ones are zero); zero with <= 3."""
@@ -20,7 +22,7 @@ def null_space_projector(gs_B: np.ndarray, active: np.ndarray) -> np.ndarray:
     out = np.zeros((n, n))
     G = np.asarray(gs_B, float)[a].T
     if a.sum() > 3 and np.linalg.matrix_rank(G) == 3:
-        out[np.ix_(a, a)] = np.eye(int(a.sum())) - G.T @ np.linalg.solve(G @ G.T, G)
+        out[np.ix_(a, a)] = np.eye(int(a.sum())) - matmul(G.T, matmul(inv3(matmul(G, G.T)), G))
     return out
 
 
@@ -44,5 +46,5 @@ class NullSpaceDamping:
         active = np.broadcast_to(np.asarray(active, bool), Omega.shape)
         out = np.empty_like(Omega)
         for i in range(Omega.shape[0]):
-            out[i] = -self.gain_nms * (self.projector(active[i]) @ Omega[i])
+            out[i] = -self.gain_nms * matvec(self.projector(active[i]), Omega[i])
         return out

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from attitude_rl.dynamics.linalg import norm
 from attitude_rl.dynamics.mrp import mrp_add
 
 
@@ -41,8 +43,8 @@ class SensorModel:
             return m
         # a small rotation of angle vector theta composed with the truth: its MRP is tan(|theta|/4) theta/|theta|
         theta = self.rng.normal(0.0, self.cfg.star_tracker_noise_arcsec * ARCSEC, 3)
-        n = np.linalg.norm(theta)
-        noise = np.tan(n / 4.0) * theta / n if n > 0 else np.zeros(3)
+        n = norm(theta)
+        noise = math.tan(n / 4.0) * theta / n if n > 0 else np.zeros(3)
         sigma = mrp_add(m.sigma_BN, noise)  # [B'N] = [B'B][BN]
         omega = m.omega_BN_B + self.bias + self.rng.normal(0.0, self.cfg.gyro_noise_rad_s, 3)
         return Measurement(t_s=m.t_s, sigma_BN=sigma, omega_BN_B=omega, Omega=m.Omega)

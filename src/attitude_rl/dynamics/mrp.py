@@ -172,3 +172,19 @@ def mrp_rate(sigma: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """MRP kinematics ``sigma_dot = 1/4 [(1 - s^2) I + 2 [s~] + 2 s s^T] omega``."""
     s2 = _dot3(sigma, sigma)
     return 0.25 * ((1.0 - s2) * omega + 2.0 * np.cross(sigma, omega) + 2.0 * _dot3(sigma, omega) * sigma)
+
+
+def error_angle_deg(sigma_BR: np.ndarray) -> np.ndarray:
+    """Principal angle ``4 atan |sigma|`` in degrees of short-set MRPs, shape (...). Compiled (the C library's
+    ``atan``): numpy's own vectorised ``arctan`` differs in the last bit between CPUs."""
+    s = np.asarray(sigma_BR, float)
+    flat = np.ascontiguousarray(s.reshape(-1, 3))
+    out = np.empty(flat.shape[0])
+    _angle_rows(flat, out)
+    return out.reshape(s.shape[:-1])
+
+
+@njit(cache=True)
+def _angle_rows(s, out):
+    for i in range(s.shape[0]):
+        out[i] = np.degrees(4.0 * np.arctan(np.sqrt(s[i, 0] * s[i, 0] + s[i, 1] * s[i, 1] + s[i, 2] * s[i, 2])))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 MU_EARTH = 3.98600436e14  # m^3/s^2, Basilisk's MU_EARTH (3.986004415e14 in some tables; we follow Basilisk)
@@ -15,15 +17,15 @@ def elements_to_rv(orbit, mu: float = MU_EARTH) -> tuple[np.ndarray, np.ndarray]
     """
     a = REQ_EARTH + orbit.altitude_km * 1e3
     e = orbit.eccentricity
-    i, Om, w, f = (np.radians(x) for x in (orbit.inclination_deg, orbit.raan_deg, orbit.arg_periapsis_deg,
+    i, Om, w, f = (math.radians(x) for x in (orbit.inclination_deg, orbit.raan_deg, orbit.arg_periapsis_deg,
                                            orbit.true_anomaly_deg))
     p = a * (1.0 - e * e)
-    r = p / (1.0 + e * np.cos(f))
+    r = p / (1.0 + e * math.cos(f))
     theta = w + f
-    cO, sO, ci, si, ct, st = np.cos(Om), np.sin(Om), np.cos(i), np.sin(i), np.cos(theta), np.sin(theta)
+    cO, sO, ci, si, ct, st = math.cos(Om), math.sin(Om), math.cos(i), math.sin(i), math.cos(theta), math.sin(theta)
     r_N = r * np.array([cO * ct - sO * st * ci, sO * ct + cO * st * ci, st * si])
-    k = -np.sqrt(mu / p)
-    cw, sw = np.cos(w), np.sin(w)
+    k = -math.sqrt(mu / p)
+    cw, sw = math.cos(w), math.sin(w)
     v_N = k * np.array([
         cO * (st + e * sw) + sO * (ct + e * cw) * ci,
         sO * (st + e * sw) - cO * (ct + e * cw) * ci,

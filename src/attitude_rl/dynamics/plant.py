@@ -16,6 +16,7 @@ import numpy as np
 
 from attitude_rl.config.scenario import MAX_FAULTS, FaultConfig, Scenario
 from attitude_rl.dynamics import kernel as kn
+from attitude_rl.dynamics.linalg import inv3, matmul
 from attitude_rl.dynamics.orbit import MU_EARTH, elements_to_rv
 from attitude_rl.units import RPM
 
@@ -78,9 +79,9 @@ def pack_params(p: PlantParams) -> np.ndarray:
     P = np.zeros(kn.N_PARAMS)
     inertia = p.inertia_kgm2
     gs = p.gs_B
-    mass_matrix = inertia - np.einsum("i,ij,ik->jk", p.js_kgm2, gs, gs)
+    mass_matrix = inertia - matmul(gs.T * p.js_kgm2, gs)
     P[kn.P_I : kn.P_I + 9] = inertia.ravel()
-    P[kn.P_MINV : kn.P_MINV + 9] = np.linalg.inv(mass_matrix).ravel()
+    P[kn.P_MINV : kn.P_MINV + 9] = inv3(mass_matrix).ravel()
     P[kn.P_LEXT : kn.P_LEXT + 3] = p.constant_torque_nm
     P[kn.P_MU] = p.mu_m3s2
     P[kn.P_GG] = 1.0 if p.gravity_gradient else 0.0

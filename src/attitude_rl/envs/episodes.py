@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,7 +62,7 @@ def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
     axis = rng.normal(size=3)
     axis /= np.linalg.norm(axis)
     if ep.initial_angle_distribution == "log_uniform" and ep.max_initial_angle_deg > ep.min_initial_angle_deg:
-        angle_deg = np.exp(rng.uniform(np.log(ep.min_initial_angle_deg), np.log(ep.max_initial_angle_deg)))
+        angle_deg = math.exp(rng.uniform(math.log(ep.min_initial_angle_deg), math.log(ep.max_initial_angle_deg)))
         rate_bound = ep.max_initial_rate_deg_s * angle_deg / ep.max_initial_angle_deg  # near the goal: near rest
     else:
         angle_deg = rng.uniform(0.0, ep.max_initial_angle_deg)

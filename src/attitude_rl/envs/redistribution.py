@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from attitude_rl.dynamics.linalg import inv3, matmul, matvec
+
 
 def redistribution_weights(failed: np.ndarray, backup: list[int]) -> np.ndarray:
     """lambda for each wheel given the flight software's failure flags, shape like ``failed`` (..., n)."""
@@ -69,14 +71,14 @@ class ActionLayer:
         if residual_pd is not None:  # u = M Lr: rwMotorTorque's minimum-norm allocation over the nominal wheels
             G = np.asarray(gs_B, float)[self.nominal].T
             self._alloc = np.zeros((n, 3))
-            self._alloc[self.nominal] = -G.T @ np.linalg.inv(G @ G.T)
+            self._alloc[self.nominal] = -matmul(G.T, inv3(matmul(G, G.T)))
 
     def pd_action(self, sigma_BR: np.ndarray, omega_BN_B: np.ndarray) -> np.ndarray:
         """The fault-unaware PD's normalised wheel torques: ``Lr = -K sigma_BR - P omega`` (mrpFeedback for an
         inertial target, no integral), allocated over the nominal wheels, saturated."""
         K, P = self.residual_pd
         Lr = -(K * np.atleast_2d(sigma_BR) + P * np.atleast_2d(omega_BN_B))
-        u = np.clip(Lr @ self._alloc.T, -self.max_torque_nm, self.max_torque_nm)
+        u = np.clip(matvec(self._alloc, Lr), -self.max_torque_nm, self.max_torque_nm)
         return (u / self.max_torque_nm).astype(np.float32)
 
     def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, sigma_BR=None, omega_BN_B=None):

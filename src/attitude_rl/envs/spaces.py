@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from attitude_rl.dynamics.mrp import mrp_sub_rows
+from attitude_rl.dynamics.mrp import error_angle_deg, mrp_sub_rows
+
+__all__ = ["OBS_CLIP", "error_angle_deg", "mrp_sub_batch"]
 
 OBS_CLIP = 1.5
 
@@ -25,8 +27,3 @@ def mrp_sub_batch(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
     out = np.empty_like(a)
     mrp_sub_rows(a, b, out)
     return out.reshape(shape)
-
-
-def error_angle_deg(sigma_BR: np.ndarray) -> np.ndarray:
-    """Principal angle ``4 atan |sigma|`` in degrees of short-set MRPs, shape (...)."""
-    return np.degrees(4.0 * np.arctan(np.linalg.norm(sigma_BR, axis=-1)))

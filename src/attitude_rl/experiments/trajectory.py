@@ -34,7 +34,9 @@ class Trajectory:
     @property
     def err_deg(self) -> np.ndarray:
         """Pointing error: principal angle of ``sigma_BR``, ``4 atan |sigma_BR|`` in degrees."""
-        return np.degrees(4.0 * np.arctan(np.linalg.norm(self.sigma_BR, axis=1)))
+        from attitude_rl.dynamics.mrp import error_angle_deg
+
+        return error_angle_deg(self.sigma_BR)
 
     @property
     def n_wheels(self) -> int:

@@ -5,7 +5,8 @@ recompute their manifests' paper-scenario metrics with the deterministic compile
 
 Only the weights of each zip are read (``attitude-rl export``). The other training seeds' metrics in each
 manifest (``seeds``) were measured on the training machine with the torch path; their models are not shipped,
-so they are kept and marked as such (``seeds_metrics_path``).
+so they are kept and marked as such (``metrics_path``); the shipped seed keeps the metrics it was selected on
+(``metrics_at_selection``).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ def main() -> None:
         man["paper_metrics_path"] = "compiled float64 forward pass of the exported policy file (any x86-64 CPU)"
         for e in man.get("seeds", []):
             if e["seed"] == man["seed"]:
+                e.setdefault("metrics_at_selection", e["metrics"])  # what `ship` chose on (torch, training CPU)
                 e["metrics"] = metrics
                 e["metrics_path"] = man["paper_metrics_path"]
             else:

@@ -42,6 +42,34 @@ BAD = {
                                 "faults.0", "factor"),
     "nan-value": (lambda d: d["initial"].update(omega_BN_B_rads=[float("nan"), 0, 0]), "initial.omega_BN_B_rads",
                   "finite"),
+    # runs that cannot finish or fit in memory: refused before anything runs
+    "absurd-dt": (lambda d: d["simulation"].update(dt_s=1e-12), "simulation", "dt_s"),
+    "absurd-duration": (lambda d: d["simulation"].update(duration_s=1e12), "simulation", "duration_s"),
+    "absurd-log-rows": (lambda d: d["simulation"].update(duration_s=1e7, dt_s=1.0, log_period_s=1.0),
+                        "simulation", "log_period_s"),
+    # two faults on one wheel at once would act in list order: refused (consecutive ones are fine)
+    "overlapping-faults": (lambda d: d.update(faults=[{"wheel": 0, "kind": "unresponsive", "start_s": 100},
+                                                      {"wheel": 0, "kind": "degraded", "factor": 0.5,
+                                                       "start_s": 200}]), "faults.1", "overlaps faults.0"),
+    "overlapping-faults-with-end": (lambda d: d.update(faults=[
+        {"wheel": 2, "kind": "stuck_torque", "torque_nm": 1e-4, "start_s": 300, "end_s": 500},
+        {"wheel": 2, "kind": "unresponsive", "start_s": 400}]), "faults.1", "wheel 2"),
+}
+
+# files that are not what they claim, byte for byte: (content, words the message must contain)
+PAPER_TEXT = PAPER.read_text()
+BAD_FILES = {
+    "binary": (bytes(range(256)) * 4, "not a text file"),
+    "latin1": ("name: caf\xe9\n".encode("latin-1"), "invalid UTF-8"),
+    "duplicate-key": (PAPER_TEXT.replace("faults: [{wheel: 0,", "faults: [{wheel: 0, wheel: 3,").encode(),
+                      "key 'wheel' is given twice"),
+    "duplicate-section": (PAPER_TEXT.encode() + b"\nsimulation: {duration_s: 10}\n", "key 'simulation' is given twice"),
+    "alias-bomb": (b"a: &a [x, x, x, x, x, x, x, x, x]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n"
+                   b"c: &c [*b, *b, *b, *b, *b, *b, *b, *b, *b]\nname: [*c, *c, *c, *c, *c, *c, *c, *c, *c]\n",
+                   "aliases"),
+    "huge": (b"# " + b"x" * 2_000_000 + b"\n", "bytes"),
+    "top-level-list": (b"- 1\n- 2\n", "mapping"),
+    "empty": (b"", "mapping"),
 }
 
 
@@ -58,6 +86,88 @@ def test_bad_scenario_message(tmp_path, name):
     assert str(path) in msg
     assert f"{key}:" in msg or f"{key}." in msg
     assert words in msg
+
+
+@pytest.mark.parametrize("name", list(BAD_FILES))
+def test_bad_file_message(tmp_path, name):
+    content, words = BAD_FILES[name]
+    path = tmp_path / f"{name}.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    assert str(path) in str(exc.value) and words in str(exc.value)
+
+
+def test_consecutive_faults_on_a_wheel_are_allowed(tmp_path):
+    data = copy.deepcopy(BASE)
+    data["faults"] = [{"wheel": 0, "kind": "stuck_torque", "torque_nm": 1e-4, "start_s": 100, "end_s": 200},
+                      {"wheel": 0, "kind": "unresponsive", "start_s": 200}, {"wheel": 1, "kind": "unresponsive",
+                                                                              "start_s": 150}]
+    path = tmp_path / "ok.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert len(load_scenario(path).faults) == 3
+
+
+def _cli(args, timeout=60):
+    return subprocess.run([sys.executable, "-m", "attitude_rl.cli", *args], capture_output=True, text=True,
+                          timeout=timeout, env={**__import__("os").environ, "COLUMNS": "40"})
+
+
+def test_cli_refuses_every_class_of_bad_file_fast(tmp_path):
+    """exit 2, the file and the key named, no traceback, within seconds (no run starts)."""
+    import time
+
+    cases = {}
+    for name in ("binary", "duplicate-key", "alias-bomb"):
+        cases[name] = (BAD_FILES[name][0], BAD_FILES[name][1])
+    for name in ("absurd-dt", "absurd-duration", "overlapping-faults"):
+        data = copy.deepcopy(BASE)
+        BAD[name][0](data)
+        cases[name] = (yaml.safe_dump(data).encode(), BAD[name][1])
+    for name, (content, words) in cases.items():
+        path = tmp_path / f"{name}.yaml"
+        path.write_bytes(content)
+        t0 = time.perf_counter()
+        proc = _cli(["simulate", str(path)])
+        assert time.perf_counter() - t0 < 30, name
+        out = proc.stderr + proc.stdout
+        assert proc.returncode == 2, (name, out)
+        assert "Traceback" not in out and str(path) in out and words in out, (name, out)
+
+
+def test_cli_refuses_bad_policy_files(tmp_path):
+    """A manifest that is not a JSON object, one without a config, a zip that is not an SB3 model (exported or
+    trusted), a policy file that is not one: exit 2 with the file named, no traceback."""
+    import json
+    import zipfile
+
+    from attitude_rl.experiments.evaluate import policy_file
+
+    good_npz = policy_file("td3")
+    good_man = json.loads(good_npz.with_suffix(".json").read_text())
+    cases = []
+    for name, manifest in (("list", b"[1, 2]"), ("no-config", json.dumps({"algo": "td3"}).encode()),
+                           ("bad-config", json.dumps({**good_man, "config": {"algo": "td3", "policy": 3}}).encode()),
+                           ("binary", bytes(range(256)))):
+        p = tmp_path / f"man-{name}.npz"
+        p.write_bytes(good_npz.read_bytes())
+        p.with_suffix(".json").write_bytes(manifest)
+        cases.append((["evaluate", "-c", str(p), "-s", str(PAPER)], p.with_suffix(".json")))
+    z = tmp_path / "notsb3.zip"
+    with zipfile.ZipFile(z, "w") as fh:
+        fh.writestr("hello.txt", "not a model")
+    z.with_suffix(".json").write_text(json.dumps(good_man))
+    cases.append((["export", str(z)], z))
+    cases.append((["evaluate", "-c", str(z), "-s", str(PAPER), "--trust-policy-file"], z))
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"\x00" * 100)
+    junk.with_suffix(".json").write_text(json.dumps(good_man))
+    cases.append((["evaluate", "-c", str(junk), "-s", str(PAPER)], junk))
+    for args, named in cases:
+        proc = _cli(args)
+        out = proc.stderr + proc.stdout
+        assert proc.returncode == 2, (args, out)
+        assert "Traceback" not in out and str(named) in out, (args, out)
 
 
 def test_paper_scenario_is_valid():

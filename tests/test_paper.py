@@ -10,11 +10,11 @@ import yaml
 from conftest import ROOT
 from typer.testing import CliRunner
 
+from attitude_rl.agents.inference import file_sha256
 from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import load_train_config
-from attitude_rl.experiments.evaluate import LEARNED, policy_file
-from attitude_rl.experiments.ship import evaluate_run
+from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file, summarize_run
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
 SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]
@@ -23,10 +23,11 @@ SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "
 
 @pytest.mark.parametrize("algo", LEARNED)
 def test_shipped_policy_and_manifest(algo):
-    zip_path = policy_file(algo)
-    assert zip_path.exists(), f"{zip_path} is not shipped"
-    assert zip_path.stat().st_size < 5_000_000
-    man = json.loads(zip_path.with_suffix(".json").read_text())
+    path = policy_file(algo)
+    assert path.exists() and path.suffix == ".npz", f"{path} is not shipped"
+    assert path.stat().st_size < 5_000_000
+    man = json.loads(path.with_suffix(".json").read_text())
+    assert man["policy_file"]["sha256"] == file_sha256(path)
     assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
     # the listed command used the committed config, unchanged since (the scenario path was resolved on the
     # training machine)
@@ -38,16 +39,21 @@ def test_shipped_policy_and_manifest(algo):
     assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
     seeds = man["seeds"]
     assert len({s["seed"] for s in seeds}) >= 3 and man["seed"] in {s["seed"] for s in seeds}
-    best = min(s["metrics"]["rms_post_deg"] for s in seeds)
-    assert man["paper_metrics"]["rms_post_deg"] == best
+    # ship chose the seed with the lowest post-fault RMS (as measured then); its entry now holds the metrics of
+    # the exported file, flown by the deterministic path
+    at_selection = [s.get("metrics_at_selection", s["metrics"])["rms_post_deg"] for s in seeds]
+    shipped = next(s for s in seeds if s["seed"] == man["seed"])
+    assert shipped.get("metrics_at_selection", shipped["metrics"])["rms_post_deg"] == min(at_selection)
+    assert shipped["metrics"] == man["paper_metrics"]
 
 
 def test_shipped_td3hd_reproduces_its_manifest_metrics():
     """Flying the shipped file on the paper scenario gives exactly the metrics its manifest lists."""
     man = json.loads(policy_file("td3hd").with_suffix(".json").read_text())
-    got = evaluate_run(policy_file("td3hd"), load_scenario(PAPER))["metrics"]
+    sc = load_scenario(PAPER)
+    got = summarize_run(evaluate("td3hd", sc), sc).as_dict()
     for k in ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms"):
-        assert got[k] == pytest.approx(man["paper_metrics"][k], rel=1e-9), k
+        assert got[k] == man["paper_metrics"][k], k  # exactly: the deterministic path, on any x86-64 CPU
 
 
 def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
@@ -102,13 +108,17 @@ def test_evaluate_any_controller_on_another_plant(tmp_path, controller):
     assert np.all(np.isfinite(err))
 
 
-def test_evaluate_policy_file_path_and_bad_names(tmp_path):
-    res = CliRunner().invoke(app, ["evaluate", "-c", str(policy_file("td3")), "-s", str(_other_plant(tmp_path))])
+@pytest.mark.parametrize("columns", ["40", "300"])
+def test_evaluate_policy_file_path_and_bad_names(tmp_path, columns):
+    env = {"COLUMNS": columns}
+    res = CliRunner().invoke(app, ["evaluate", "-c", str(policy_file("td3")), "-s", str(_other_plant(tmp_path))],
+                             env=env)
     assert res.exit_code == 0, res.output
-    res = CliRunner().invoke(app, ["evaluate", "-c", "lqr", "-s", str(PAPER)])
+    assert "effort (N m s)" in res.output  # the same columns as paper
+    res = CliRunner().invoke(app, ["evaluate", "-c", "lqr", "-s", str(PAPER)], env=env)
     assert res.exit_code == 2 and "allowed" in res.output
-    res = CliRunner().invoke(app, ["evaluate", "-c", str(tmp_path / "none.zip"), "-s", str(PAPER)])
-    assert res.exit_code == 2 and "no such policy" in res.output
+    res = CliRunner().invoke(app, ["evaluate", "-c", str(tmp_path / "none.npz"), "-s", str(PAPER)], env=env)
+    assert res.exit_code == 2 and f"{tmp_path / 'none.npz'}: no such policy file" in res.output
 
 
 def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
@@ -132,5 +142,7 @@ def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
     assert [s["seed"] for s in man["seeds"]] == [0, 1] and man["seed"] == int(np.argmin(rms))
     assert man["paper_metrics"]["rms_post_deg"] == min(rms)
     assert (tmp_path / "policies" / "td3.zip").read_bytes() == (runs[man["seed"]] / "model.zip").read_bytes()
+    assert (tmp_path / "policies" / "td3.npz").read_bytes() == (runs[man["seed"]] / "policy.npz").read_bytes()
+    assert man["policy_file"]["sha256"] == file_sha256(tmp_path / "policies" / "td3.npz")
     with pytest.raises(ValueError, match="not td3hd"):
         ship("td3hd", runs, sc, policies=tmp_path / "policies")

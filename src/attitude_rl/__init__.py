@@ -5,7 +5,28 @@ The package is laid out as the data flow: ``config`` (scenario schema) -> ``dyna
 (metrics, plots); ``backends`` holds the optional Basilisk twin used for cross-validation.
 """
 
-from attitude_rl.config import Scenario, ScenarioError, load_scenario
+import os
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario"]
+# numba must never swap in Intel's SVML for the C library's math (other last bits on other machines)
+os.environ.setdefault("NUMBA_DISABLE_INTEL_SVML", "1")
+
+from attitude_rl.config import Scenario, ScenarioError, load_scenario  # noqa: E402
+
+__all__ = ["ENV_IDS", "Scenario", "ScenarioError", "load_scenario", "register_envs"]
 __version__ = "0.1.0"
+
+# Gymnasium ids: registered on ``import attitude_rl`` by string entry points (nothing heavy is imported until
+# ``gym.make``); the paper's 100-step training trajectories
+ENV_IDS = {"attitude_rl/RWFault-v0": "attitude_rl.envs.attitude_env:AttitudeEnv",
+           "attitude_rl/RWFaultGoal-v0": "attitude_rl.envs.goal_env:AttitudeGoalEnv"}
+
+
+def register_envs() -> None:
+    from gymnasium.envs.registration import register, registry
+
+    for env_id, entry in ENV_IDS.items():
+        if env_id not in registry:
+            register(id=env_id, entry_point=entry, max_episode_steps=100)
+
+
+register_envs()

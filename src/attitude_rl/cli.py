@@ -71,9 +71,15 @@ def _fail(message: str) -> None:
 
 
 def _load(path):
-    """The scenario file at ``path``, or exit 2 with the file, key and allowed values."""
+    """The scenario file at ``path`` (a bare name such as ``paper.yaml`` that is no file here: the shipped
+    scenario of that name), or exit 2 with the file, key and allowed values."""
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    p = Path(path)
+    if not p.exists() and str(p.parent) in (".", "scenarios"):
+        p = locate(p, SCENARIO_DIR)
     try:
-        return load_scenario(path)
+        return load_scenario(p)
     except ScenarioError as exc:
         _fail(str(exc))
 
@@ -108,7 +114,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
         task = bar.add_task(f"{sc.name} / {name}", total=duration)
         try:
             traj = run_closed_loop(sc, ctrl, progress=lambda t: bar.update(task, completed=t))
-        except SimulationDiverged as exc:
+        except (SimulationDiverged, ValueError) as exc:
             _fail(str(exc))
     s = summarize_run(traj, sc)
     console.print(summary_table([s], title=f"{sc.name}: {name}, {duration:g} s"))
@@ -277,8 +283,15 @@ def campaign(
             _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
         if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
             _fail(f"--controllers: no policy file for {c!r}")
-    for f in files:
-        _load(f)
+    scs = [_load(f) for f in files]
+    if duration_s is not None:
+        from pydantic import ValidationError
+
+        for f, sc in zip(files, scs, strict=True):
+            try:
+                type(sc.simulation).model_validate({**sc.simulation.model_dump(), "duration_s": duration_s})
+            except ValidationError as exc:
+                _fail(f"--duration-s {duration_s:g} with {f}: {exc.errors()[0]['msg'].removeprefix('Value error, ')}")
     try:
         seed_list = tuple(int(s) for s in _split(seeds))
     except ValueError:

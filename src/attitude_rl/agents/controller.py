@@ -158,13 +158,11 @@ def load_actor(path: str | Path, trust_zip: bool = False):
 
 def load_trusted_zip(zip_path: Path, algo: str):
     """SB3's own loader (unpickles: only for trusted files)."""
-    import zipfile
-
     from attitude_rl.agents.factory import ALGO_CLASSES
 
     try:
         return ALGO_CLASSES[algo].load(zip_path, device="cpu", custom_objects=_inference_objects(algo))
-    except (zipfile.BadZipFile, KeyError, ValueError, OSError, EOFError) as exc:
+    except Exception as exc:  # SB3's loader fails in many ways on a foreign zip (assertions, pickle, keys)
         raise PolicyError(f"{zip_path}: not a Stable-Baselines3 {algo} model ({type(exc).__name__}: {exc})") from None
 
 

@@ -73,15 +73,61 @@ def scenario_from_dict(data: Any, source: str = "<dict>") -> Scenario:
         raise ScenarioError(source, problems) from None
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Read and validate a scenario YAML file."""
+MAX_FILE_BYTES = 1_000_000  # a scenario or training config is a few kB
+
+
+class StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that refuses what would be silently reinterpreted or blow up: a key given twice in
+    one mapping (PyYAML keeps the last), anchors and aliases (a few lines of nested aliases expand to billions
+    of nodes for the validator)."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.MarkedYAMLError("while reading the file", None, "aliases (*name) are not allowed here",
+                                       event.start_mark)
+        return super().compose_node(parent, index)
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                hash(key)
+            except TypeError:
+                raise yaml.MarkedYAMLError("while reading a mapping", node.start_mark, "a key must be a plain "
+                                           "value", key_node.start_mark) from None
+            if key in seen:
+                raise yaml.MarkedYAMLError("while reading a mapping", node.start_mark,
+                                           f"key {key!r} is given twice (line {seen[key] + 1} and line "
+                                           f"{key_node.start_mark.line + 1}); give each key once",
+                                           key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_yaml(path: str | Path, what: str = "scenario"):
+    """The data of a YAML file, or :class:`ScenarioError` naming the file: unreadable, too large, not UTF-8
+    text, not valid YAML, duplicate keys, aliases."""
     path = Path(path)
     try:
-        text = path.read_text()
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(str(path), [f"{size} bytes; a {what} file is at most {MAX_FILE_BYTES} bytes"])
+        text = path.read_bytes().decode("utf-8")
     except OSError as exc:
         raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(str(path), [f"not a text file (invalid UTF-8 at byte {exc.start}); a {what} file is "
+                                        "YAML text"]) from None
     try:
-        data = yaml.safe_load(text)
+        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         raise ScenarioError(str(path), [f"not valid YAML: {exc}"]) from None
-    return scenario_from_dict(data, source=str(path))
+    except RecursionError:
+        raise ScenarioError(str(path), ["not valid YAML: nested too deeply"]) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read and validate a scenario YAML file."""
+    return scenario_from_dict(read_yaml(path), source=str(Path(path)))

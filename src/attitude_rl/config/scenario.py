@@ -216,6 +216,10 @@ class FaultConfig(_Strict):
         return self
 
 
+MAX_INTEGRATION_STEPS = 20_000_000  # duration_s / dt_s: 250x the paper case, about half an hour of one core
+MAX_LOG_ROWS = 2_000_000  # duration_s / log_period_s: a telemetry of a few hundred MB
+
+
 class SimulationConfig(_Strict):
     duration_s: PositiveFloat = 8000.0
     dt_s: PositiveFloat = 0.1
@@ -224,6 +228,7 @@ class SimulationConfig(_Strict):
 
     @model_validator(mode="after")
     def _periods(self):
+        self.check_size()
         if self.dt_s > self.control_period_s:
             raise ValueError(f"dt_s ({self.dt_s}) must not exceed control_period_s ({self.control_period_s})")
         for name in ("control_period_s", "log_period_s"):
@@ -231,6 +236,17 @@ class SimulationConfig(_Strict):
             if abs(ratio - round(ratio)) > 1e-9 * ratio:
                 raise ValueError(f"{name} must be a whole number of dt_s steps")
         return self
+
+    def check_size(self) -> None:
+        """Refuse, before anything runs, a run that cannot finish or whose telemetry cannot fit in memory."""
+        n = self.duration_s / self.dt_s
+        if n > MAX_INTEGRATION_STEPS:
+            raise ValueError(f"duration_s / dt_s = {n:.3g} integration steps, over the limit of "
+                             f"{MAX_INTEGRATION_STEPS:,} (raise dt_s or shorten duration_s)")
+        rows = self.duration_s / self.log_period_s
+        if rows > MAX_LOG_ROWS:
+            raise ValueError(f"duration_s / log_period_s = {rows:.3g} telemetry rows, over the limit of "
+                             f"{MAX_LOG_ROWS:,} (raise log_period_s or shorten duration_s)")
 
     def steps(self, period_s: float) -> int:
         return int(round(period_s / self.dt_s))
@@ -303,5 +319,22 @@ class Scenario(_Strict):
                 raise ValueError(f"faults.{k}.torque_nm: |{fault.torque_nm}| exceeds the wheel's max_torque_nm")
         if len(self.faults) > MAX_FAULTS:
             raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")
+        check_fault_overlap(self.faults)
         return self
+
+
+def check_fault_overlap(faults) -> None:
+    """One fault per wheel at a time: two active together would act in list order (silently). Consecutive
+    faults on a wheel (the first with ``end_s`` <= the next one's ``start_s``) are allowed."""
+    by_wheel: dict[int, list[tuple[int, FaultConfig]]] = {}
+    for k, f in enumerate(faults):
+        by_wheel.setdefault(f.wheel, []).append((k, f))
+    for wheel, items in by_wheel.items():
+        items.sort(key=lambda kf: kf[1].start_s)
+        for (i, a), (j, b) in zip(items[:-1], items[1:], strict=True):
+            end = float("inf") if a.end_s is None else a.end_s
+            if b.start_s < end:
+                raise ValueError(f"faults.{j}: overlaps faults.{i} on wheel {wheel} ({a.kind} from {a.start_s:g} s "
+                                 f"{'on' if a.end_s is None else f'to {a.end_s:g} s'}, {b.kind} from {b.start_s:g} s); "
+                                 "a wheel has one fault at a time: end the first (end_s) before the next starts")
 

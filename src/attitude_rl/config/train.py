@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from attitude_rl.config.loading import ScenarioError, _describe
+from attitude_rl.config.loading import ScenarioError, _describe, read_yaml
 
 ALGOS = ("ppo", "a2c", "td3", "td3hd")
 
@@ -64,12 +63,9 @@ class TrainConfig(_Strict):
 
 def load_train_config(path: str | Path) -> TrainConfig:
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
-    except yaml.YAMLError as exc:
-        raise ScenarioError(str(path), [f"not valid YAML: {exc}"]) from None
+    data = read_yaml(path, "training config")
+    if not isinstance(data, dict):
+        raise ScenarioError(str(path), [f"the top level must be a mapping of keys, got {type(data).__name__}"])
     try:
         cfg = TrainConfig.model_validate(data)
     except ValidationError as exc:

@@ -22,6 +22,10 @@ def run_closed_loop(sc: Scenario, controller=None, progress: Callable[[float], N
     held until the next call. The state is logged every ``log_period_s``.
     """
     sim = sc.simulation
+    try:
+        sim.check_size()  # also for a scenario changed in code (model_copy skips validation)
+    except ValueError as exc:
+        raise ValueError(f"{sc.name}: simulation: {exc}") from None
     if controller is None or isinstance(controller, str):
         controller = make_controller(sc, controller)
     kind = getattr(controller, "name", type(controller).__name__)

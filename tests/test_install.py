@@ -1,0 +1,44 @@
+"""The package installs anywhere: its data files travel in the wheel, and the CLI works from any directory."""
+
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+from conftest import ROOT
+
+from attitude_rl.experiments.evaluate import LEARNED
+from attitude_rl.resources import CONFIG_DIR, PAPER_SCENARIO, POLICY_DIR, SCENARIO_DIR
+
+CLI = [str(Path(sys.executable).with_name("attitude-rl"))]
+
+
+def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
+                           "-w", str(tmp_path), str(ROOT)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    (wheel,) = tmp_path.glob("attitude_rl-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    want = {f"attitude_rl/data/scenarios/{p.name}" for p in SCENARIO_DIR.glob("*.yaml")}
+    want |= {f"attitude_rl/data/configs/{a}.yaml" for a in LEARNED}
+    want |= {f"attitude_rl/data/policies/{a}.{ext}" for a in LEARNED for ext in ("npz", "json")}
+    assert len(want) > 20 and want <= names, sorted(want - names)
+    assert not any(n.endswith(".zip") for n in names)  # the SB3 zips (pickles) stay in the repository
+
+
+def test_data_is_found_through_the_package_not_the_working_directory():
+    for p in (PAPER_SCENARIO, CONFIG_DIR / "td3hd.yaml", POLICY_DIR / "td3hd.npz"):
+        assert p.is_file() and "attitude_rl" in p.parts
+
+
+def test_cli_from_another_directory(tmp_path):
+    env = {**os.environ, "COLUMNS": "40"}
+    proc = subprocess.run([*CLI, "evaluate", "-c", "td3hd", "-s", "paper.yaml", "--csv", "out.csv"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert "td3hd" in proc.stdout and (tmp_path / "out.csv").stat().st_size > 100_000
+    proc = subprocess.run([*CLI, "paper", "--quick", "--out", "X"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "X" / "metrics.csv").exists() and (tmp_path / "X" / "report.html").exists()

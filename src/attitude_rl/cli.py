@@ -266,14 +266,8 @@ def campaign(
                                            help="success: below 0.25 deg within this time after the fault, held"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.experiments.campaign import (
-        CampaignMismatch,
-        CampaignSpec,
-        plot_campaign,
-        run_campaign,
-        summarize_campaign,
-        write_summary,
-    )
+    from attitude_rl.analysis.campaign_summary import plot_campaign, summarize_campaign, write_summary
+    from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
     from attitude_rl.experiments.evaluate import LEARNED, controller_names, policy_file
 
     ctrls = _split(controllers)
@@ -334,15 +328,40 @@ def paper_table(results, title: str) -> Table:
     return summary_table([r.summary for r in results], title, extra={"RMS post over seeds (deg)": seeds})
 
 
+def ensemble_table(results, title: str) -> Table:
+    """Mean [95 % interval] of each metric over the ensemble, per controller."""
+    from attitude_rl.experiments.ensemble import ENSEMBLE_METRICS
+
+    heads = dict((k, c) for c, k in SUMMARY_COLUMNS)
+    table = Table(title=title)
+    table.add_column("controller", justify="right")
+    keys = [k for k in ENSEMBLE_METRICS if k in heads]
+    for k in keys:
+        table.add_column(heads[k], justify="right")
+    for r in results:
+        cells = []
+        for k in keys:
+            st = r.ensemble[k]
+            count = "" if st.n_finite == st.n else f" ({st.n_finite}/{st.n})"
+            cells.append("-" if st.n_finite == 0 else f"{_fmt(st.mean, digits=3)} [{_fmt(st.low, digits=3)}, "
+                                                       f"{_fmt(st.high, digits=3)}]{count}")
+        table.add_row(r.name, *cells)
+    return table
+
+
 @app.command()
 def paper(
     out: Path = typer.Option(Path("out/paper"), "--out", help="output folder"),
-    quick: bool = typer.Option(False, "--quick", help="shortened horizon for tests (the fault and 300 s after it)"),
+    quick: bool = typer.Option(False, "--quick", help="shortened horizon for tests (the faults and 300 s after)"),
+    ensemble: int = typer.Option(32, "--ensemble", min=0, max=4096,
+                                 help="variations of the paper case flown beside it (0: the paper case only)"),
 ) -> None:
-    """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario;
-    table, the paper's figures per controller, a comparison figure, metrics.csv/json and report.html."""
+    """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario
+    and an ensemble of its variations; tables, the paper's figures per controller, a comparison figure,
+    metrics.csv/json, ensemble.csv and report.html."""
     import time
 
+    from attitude_rl.experiments.ensemble import EnsembleSpec
     from attitude_rl.experiments.paper import available_controllers, paper_scenario, run_paper, write_outputs
 
     t0 = time.perf_counter()
@@ -352,15 +371,20 @@ def paper(
     sc = paper_scenario(quick)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
-        task = bar.add_task(f"{sc.name}: {len(names)} controllers, {sc.simulation.duration_s:g} s", total=2)
-        results = run_paper(quick)
+        task = bar.add_task(f"{sc.name}: {len(names)} controllers x {1 + ensemble} runs, "
+                            f"{sc.simulation.duration_s:g} s", total=2)
+        results = run_paper(quick, ensemble=EnsembleSpec(size=ensemble))
         bar.update(task, advance=1, description="figures and report")
         write_outputs(results, out, sc, quick)
         bar.update(task, advance=1)
-    table = paper_table(results, title=f"{sc.name}, {sc.simulation.duration_s:g} s")
-    console.print(table)
-    console.print(f"written to {out}: report.html, metrics.csv, metrics.json, comparison_error_angle.png and "
-                  f"{2 * len(results)} per-controller figures ({time.perf_counter() - t0:.1f} s)")
+    console.print(paper_table(results, title=f"{sc.name}, {sc.simulation.duration_s:g} s: the paper case"))
+    if ensemble:
+        console.print(ensemble_table(results, title=f"{sc.name}: ensemble of {ensemble} variations, mean "
+                                                    "[95 % interval]"))
+    console.print(f"written to {out}: report.html, metrics.csv, metrics.json, "
+                  + ("ensemble.csv, " if ensemble else "")
+                  + f"comparison_error_angle.png and {2 * len(results)} per-controller figures "
+                  f"({time.perf_counter() - t0:.1f} s)")
 
 
 def main() -> None:  # pragma: no cover

@@ -23,7 +23,6 @@ from pathlib import Path
 import numpy as np
 
 from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
-from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import InertialGuidance
 from attitude_rl.control.sensors import Measurement
@@ -189,15 +188,20 @@ def _inference_objects(algo: str) -> dict:
 
 class PolicyController:
     """:param actor: a :class:`CompiledActor` (or a trusted :class:`TorchActor`, or an SB3 model); :param manifest:
-    its training manifest; :param sc: the scenario it flies (its ``env`` section is replaced by the policy's
-    training env settings)."""
+    its training manifest; :param sc: the scenario it flies, or a batch of them
+    (:func:`attitude_rl.control.controllers.as_scenarios`: one actor call per step for all); the scenario's
+    ``env`` section is replaced by the policy's training env settings."""
 
-    def __init__(self, actor, manifest: dict, sc: Scenario, name: str | None = None):
+    def __init__(self, actor, manifest: dict, sc, name: str | None = None):
         from attitude_rl.agents.factory import Ablations, _env_overrides
         from attitude_rl.config.train import TrainConfig
+        from attitude_rl.control.controllers import as_scenarios
 
         if not hasattr(actor, "act"):
             actor = TorchActor(actor)
+        scs = as_scenarios(sc)
+        self.n = len(scs)
+        sc = scs[0]
         tcfg = TrainConfig.model_validate(manifest["config"])
         abl = Ablations(**manifest.get("ablations", {}))
         self.sc = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), _env_overrides(tcfg, abl, True))
@@ -217,49 +221,56 @@ class PolicyController:
                                         residual_pd=residual_gains(self.sc), residual_scale=self.sc.env.residual_scale)
         # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
         self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
-        self.fdir = WheelFaultDetector.from_scenario(self.sc)
+        self.fdir = WheelFaultDetector.from_scenario(self.sc, n=self.n)
         self.reset()
 
     @classmethod
-    def from_file(cls, path: str | Path, sc: Scenario, name: str | None = None,
-                  trust_zip: bool = False) -> PolicyController:
+    def from_file(cls, path: str | Path, sc, name: str | None = None, trust_zip: bool = False) -> PolicyController:
         actor, manifest = load_actor(path, trust_zip=trust_zip)
         return cls(actor, manifest, sc, name=name or Path(path).stem)
 
     def reset(self) -> None:
         self.fdir.reset()
-        self.prev_action = np.zeros((1, len(self.max_torque_nm)), np.float32)
+        self.prev_action = np.zeros((self.n, len(self.max_torque_nm)), np.float32)
         self._sigma_prev: np.ndarray | None = None
-        self.detections: list[Detection] = []
+        self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
 
     def observe(self, m: Measurement, err=None):
-        """What the policy sees at measurement ``m`` (after the FDIR update); ``err``: the guidance's error."""
-        err = err if err is not None else self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
-        obs = build_observation(self.sc.env.observation, err.sigma_BR, m.omega_BN_B, m.Omega,
-                                self.max_speed_rads, self.fdir.failed, self.prev_action)[0]
+        """What the policy sees at measurement ``m`` (rows (n, ...), after the FDIR update), as a batch;
+        ``err``: the guidance's error."""
+        sigma = np.atleast_2d(np.asarray(m.sigma_BN, float))
+        omega = np.atleast_2d(np.asarray(m.omega_BN_B, float))
+        err = err if err is not None else self.guidance.error(m.t_s, sigma, omega)
+        obs = build_observation(self.sc.env.observation, err.sigma_BR, omega, np.atleast_2d(m.Omega),
+                                self.max_speed_rads, self.fdir.failed, self.prev_action)
         if not self.goal:
             return obs
-        sigma_RN = self.guidance.sigma_RN(m.t_s)
-        prev = m.sigma_BN if self._sigma_prev is None else self._sigma_prev
-        achieved = np.concatenate([prev, m.sigma_BN, np.clip(m.omega_BN_B, -OMEGA_BOUND, OMEGA_BOUND)])
-        desired = np.concatenate([sigma_RN, sigma_RN, np.zeros(3)])
-        return {"observation": obs[3:], "achieved_goal": achieved.astype(np.float32),
+        sigma_RN = np.broadcast_to(self.guidance.sigma_RN(m.t_s), sigma.shape)
+        prev = sigma if self._sigma_prev is None else self._sigma_prev
+        achieved = np.concatenate([prev, sigma, np.clip(omega, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
+        desired = np.concatenate([sigma_RN, sigma_RN, np.zeros(sigma.shape)], axis=1)
+        return {"observation": obs[:, 3:], "achieved_goal": achieved.astype(np.float32),
                 "desired_goal": desired.astype(np.float32)}
 
     def _act(self, obs) -> np.ndarray:
-        """The deterministic action of the policy for one observation, float32 (what the env would receive)."""
-        return np.asarray(self.actor.act(obs), np.float32)
+        """The deterministic actions of the policy for a batch of observations, float32 (as the env's)."""
+        return np.asarray(self.actor.act(obs), np.float32).reshape(self.n, -1)
 
     def predict(self, m: Measurement, state=None, episode_start=None, deterministic: bool = True):
-        for _, wheel in self.fdir.update(m.t_s, m.omega_BN_B, m.Omega) if self.uses_fdir else ():
-            backup = self.backup[0] if self.sc.env.redistribution and self.backup and not self.detections else None
-            self.detections.append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
-        err = self.guidance.error(m.t_s, m.sigma_BN, m.omega_BN_B)
+        one = np.ndim(m.omega_BN_B) == 1
+        sigma = np.atleast_2d(np.asarray(m.sigma_BN, float))
+        omega = np.atleast_2d(np.asarray(m.omega_BN_B, float))
+        Omega = np.atleast_2d(np.asarray(m.Omega, float))
+        for k, wheel in self.fdir.update(m.t_s, omega, Omega) if self.uses_fdir else ():
+            # eq. 7 switches in the first backup at the first detection (envs.redistribution)
+            first = self.sc.env.redistribution and self.backup and not self.detections[k]
+            self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=self.backup[0] if first
+                                                else None))
+        err = self.guidance.error(m.t_s, sigma, omega)
         obs = self.observe(m, err)
-        a, u = self.action_layer(self._act(obs).reshape(1, -1), self.fdir.failed, m.Omega[None], err.sigma_BR[None],
-                                 np.asarray(m.omega_BN_B, float)[None])
+        a, u = self.action_layer(self._act(obs), self.fdir.failed, Omega, err.sigma_BR, omega)
         self.fdir.commanded(u)
-        u = u[0].astype(float)
+        u = np.asarray(u, float)
         self.prev_action = a
-        self._sigma_prev = np.asarray(m.sigma_BN, float).copy()
-        return u, None
+        self._sigma_prev = sigma.copy()
+        return (u[0] if one else u), None

@@ -41,6 +41,28 @@ def _cell(v) -> str:
     return html.escape(str(v))
 
 
+def _ensemble_table(results) -> str:
+    keys = list(next(r.ensemble for r in results if r.ensemble))
+    n = next(r.ensemble for r in results if r.ensemble)[keys[0]].n
+    out = [f"<h2>Ensemble: {n} variations of the paper case</h2><p>Initial attitude and rate around the paper's, "
+           "fault time in a window around it, same wheel (docs/metrics.md, \"The paper ensemble\"); each cell: "
+           "mean [95 % bootstrap interval] over the members where the metric is finite (count when not all)."
+           "</p><table><tr><th>controller</th>" + "".join(f"<th>{html.escape(_HEAD.get(k, k))}</th>" for k in keys)
+           + "</tr>"]
+    for r in results:
+        cells = []
+        for k in keys:
+            st = r.ensemble.get(k)
+            if st is None or st.n_finite == 0:
+                cells.append("-")
+                continue
+            count = "" if st.n_finite == st.n else f" ({st.n_finite}/{st.n})"
+            cells.append(f"{_cell(st.mean)} [{_cell(st.low)}, {_cell(st.high)}]{count}")
+        out.append(f"<tr><td>{html.escape(r.name)}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
 def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], quick: bool) -> Path:
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>attitude_rl paper report</title>"
              f"<style>{_CSS}</style></head><body>",
@@ -55,6 +77,8 @@ def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], qu
     for row in rows:
         parts.append("<tr>" + "".join(f"<td>{_cell(v)}</td>" for v in row.values()) + "</tr>")
     parts.append("</table>")
+    if any(r.ensemble for r in results):
+        parts.append(_ensemble_table(results))
     parts.append("<h2>Error angle, all controllers</h2>" + _img(comparison))
     for r in results:
         parts.append(f"<h2>{html.escape(r.name)}</h2>")

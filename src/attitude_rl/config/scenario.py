@@ -8,6 +8,7 @@ key names (``_s``, ``_nm``, ``_rpm``, ``_kgm2``).
 from __future__ import annotations
 
 import math
+import typing
 from typing import Annotated, Literal
 
 import numpy as np
@@ -21,7 +22,8 @@ PositiveFloat = Annotated[float, Field(gt=0.0)]
 NonNegFloat = Annotated[float, Field(ge=0.0)]
 
 MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
-FAULT_KINDS = ("unresponsive", "degraded", "stuck_torque", "friction")
+FaultKind = Literal["unresponsive", "degraded", "stuck_torque", "friction"]
+FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)  # the one list of fault kinds
 CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle")
 PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
 
@@ -191,7 +193,7 @@ class FaultConfig(_Strict):
     """
 
     wheel: Annotated[int, Field(ge=0)]
-    kind: Literal["unresponsive", "degraded", "stuck_torque", "friction"]
+    kind: FaultKind
     start_s: NonNegFloat
     end_s: PositiveFloat | None = None
     factor: Annotated[float, Field(ge=0.0, lt=1.0)] | None = None

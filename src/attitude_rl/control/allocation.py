@@ -11,9 +11,38 @@ from attitude_rl.dynamics.linalg import inv3, matmul, matvec
 
 def allocate(Lr_B: np.ndarray, gs_B: np.ndarray, available: np.ndarray, max_torque_nm: np.ndarray) -> np.ndarray:
     """Wheel motor torques (N m) that realise the body torque ``Lr_B`` with the available wheels."""
-    a = np.asarray(available, bool)
-    u = np.zeros(len(gs_B))
-    G = gs_B[a].T  # 3 x n_avail
-    if a.sum() >= 3 and np.linalg.matrix_rank(G) == 3:
-        u[a] = -matvec(G.T, matvec(inv3(matmul(G, G.T)), Lr_B))
-    return np.clip(u, -max_torque_nm, max_torque_nm)
+    return Allocator(gs_B, max_torque_nm)(np.atleast_2d(Lr_B), np.atleast_2d(available)).reshape(
+        np.shape(Lr_B)[:-1] + (len(gs_B),))
+
+
+class Allocator:
+    """:func:`allocate` for a batch (rows of ``Lr_B`` and availability masks), the matrices of each wheel set
+    computed once: ``u = -G_a^T [(G_a G_a^T)^-1 Lr]`` (zero rows for unavailable wheels; all zero when the
+    available wheels cannot torque 3 axes)."""
+
+    def __init__(self, gs_B: np.ndarray, max_torque_nm: np.ndarray):
+        self.gs_B = np.asarray(gs_B, float)
+        self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self._cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
+
+    def matrices(self, available: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(-G_a^T with zero rows for the unavailable wheels (n_wheels, 3), (G_a G_a^T)^-1 (3, 3))``."""
+        a = np.asarray(available, bool)
+        key = a.tobytes()
+        if key not in self._cache:
+            G = self.gs_B[a].T  # 3 x n_avail
+            GT = np.zeros((len(self.gs_B), 3))
+            Minv = np.zeros((3, 3))
+            if a.sum() >= 3 and np.linalg.matrix_rank(G) == 3:
+                GT[a] = -G.T
+                Minv = inv3(matmul(G, G.T))
+            self._cache[key] = (GT, Minv)
+        return self._cache[key]
+
+    def __call__(self, Lr_B: np.ndarray, available: np.ndarray) -> np.ndarray:
+        """Torques (n, n_wheels) for ``Lr_B`` (n, 3) and ``available`` (n, n_wheels)."""
+        mats = [self.matrices(a) for a in np.asarray(available, bool)]
+        GT = np.stack([m[0] for m in mats])
+        Minv = np.stack([m[1] for m in mats])
+        u = matvec(GT, matvec(Minv, np.asarray(Lr_B, float)))
+        return np.clip(u, -self.max_torque_nm, self.max_torque_nm)

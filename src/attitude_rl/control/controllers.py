@@ -11,85 +11,138 @@ The action is the wheel motor torque command in N m, one per wheel.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Protocol, runtime_checkable
+
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.control.allocation import allocate
+from attitude_rl.control.allocation import Allocator
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import InertialGuidance
 from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.control.sensors import Measurement
 
 
-class PDController:
-    """MRP feedback PD + minimum-norm allocation with a fault-handling mode (``none``, ``fdir``, ``oracle``)."""
+@runtime_checkable
+class FlightController(Protocol):
+    """What the closed loop (:func:`attitude_rl.experiments.simulate.run_closed_loop_batch`) flies: flight
+    software for ``n`` spacecraft at once (``n = 1`` for one).
 
-    def __init__(self, sc: Scenario, mode: str = "none"):
+    ``predict(m)`` takes a :class:`Measurement` with rows (n, ...) and returns ``(u_nm (n, n_wheels), None)``;
+    ``reset()`` starts over; ``detections[k]`` lists spacecraft ``k``'s wheel-failure declarations.
+    """
+
+    name: str
+    n: int
+    detections: list[list[Detection]]
+
+    def predict(self, m: Measurement, state=None, episode_start=None, deterministic: bool = True): ...
+
+    def reset(self) -> None: ...
+
+
+def backup_after(failed: int, spares: list[int]) -> int | None:
+    """The backup wheel switched in when ``failed`` is declared failed: the first spare that is not the
+    failed wheel itself (the one home of this rule; ``spares`` in configured order)."""
+    return next((b for b in spares if b != failed), None)
+
+
+def as_scenarios(sc: Scenario | Sequence[Scenario]) -> list[Scenario]:
+    """One scenario, or a batch that shares the plant, timing and guidance (spacecraft differ in initial
+    state, faults and sensor seeds only)."""
+    scs = [sc] if isinstance(sc, Scenario) else list(sc)
+    if not scs:
+        raise ValueError("no scenario given")
+    ref = scs[0].model_dump(exclude={"name", "initial", "faults", "sensors"})
+    for other in scs[1:]:
+        if other.model_dump(exclude={"name", "initial", "faults", "sensors"}) != ref:
+            raise ValueError(f"scenario {other.name!r} differs from {scs[0].name!r} in more than the initial "
+                             "state, faults and sensor seed: fly it in another batch")
+    return scs
+
+
+class PDController:
+    """MRP feedback PD + minimum-norm allocation with a fault-handling mode (``none``, ``fdir``, ``oracle``),
+    for one scenario or a batch of them (:func:`as_scenarios`)."""
+
+    def __init__(self, sc: Scenario | Sequence[Scenario], mode: str = "none"):
         if mode not in ("none", "fdir", "oracle"):
             raise ValueError(f"unknown fault-handling mode {mode!r}; allowed: none, fdir, oracle")
+        scs = as_scenarios(sc)
+        sc = scs[0]
         w, c = sc.wheels, sc.controller
         self.mode = mode
+        self.n = len(scs)
         self.name = {"none": "pd", "fdir": "pd-fdir", "oracle": "pd-oracle"}[mode]
         self.gs_B = w.gs_B
         self.max_torque_nm = w.per_wheel("max_torque_nm")
         self.guidance = InertialGuidance.from_scenario(sc)
         self.law = MrpFeedback(c.K_nm, c.P_nms, sc.spacecraft.inertia_kgm2, self.gs_B, w.per_wheel("js_kgm2"),
                                Ki=c.Ki, integral_limit=c.integral_limit)
+        self.allocator = Allocator(self.gs_B, self.max_torque_nm)
         self.backup_initial = list(w.backup)
-        self.fdir = WheelFaultDetector.from_scenario(sc)
-        # only the oracle is told the fault schedule
-        self._oracle_faults = [(f.wheel, f.start_s, f.end_s) for f in sc.faults] if mode == "oracle" else []
+        self.fdir = WheelFaultDetector.from_scenario(sc, n=self.n)
+        # only the oracle is told the fault schedule (each spacecraft its own)
+        self._oracle_faults = [[(f.wheel, f.start_s, f.end_s) for f in s.faults] if mode == "oracle" else []
+                               for s in scs]
         self.reset()
 
     def reset(self) -> None:
-        n = len(self.gs_B)
-        self.available = np.ones(n, bool)
-        self.available[self.backup_initial] = False
-        self.spares = list(self.backup_initial)
-        self.detections: list[Detection] = []
-        self.law.reset()
+        self.available = np.ones((self.n, len(self.gs_B)), bool)
+        self.available[:, self.backup_initial] = False
+        self.spares = [list(self.backup_initial) for _ in range(self.n)]
+        self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
+        self.law.reset(self.n)
         self.fdir.reset()
 
-    def _declare_failed(self, wheel: int, t_s: float) -> None:
-        if not self.available[wheel] and wheel not in self.spares:
+    def _declare_failed(self, k: int, wheel: int, t_s: float) -> None:
+        available, spares = self.available[k], self.spares[k]
+        if not available[wheel] and wheel not in spares:
             return
-        remaining = self.available.copy()
+        remaining = available.copy()
         remaining[wheel] = False
-        if self.spares and self.spares[0] != wheel:
-            remaining[self.spares[0]] = True
+        backup = backup_after(wheel, spares)
+        if backup is not None:
+            remaining[backup] = True
         if np.linalg.matrix_rank(self.gs_B[remaining], tol=1e-6) < 3:
             return  # dropping it would leave the remaining wheels unable to control 3 axes: keep using it
-        self.available[wheel] = False
-        if wheel in self.spares:
-            self.spares.remove(wheel)
-        backup = self.spares.pop(0) if self.spares else None
+        available[wheel] = False
+        if wheel in spares:
+            spares.remove(wheel)
         if backup is not None:
-            self.available[backup] = True
-        self.detections.append(Detection(wheel=wheel, t_s=t_s, backup_activated=backup))
+            spares.remove(backup)
+            available[backup] = True
+        self.detections[k].append(Detection(wheel=wheel, t_s=t_s, backup_activated=backup))
 
     def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
+        one = np.ndim(obs.omega_BN_B) == 1
         if self.mode == "fdir":
-            for _, wheel in self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega):
-                self._declare_failed(wheel, obs.t_s)
+            for k, wheel in self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega):
+                self._declare_failed(k, wheel, obs.t_s)
         elif self.mode == "oracle":
-            for wheel, start, end in self._oracle_faults:
-                active = start <= obs.t_s + 1e-9 and (end is None or obs.t_s < end - 1e-9)
-                if active and (self.available[wheel] or wheel in self.spares):
-                    self._declare_failed(wheel, obs.t_s)
-        err = self.guidance.error(obs.t_s, obs.sigma_BN, obs.omega_BN_B)
-        Lr = self.law.torque(obs.t_s, err, obs.omega_BN_B, obs.Omega, self.available)
-        u = allocate(Lr, self.gs_B, self.available, self.max_torque_nm)
+            for k, faults in enumerate(self._oracle_faults):
+                for wheel, start, end in faults:
+                    active = start <= obs.t_s + 1e-9 and (end is None or obs.t_s < end - 1e-9)
+                    if active and (self.available[k, wheel] or wheel in self.spares[k]):
+                        self._declare_failed(k, wheel, obs.t_s)
+        sigma = np.atleast_2d(obs.sigma_BN)
+        omega = np.atleast_2d(obs.omega_BN_B)
+        err = self.guidance.error(obs.t_s, sigma, omega)
+        Lr = self.law.torque(obs.t_s, err, omega, np.atleast_2d(obs.Omega), self.available)
+        u = self.allocator(Lr, self.available)
         if self.mode == "fdir":
             self.fdir.commanded(u)
-        return u, None
+        return (u[0] if one else u), None
 
 
 CONTROLLER_MODES = {"pd": "none", "pd-fdir": "fdir", "pd-oracle": "oracle"}
 
 
-def make_controller(sc: Scenario, kind: str | None = None) -> PDController:
-    """The classical controller named ``kind`` (default: the scenario's ``controller.kind``)."""
-    kind = kind or sc.controller.kind
+def make_controller(sc: Scenario | Sequence[Scenario], kind: str | None = None) -> PDController:
+    """The classical controller named ``kind`` (default: the scenario's ``controller.kind``) for one scenario
+    or a batch."""
+    kind = kind or as_scenarios(sc)[0].controller.kind
     if kind not in CONTROLLER_MODES:
         raise ValueError(f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_MODES)}")
     return PDController(sc, CONTROLLER_MODES[kind])

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from attitude_rl.dynamics.mrp import mrp_sub
+from attitude_rl.dynamics.mrp import mrp_sub_rows
 
 
 @dataclass(frozen=True)
@@ -38,6 +38,12 @@ class InertialGuidance:
         return current
 
     def error(self, t_s: float, sigma_BN: np.ndarray, omega_BN_B: np.ndarray) -> TrackingError:
-        zero = np.zeros(3)
-        return TrackingError(sigma_BR=mrp_sub(np.asarray(sigma_BN, float), self.sigma_RN(t_s)),
-                             omega_BR_B=np.asarray(omega_BN_B, float).copy(), omega_RN_B=zero, domega_RN_B=zero)
+        """Tracking errors of one spacecraft (vectors (3,)) or of a batch (rows (n, 3)), same shape out."""
+        s = np.asarray(sigma_BN, float)
+        rows = np.ascontiguousarray(s.reshape(-1, 3))
+        ref = np.ascontiguousarray(np.broadcast_to(self.sigma_RN(t_s), rows.shape))
+        out = np.empty_like(rows)
+        mrp_sub_rows(rows, ref, out)
+        zero = np.zeros(s.shape)
+        return TrackingError(sigma_BR=out.reshape(s.shape), omega_BR_B=np.asarray(omega_BN_B, float).copy(),
+                             omega_RN_B=zero, domega_RN_B=zero)

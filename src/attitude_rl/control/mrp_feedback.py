@@ -35,26 +35,38 @@ class MrpFeedback:
         self.known_torque = np.asarray(known_torque_nm, float)
         self.reset()
 
-    def reset(self) -> None:
-        self.int_sigma = np.zeros(3)
+    def reset(self, n: int = 1) -> None:
+        """Forget the integral, for ``n`` spacecraft."""
+        self.int_sigma = np.zeros((n, 3))
         self._prior_t: float | None = None
 
     def torque(self, t_s: float, err: TrackingError, omega_BN_B: np.ndarray, Omega: np.ndarray,
                available: np.ndarray) -> np.ndarray:
+        """``Lr`` (N m, body frame) for rows (n, 3) of errors and rates, (n, n_wheels) of wheel speeds and
+        availability; one spacecraft's vectors (3,) give a vector."""
+        one = np.ndim(omega_BN_B) == 1
+        w = np.atleast_2d(np.asarray(omega_BN_B, float))
+        sigma_BR, omega_BR = np.atleast_2d(err.sigma_BR), np.atleast_2d(err.omega_BR_B)
+        omega_RN, domega_RN = np.atleast_2d(err.omega_RN_B), np.atleast_2d(err.domega_RN_B)
+        if self.int_sigma.shape[0] != w.shape[0]:
+            self.reset(w.shape[0])
         # Basilisk marks "no prior call" with priorTime == 0, so a first call at t = 0 also gives dt = 0 on
         # the second call: the integral starts one control period late. Kept, to stay Basilisk-exact.
         dt = 0.0 if not self._prior_t else t_s - self._prior_t
         self._prior_t = t_s
-        z = np.zeros(3)
+        z = np.zeros(w.shape)
         if self.Ki > 0.0:
-            self.int_sigma += self.K * dt * err.sigma_BR
+            self.int_sigma = self.int_sigma + self.K * dt * sigma_BR
             self.int_sigma = np.clip(self.int_sigma, -self.integral_limit, self.integral_limit)
-            z = self.int_sigma + matvec(self.inertia, err.omega_BR_B)
-        Lr = self.K * err.sigma_BR + self.P * err.omega_BR_B + self.P * self.Ki * z
-        h = matvec(self.inertia, omega_BN_B)
-        if self.Ki > 0.0 or np.any(err.omega_RN_B):
-            a = available.astype(bool)
-            h = h + matvec(self.gs_B[a].T, self.js[a] * (matvec(self.gs_B[a], omega_BN_B) + Omega[a]))
-        Lr = Lr - np.cross(err.omega_RN_B + self.Ki * z, h)
-        Lr = Lr + matvec(self.inertia, np.cross(omega_BN_B, err.omega_RN_B) - err.domega_RN_B)
-        return -(Lr + self.known_torque)
+            z = self.int_sigma + matvec(self.inertia, omega_BR)
+        Lr = self.K * sigma_BR + self.P * omega_BR + self.P * self.Ki * z
+        h = matvec(self.inertia, w)
+        if self.Ki > 0.0 or np.any(omega_RN):
+            # sum over the available wheels of Js_i (g_i . omega + Omega_i) g_i (unavailable ones add exact zeros)
+            a = np.atleast_2d(np.asarray(available, bool))
+            coeff = np.where(a, self.js * (matvec(self.gs_B, w) + np.atleast_2d(Omega)), 0.0)
+            h = h + matvec(self.gs_B.T, coeff)
+        Lr = Lr - np.cross(omega_RN + self.Ki * z, h)
+        Lr = Lr + matvec(self.inertia, np.cross(w, omega_RN) - domega_RN)
+        Lr = -(Lr + self.known_torque)
+        return Lr[0] if one else Lr

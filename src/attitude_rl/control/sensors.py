@@ -30,21 +30,42 @@ ARCSEC = np.pi / (180.0 * 3600.0)
 
 
 class SensorModel:
-    """Star tracker and gyro of a :class:`~attitude_rl.config.scenario.SensorsConfig` (ideal by default)."""
+    """Star tracker and gyro of a :class:`~attitude_rl.config.scenario.SensorsConfig` (ideal by default), for
+    one spacecraft or a batch: ``cfgs`` one config per spacecraft (each with its own noise stream, seeded by
+    its ``seed``; the same numbers as the spacecraft flown alone)."""
 
-    def __init__(self, cfg):
-        self.cfg = cfg
-        self.rng = np.random.default_rng(cfg.seed)
-        self.bias = np.asarray(cfg.gyro_bias_rad_s, float)
+    def __init__(self, cfg, *more):
+        self.cfgs = [cfg, *more]
+        self.rngs = [np.random.default_rng(c.seed) for c in self.cfgs]
+        self.ideal = all(c.ideal for c in self.cfgs)
+
+    @property
+    def cfg(self):
+        return self.cfgs[0]
 
     def measure(self, plant, index: int = 0) -> Measurement:
+        """Spacecraft ``index``'s measurement (vectors of shape (3,))."""
         m = Measurement.from_plant(plant, index)
-        if self.cfg.ideal:
+        return m if self.cfgs[index].ideal else self._noisy(m, index)
+
+    def measure_all(self, plant) -> Measurement:
+        """Every spacecraft's measurement as rows (n, ...)."""
+        m = Measurement(t_s=plant.t_s, sigma_BN=plant.sigma_BN.copy(), omega_BN_B=plant.omega_BN_B.copy(),
+                        Omega=plant.Omega.copy())
+        if self.ideal:
             return m
+        for k, c in enumerate(self.cfgs):
+            if not c.ideal:
+                one = self._noisy(Measurement(m.t_s, m.sigma_BN[k], m.omega_BN_B[k], m.Omega[k]), k)
+                m.sigma_BN[k], m.omega_BN_B[k] = one.sigma_BN, one.omega_BN_B
+        return m
+
+    def _noisy(self, m: Measurement, k: int) -> Measurement:
+        cfg, rng = self.cfgs[k], self.rngs[k]
         # a small rotation of angle vector theta composed with the truth: its MRP is tan(|theta|/4) theta/|theta|
-        theta = self.rng.normal(0.0, self.cfg.star_tracker_noise_arcsec * ARCSEC, 3)
+        theta = rng.normal(0.0, cfg.star_tracker_noise_arcsec * ARCSEC, 3)
         n = norm(theta)
         noise = math.tan(n / 4.0) * theta / n if n > 0 else np.zeros(3)
         sigma = mrp_add(m.sigma_BN, noise)  # [B'N] = [B'B][BN]
-        omega = m.omega_BN_B + self.bias + self.rng.normal(0.0, self.cfg.gyro_noise_rad_s, 3)
+        omega = m.omega_BN_B + np.asarray(cfg.gyro_bias_rad_s, float) + rng.normal(0.0, cfg.gyro_noise_rad_s, 3)
         return Measurement(t_s=m.t_s, sigma_BN=sigma, omega_BN_B=omega, Omega=m.Omega)

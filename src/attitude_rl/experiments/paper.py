@@ -1,10 +1,12 @@
 """``attitude-rl paper``: the paper's comparison (section 6) in one command, in numbers.
 
 Runs the paper scenario (8000 s, RW0 unresponsive at 3000 s) for ``pd``, ``pd-fdir`` and the shipped PPO, A2C,
-TD3 and TD3-HD policies in closed loop (the same loop, sensors and metrics for all), in parallel processes, then
-writes per controller the paper's "error metrics" and "torque history" figures, one comparison figure,
-``metrics.csv`` / ``metrics.json`` and a self-contained ``report.html``. The spread over training seeds comes
-from each policy's manifest (every seed evaluated on the full paper scenario by ``scripts/select_policies.py``).
+TD3 and TD3-HD policies in closed loop (the same loop, sensors and metrics for all), each controller flying the
+paper case and an ensemble of its seeded variations (:mod:`attitude_rl.experiments.ensemble`) as one batch, the
+controllers in parallel processes. It writes per controller the paper's "error metrics" and "torque history"
+figures (the paper case), one comparison figure, ``metrics.csv`` / ``metrics.json`` (the paper case),
+``ensemble.csv`` (mean and 95 % interval of each metric over the ensemble) and a self-contained
+``report.html``. The spread over training seeds comes from each policy's manifest (``attitude-rl ship``).
 """
 
 from __future__ import annotations
@@ -19,12 +21,14 @@ import numpy as np
 from attitude_rl.analysis.metrics import PointingSummary, json_safe
 from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file, summarize_run
+from attitude_rl.experiments.ensemble import EnsembleSpec, MetricStats, ensemble_scenarios, ensemble_stats
+from attitude_rl.experiments.evaluate import LEARNED, make_any_controller, policy_file, summarize_run
+from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.resources import PAPER_SCENARIO
 
 PAPER_CONTROLLERS = ("pd", "pd-fdir", *LEARNED)
-QUICK_DURATION_S = 3300.0  # --quick: the fault at 3000 s and 300 s after it
+QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 
 
 @dataclass
@@ -34,6 +38,7 @@ class ControllerResult:
     trajectory: Trajectory
     manifest: dict | None = None  # learned controllers: the shipped policy's manifest
     figures: dict[str, Path] = field(default_factory=dict)
+    ensemble: dict[str, MetricStats] = field(default_factory=dict)  # metric -> stats over the ensemble
 
     def seed_stats(self, key: str = "rms_post_deg") -> tuple[float, float, int] | None:
         """Mean and sample standard deviation of ``key`` over the training seeds (from the manifest)."""
@@ -52,13 +57,17 @@ def paper_scenario(quick: bool = False) -> Scenario:
     return sc
 
 
-def _run_one(args) -> tuple[str, Trajectory, PointingSummary]:
-    name, sc = args
+def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, MetricStats]]:
+    """The paper case and its ensemble for one controller, one batch; only the paper case's trajectory is
+    returned (the ensemble's are summarised here)."""
+    name, scs = args
     import torch
 
     torch.set_num_threads(1)
-    tr = evaluate(name, sc)
-    return name, tr, summarize_run(tr, sc)
+    trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
+    stats = ensemble_stats([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) if len(scs) > 1 \
+        else {}
+    return name, trs[0], summarize_run(trs[0], scs[0]), stats
 
 
 def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]]:
@@ -69,22 +78,34 @@ def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]
     return ok, missing
 
 
-def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int = 2) -> list[ControllerResult]:
+def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int = 2,
+              ensemble: EnsembleSpec = EnsembleSpec()) -> list[ControllerResult]:
     sc = paper_scenario(quick)
     names, _ = available_controllers(controllers)
-    jobs = [(n, sc) for n in names]
+    scs = [sc, *ensemble_scenarios(sc, ensemble)] if ensemble.size > 0 else [sc]
+    jobs = [(n, scs) for n in names]
     if workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             done = list(pool.map(_run_one, jobs))
     else:
         done = [_run_one(j) for j in jobs]
     out = []
-    for name, tr, s in done:
+    for name, tr, s, stats in done:
         man = None
         if name in LEARNED:
             man = json.loads(policy_file(name).with_suffix(".json").read_text())
-        out.append(ControllerResult(name, s, tr, man))
+        out.append(ControllerResult(name, s, tr, man, ensemble=stats))
     return out
+
+
+def ensemble_rows(results: list[ControllerResult]) -> list[dict]:
+    """``ensemble.csv``: per controller and metric, the mean, the 95 % interval and the members counted."""
+    rows = []
+    for r in results:
+        for key, st in r.ensemble.items():
+            rows.append({"controller": r.name, "metric": key, "mean": st.mean, "ci_low": st.low, "ci_high": st.high,
+                         "n_finite": st.n_finite, "n": st.n})
+    return rows
 
 
 METRIC_COLUMNS = ("rms_pre_deg", "max_pre_deg", "rms_post_deg", "max_post_deg", "t_acquire_s", "settle_post_s",
@@ -124,8 +145,15 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
+    ens = ensemble_rows(results)
+    if ens:
+        with (out / "ensemble.csv").open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(ens[0]))
+            w.writeheader()
+            w.writerows(ens)
     doc = {"scenario": sc.name, "duration_s": sc.simulation.duration_s, "quick": quick,
-           "controllers": [{k: json_safe(v) for k, v in row.items()} for row in rows]}
+           "controllers": [{k: json_safe(v) for k, v in row.items()} for row in rows],
+           "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens]}
     (out / "metrics.json").write_text(json.dumps(doc, indent=2))
     report = write_report(out / "report.html", results, comparison, sc, rows, quick)
     return {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",

@@ -1,0 +1,78 @@
+"""Statistics and figure of a Monte Carlo fault campaign (``attitude-rl campaign``'s rows)."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+
+from attitude_rl.analysis.metrics import SETTLE_THRESHOLD_DEG
+from attitude_rl.analysis.statistics import bootstrap_mean_ci, wilson_interval
+
+
+def _f(r, k):
+    v = r.get(k, "")
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def summarize_campaign(rows: list[dict], controllers) -> list[dict]:
+    """Per controller: runs, success rate with its Wilson 95 % interval, mean RMS / max post-fault error and
+    effort with bootstrap 95 % intervals, median settle time of the successful runs."""
+    table = []
+    for ctrl in controllers:
+        rs = [r for r in rows if r["controller"] == ctrl]
+        n = len(rs)
+        k = sum(str(r["success"]) == "True" for r in rs)
+        lo, hi = wilson_interval(k, n)
+        rms = bootstrap_mean_ci([_f(r, "rms_post_deg") for r in rs])
+        mx = bootstrap_mean_ci([_f(r, "max_post_deg") for r in rs])
+        eff = bootstrap_mean_ci([_f(r, "effort_nms") for r in rs])
+        settle = [_f(r, "settle_post_s") for r in rs if str(r["success"]) == "True"]
+        table.append({"controller": ctrl, "runs": n, "success_rate": k / n if n else float("nan"),
+                      "success_ci_low": lo, "success_ci_high": hi,
+                      "rms_post_mean_deg": rms[0], "rms_post_ci_low": rms[1], "rms_post_ci_high": rms[2],
+                      "max_post_mean_deg": mx[0], "max_post_ci_low": mx[1], "max_post_ci_high": mx[2],
+                      "effort_mean_nms": eff[0], "effort_ci_low": eff[1], "effort_ci_high": eff[2],
+                      "settle_post_median_s": float(np.median(settle)) if settle else float("nan"),
+                      "diverged": sum(bool(r.get("error")) for r in rs)})
+    return table
+
+
+def write_summary(summary: list[dict], path: Path) -> Path:
+    with path.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(summary[0]))
+        w.writeheader()
+        w.writerows(summary)
+    return path
+
+
+def plot_campaign(rows: list[dict], controllers, path: Path, success_window_s: float):
+    from attitude_rl.analysis.plots import plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.5))
+    data = [[max(_f(r, "rms_post_deg"), 1e-5) for r in rows if r["controller"] == c
+             and math.isfinite(_f(r, "rms_post_deg"))] for c in controllers]
+    a1.boxplot(data, showfliers=True)
+    a1.set_xticks(range(1, len(controllers) + 1), controllers)
+    for i, d in enumerate(data, start=1):
+        a1.scatter(np.full(len(d), i) + np.random.default_rng(i).uniform(-0.15, 0.15, len(d)), d, s=6, alpha=0.5)
+    a1.set_yscale("log")
+    a1.axhline(SETTLE_THRESHOLD_DEG, color="gray", ls=":")
+    a1.set_ylabel("RMS pointing error after the fault [deg]")
+    summ = summarize_campaign(rows, controllers)
+    rate = [s["success_rate"] for s in summ]
+    err = np.array([[s["success_rate"] - s["success_ci_low"] for s in summ],
+                    [s["success_ci_high"] - s["success_rate"] for s in summ]])
+    a2.bar(controllers, rate, yerr=err, capsize=4, color="tab:green")
+    a2.set_ylim(0, 1.05)
+    a2.set_ylabel(f"success rate (< {SETTLE_THRESHOLD_DEG} deg within {success_window_s:g} s, held)")
+    fig.suptitle(f"fault campaign: {len(rows)} runs (95 % intervals)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

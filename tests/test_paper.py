@@ -58,8 +58,9 @@ def test_shipped_td3hd_reproduces_its_manifest_metrics():
 
 def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     out = tmp_path / "paper"
-    res = CliRunner().invoke(app, ["paper", "--quick", "--out", str(out)], env={"COLUMNS": "250"})
+    res = CliRunner().invoke(app, ["paper", "--quick", "--ensemble", "3", "--out", str(out)], env={"COLUMNS": "40"})
     assert res.exit_code == 0, res.output
+    assert "ensemble of 3 variations" in res.output
     names = ["pd", "pd-fdir", *LEARNED]
     for n in names:
         assert n in res.output
@@ -78,6 +79,14 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     assert doc["quick"] is True and len(doc["controllers"]) == 6
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 2 * len(names) + 1
+    assert "Ensemble: 3 variations of the paper case" in html
+    with (out / "ensemble.csv").open() as fh:
+        ens = list(csv.DictReader(fh))
+    assert {r["controller"] for r in ens} == set(names) and all(r["n"] == "3" for r in ens)
+    rms = {r["controller"]: r for r in ens if r["metric"] == "rms_post_deg"}
+    for r in rms.values():
+        assert float(r["ci_low"]) <= float(r["mean"]) <= float(r["ci_high"])
+    assert len(doc["ensemble"]) == len(ens)
     assert "paper-rw0-fault" in html and "&quot;seeds&quot;" in html and "src=\"http" not in html
 
 

@@ -24,7 +24,7 @@ import numpy as np
 
 from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
-from attitude_rl.control.guidance import InertialGuidance
+from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
@@ -215,7 +215,7 @@ class PolicyController:
         self.max_torque_nm = w.per_wheel("max_torque_nm")
         self.max_speed_rads = w.per_wheel("max_speed_rpm") * RPM
         self.backup = list(w.backup)
-        self.guidance = InertialGuidance.from_scenario(self.sc)
+        self.guidance = BatchGuidance.from_scenarios(scs)
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.sc.env.redistribution,
                                         self.sc.env.null_space_gain_nms, self.sc.env.action_map,
                                         residual_pd=residual_gains(self.sc), residual_scale=self.sc.env.residual_scale)
@@ -245,7 +245,7 @@ class PolicyController:
                                 self.max_speed_rads, self.fdir.failed, self.prev_action)
         if not self.goal:
             return obs
-        sigma_RN = np.broadcast_to(self.guidance.sigma_RN(m.t_s), sigma.shape)
+        sigma_RN = self.guidance.sigma_RN(m.t_s)
         prev = sigma if self._sigma_prev is None else self._sigma_prev
         achieved = np.concatenate([prev, sigma, np.clip(omega, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
         desired = np.concatenate([sigma_RN, sigma_RN, np.zeros(sigma.shape)], axis=1)

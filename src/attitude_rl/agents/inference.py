@@ -209,45 +209,77 @@ def goal_error_features(achieved, desired, observation, sigma_resolution, obs_cl
             out[r, 3 + c] = observation[r, c]
 
 
-@njit(cache=True)
-def _dense(x, W, b, act, y):
-    """``y = act(b + sum_i x[i] W[i, :])``, inputs added in order (no reassociation; vectorises over outputs)."""
-    n_out = W.shape[1]
-    for j in range(n_out):
-        y[j] = b[j]
-    for i in range(W.shape[0]):
-        xi = x[i]
-        for j in range(n_out):
-            y[j] += xi * W[i, j]
-    if act == 1:
-        for j in range(n_out):
-            y[j] = max(y[j], 0.0)
-    elif act == 2:
-        for j in range(n_out):
-            y[j] = np.tanh(y[j])
+META_COLS = 6  # per layer: heads, inputs, outputs, activation code, offset of W, offset of b (in the flat params)
 
 
 @njit(cache=True)
-def mlp_forward(x, weights, biases, acts, width, out):
-    """Rows of ``x`` (n, in) through every head's layers; head outputs side by side in ``out`` (n, heads * out)."""
-    n_heads = weights[0].shape[0]
+def _activate(c, a, n, act):
+    """``a[:n] = act(c[:n])``: 0 identity, 1 relu, 2 tanh."""
+    for j in range(n):
+        a[j] = max(c[j], 0.0) if act == 1 else (np.tanh(c[j]) if act == 2 else c[j])
+
+
+@njit(cache=True)
+def _forward_row(x, params, meta, a, c, out):
+    """One feature row ``x`` through every head's layers; head outputs side by side in ``out``. Each output
+    starts at its bias and each input is added into all outputs in input order (``y[j] += x[i] W[i, j]``): a
+    fixed summation order whose inner loop over outputs vectorises without reassociation."""
+    n_layers = meta.shape[0]
+    n_heads = meta[0, 0]
+    col = 0
+    for h in range(n_heads):
+        d = x.shape[0]
+        for j in range(d):
+            a[j] = x[j]
+        for li in range(n_layers):
+            n_in, n_out, act = meta[li, 1], meta[li, 2], meta[li, 3]
+            w0 = meta[li, 4] + h * n_in * n_out
+            b0 = meta[li, 5] + h * n_out
+            W = params[w0:w0 + n_in * n_out].reshape((n_in, n_out))
+            b = params[b0:b0 + n_out]
+            for j in range(n_out):
+                c[j] = b[j]
+            for i in range(n_in):
+                xi = a[i]
+                Wi = W[i]
+                for j in range(n_out):
+                    c[j] += xi * Wi[j]
+            _activate(c, a, n_out, act)
+            d = n_out
+        for j in range(d):
+            out[col + j] = a[j]
+        col += d
+
+
+@njit(cache=True)
+def _to_action(y, low, high, unscale):
+    for j in range(y.shape[0]):
+        if unscale:
+            y[j] = low[j] + 0.5 * (y[j] + 1.0) * (high[j] - low[j])
+        else:
+            y[j] = min(max(y[j], low[j]), high[j])
+
+
+@njit(cache=True)
+def act_flat(obs, params, meta, width, low, high, unscale, out):
+    """Actions ``out`` (n, n_act) of observation rows ``obs`` (n, in), float64 arithmetic."""
     a = np.empty(width)
     c = np.empty(width)
-    for r in range(x.shape[0]):
-        col = 0
-        for h in range(n_heads):
-            d = x.shape[1]
-            for j in range(d):
-                a[j] = x[r, j]
-            for li in range(len(weights)):
-                W = weights[li]
-                _dense(a[:d], W[h], biases[li][h], acts[li], c[:W.shape[2]])
-                d = W.shape[2]
-                for j in range(d):
-                    a[j] = c[j]
-            for j in range(d):
-                out[r, col + j] = a[j]
-            col += d
+    x = np.empty(obs.shape[1])
+    for r in range(obs.shape[0]):
+        for j in range(obs.shape[1]):
+            x[j] = obs[r, j]
+        _forward_row(x, params, meta, a, c, out[r])
+        _to_action(out[r], low, high, unscale)
+
+
+@njit(cache=True)
+def act_goal(observation, achieved, desired, sigma_resolution, obs_clip, params, meta, width, low, high, unscale,
+             out):
+    """Actions of goal-env rows: the goal-error features (:func:`goal_error_features`), then the network."""
+    x = np.empty((observation.shape[0], 3 + observation.shape[1]))
+    goal_error_features(achieved, desired, observation, sigma_resolution, obs_clip, x)
+    act_flat(x, params, meta, width, low, high, unscale, out)
 
 
 class CompiledPolicy:
@@ -258,39 +290,51 @@ class CompiledPolicy:
     """
 
     def __init__(self, arrays: PolicyArrays):
-        from numba.typed import List
-
         self.arrays = arrays.validate()
-        self._W = List([np.ascontiguousarray(W, np.float64) for W, _, _ in arrays.layers])
-        self._b = List([np.ascontiguousarray(b, np.float64) for _, b, _ in arrays.layers])
-        self._acts = np.array([ACTIVATIONS.index(a) for _, _, a in arrays.layers], np.int64)
-        self._width = max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers))
-        self.low, self.high = arrays.action_low, arrays.action_high
+        meta, chunks, off = [], [], 0
+        for W, b, act in arrays.layers:
+            w_off = off
+            chunks.append(np.ascontiguousarray(W, np.float64).ravel())
+            off += W.size
+            chunks.append(np.ascontiguousarray(b, np.float64).ravel())
+            meta.append([W.shape[0], W.shape[1], W.shape[2], ACTIVATIONS.index(act), w_off, off])
+            off += b.size
+        self._params = np.concatenate(chunks)
+        self._meta = np.array(meta, np.int64).reshape(-1, META_COLS)
+        self._width = int(max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers)))
+        self.low = np.ascontiguousarray(arrays.action_low, np.float64)
+        self.high = np.ascontiguousarray(arrays.action_high, np.float64)
+        self._unscale = arrays.output == "unscale"
         self.action_dim = arrays.action_dim
+        self._goal = arrays.features == "goal_error"
 
     @classmethod
     def from_file(cls, path: str | Path) -> CompiledPolicy:
         return cls(PolicyArrays.from_npz(path))
 
-    def features(self, obs) -> np.ndarray:
-        a = self.arrays
-        if a.features == "flat":
-            x = np.ascontiguousarray(np.atleast_2d(obs), np.float64)
-        else:
-            ob = np.ascontiguousarray(np.atleast_2d(obs["observation"]), np.float64)
-            ach = np.ascontiguousarray(np.atleast_2d(obs["achieved_goal"]), np.float64)
-            des = np.ascontiguousarray(np.atleast_2d(obs["desired_goal"]), np.float64)
-            x = np.empty((ob.shape[0], 3 + ob.shape[1]))
-            goal_error_features(ach, des, ob, a.sigma_resolution, a.obs_clip, x)
-        if x.shape[1] != a.in_dim:
-            raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives {x.shape[1]}")
-        return x
+    @staticmethod
+    def _rows(x) -> np.ndarray:
+        """Rows of float64 (float32 observations are exact in it; all arithmetic is float64)."""
+        x = np.asarray(x)
+        if x.ndim == 1:
+            x = x[None]
+        return np.ascontiguousarray(x, np.float64)
 
     def act(self, obs) -> np.ndarray:
         """Deterministic actions (n, action_dim), float64."""
-        x = self.features(obs)
-        y = np.empty((x.shape[0], self.action_dim))
-        mlp_forward(x, self._W, self._b, self._acts, self._width, y)
-        if self.arrays.output == "unscale":
-            return self.low + 0.5 * (y + 1.0) * (self.high - self.low)
-        return np.minimum(np.maximum(y, self.low), self.high)
+        a = self.arrays
+        if self._goal:
+            ob, ach, des = (self._rows(obs[k]) for k in ("observation", "achieved_goal", "desired_goal"))
+            if 3 + ob.shape[1] != a.in_dim or ach.shape[1] < 6 or des.shape[1] < 6:
+                raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives "
+                                      f"{3 + ob.shape[1]}")
+            out = np.empty((ob.shape[0], self.action_dim))
+            act_goal(ob, ach, des, a.sigma_resolution, a.obs_clip, self._params, self._meta, self._width, self.low,
+                     self.high, self._unscale, out)
+            return out
+        x = self._rows(obs)
+        if x.shape[1] != a.in_dim:
+            raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives {x.shape[1]}")
+        out = np.empty((x.shape[0], self.action_dim))
+        act_flat(x, self._params, self._meta, self._width, self.low, self.high, self._unscale, out)
+        return out

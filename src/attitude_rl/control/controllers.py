@@ -19,7 +19,7 @@ import numpy as np
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.allocation import Allocator
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
-from attitude_rl.control.guidance import InertialGuidance
+from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.control.sensors import Measurement
 
@@ -49,16 +49,17 @@ def backup_after(failed: int, spares: list[int]) -> int | None:
 
 
 def as_scenarios(sc: Scenario | Sequence[Scenario]) -> list[Scenario]:
-    """One scenario, or a batch that shares the plant, timing and guidance (spacecraft differ in initial
-    state, faults and sensor seeds only)."""
+    """One scenario, or a batch that shares the plant, timing and controller settings (spacecraft differ in
+    initial state, target schedule, faults and sensor seeds only)."""
     scs = [sc] if isinstance(sc, Scenario) else list(sc)
     if not scs:
         raise ValueError("no scenario given")
-    ref = scs[0].model_dump(exclude={"name", "initial", "faults", "sensors"})
+    own = {"name", "initial", "faults", "sensors", "target"}
+    ref = scs[0].model_dump(exclude=own)
     for other in scs[1:]:
-        if other.model_dump(exclude={"name", "initial", "faults", "sensors"}) != ref:
+        if other.model_dump(exclude=own) != ref:
             raise ValueError(f"scenario {other.name!r} differs from {scs[0].name!r} in more than the initial "
-                             "state, faults and sensor seed: fly it in another batch")
+                             "state, target, faults and sensor seed: fly it in another batch")
     return scs
 
 
@@ -77,7 +78,7 @@ class PDController:
         self.name = {"none": "pd", "fdir": "pd-fdir", "oracle": "pd-oracle"}[mode]
         self.gs_B = w.gs_B
         self.max_torque_nm = w.per_wheel("max_torque_nm")
-        self.guidance = InertialGuidance.from_scenario(sc)
+        self.guidance = BatchGuidance.from_scenarios(scs)
         self.law = MrpFeedback(c.K_nm, c.P_nms, sc.spacecraft.inertia_kgm2, self.gs_B, w.per_wheel("js_kgm2"),
                                Ki=c.Ki, integral_limit=c.integral_limit)
         self.allocator = Allocator(self.gs_B, self.max_torque_nm)

@@ -47,3 +47,33 @@ class InertialGuidance:
         zero = np.zeros(s.shape)
         return TrackingError(sigma_BR=out.reshape(s.shape), omega_BR_B=np.asarray(omega_BN_B, float).copy(),
                              omega_RN_B=zero, domega_RN_B=zero)
+
+
+class BatchGuidance:
+    """One :class:`InertialGuidance` per spacecraft of a batch (each with its own re-target schedule); the same
+    interface with rows (n, 3)."""
+
+    def __init__(self, guidances: list[InertialGuidance]):
+        self.guidances = list(guidances)
+        first = self.guidances[0]._schedule
+        self._shared = all(len(g._schedule) == len(first) and all(
+            ta == tb and np.array_equal(sa, sb) for (ta, sa), (tb, sb) in zip(g._schedule, first, strict=True))
+            for g in self.guidances)
+
+    @classmethod
+    def from_scenarios(cls, scs) -> BatchGuidance:
+        return cls([InertialGuidance.from_scenario(s) for s in scs])
+
+    def sigma_RN(self, t_s: float) -> np.ndarray:
+        """Reference attitudes at ``t_s``, rows (n, 3)."""
+        if self._shared:
+            return np.broadcast_to(self.guidances[0].sigma_RN(t_s), (len(self.guidances), 3))
+        return np.stack([g.sigma_RN(t_s) for g in self.guidances])
+
+    def error(self, t_s: float, sigma_BN: np.ndarray, omega_BN_B: np.ndarray) -> TrackingError:
+        s = np.ascontiguousarray(np.atleast_2d(np.asarray(sigma_BN, float)))
+        out = np.empty_like(s)
+        mrp_sub_rows(s, np.ascontiguousarray(self.sigma_RN(t_s)), out)
+        zero = np.zeros(s.shape)
+        return TrackingError(sigma_BR=out, omega_BR_B=np.atleast_2d(np.asarray(omega_BN_B, float)).copy(),
+                             omega_RN_B=zero, domega_RN_B=zero)

@@ -112,30 +112,77 @@ def case_scenario(case: Case) -> Scenario:
     })
 
 
-def run_case(case: Case, controller: str, success_window_s: float) -> dict:
-    """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
+def _row(case: Case, sc: Scenario, controller: str) -> dict:
+    return {"case": case.case, "seed": case.seed, "scenario": sc.name, "controller": controller,
+            "fault_wheel": case.fault.wheel, "fault_kind": case.fault.kind, "fault_start_s": case.fault.start_s,
+            "fault_param": _fault_param(case.fault), "initial_angle_deg": case.initial_angle_deg,
+            "duration_s": case.duration_s}
+
+
+def _metrics(s, success_window_s: float) -> dict:
+    return dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
+                settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms,
+                peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
+                success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
+
+
+def run_cases(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:
+    """One controller on a batch of cases of one scenario file, flown as one batch (the batched closed loop);
+    if a simulation diverges, each case is flown alone so the others keep their results and the diverged one
+    is a failed run with its message. ``wall_s`` is the batch's wall time shared out over its cases."""
     import torch
 
     from attitude_rl.dynamics.plant import SimulationDiverged
-    from attitude_rl.experiments.evaluate import evaluate, summarize_run
+    from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
+    from attitude_rl.experiments.simulate import run_closed_loop_batch
 
     torch.set_num_threads(1)
     t0 = time.perf_counter()
-    sc = case_scenario(case)
-    row = {"case": case.case, "seed": case.seed, "scenario": sc.name, "controller": controller,
-           "fault_wheel": case.fault.wheel, "fault_kind": case.fault.kind, "fault_start_s": case.fault.start_s,
-           "fault_param": _fault_param(case.fault), "initial_angle_deg": case.initial_angle_deg,
-           "duration_s": case.duration_s}
+    scs = [case_scenario(c) for c in cases]
+    rows = [_row(c, sc, controller) for c, sc in zip(cases, scs, strict=True)]
     try:
-        s = summarize_run(evaluate(controller, sc), sc)
-        row.update(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
-                   settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg,
-                   effort_nms=s.effort_nms, peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
-                   success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
+        trs = run_closed_loop_batch(scs, make_any_controller(controller, scs))
+        for row, tr, sc in zip(rows, trs, scs, strict=True):
+            row.update(_metrics(summarize_run(tr, sc), success_window_s))
+    except SimulationDiverged:
+        if len(cases) == 1:
+            raise
+        return [r for c in cases for r in run_cases([c], controller, success_window_s)]
+    wall = (time.perf_counter() - t0) / len(cases)
+    for row in rows:
+        row["wall_s"] = wall
+    return rows
+
+
+def run_case(case: Case, controller: str, success_window_s: float) -> dict:
+    """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
+    from attitude_rl.dynamics.plant import SimulationDiverged
+
+    t0 = time.perf_counter()
+    try:
+        return run_cases([case], controller, success_window_s)[0]
     except SimulationDiverged as exc:
-        row.update(success=False, error=str(exc).splitlines()[0])
-    row["wall_s"] = time.perf_counter() - t0
-    return row
+        row = _row(case, case_scenario(case), controller)
+        row.update(success=False, error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
+        return row
+
+
+def run_single_or_batch(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:
+    """A Ray task: :func:`run_cases`, or :func:`run_case` for a batch of one (its divergence recorded)."""
+    if len(cases) == 1:
+        return [run_case(cases[0], controller, success_window_s)]
+    try:
+        return run_cases(cases, controller, success_window_s)
+    except Exception:  # a divergence in the fallback of one case: record each case alone
+        return [run_case(c, controller, success_window_s) for c in cases]
+
+
+def batches(todo: list[tuple[Case, str]], size: int) -> list[tuple[list[Case], str]]:
+    """The (case, controller) runs to do, grouped per controller and scenario file into batches of ``size``."""
+    groups: dict[tuple[str, str, float], list[Case]] = {}
+    for case, ctrl in todo:
+        groups.setdefault((ctrl, case.scenario_file, case.duration_s), []).append(case)
+    return [(cs[i:i + size], ctrl) for (ctrl, _, _), cs in groups.items() for i in range(0, len(cs), size)]
 
 
 def read_done(path: Path) -> list[dict]:
@@ -158,8 +205,13 @@ class CampaignMismatch(ValueError):
     pass
 
 
-def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, progress=None) -> list[dict]:
-    """Run (or resume) the campaign into ``out``; returns every row of ``campaign.csv``."""
+BATCH_SIZE = 8  # cases per Ray task: the batched loop's gain with tasks enough for every worker
+
+
+def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, progress=None,
+                 batch_size: int = BATCH_SIZE) -> list[dict]:
+    """Run (or resume) the campaign into ``out``; returns every row of ``campaign.csv``. Each Ray task flies
+    one controller on a batch of cases (:func:`run_cases`); each batch's rows are appended as it finishes."""
     import ray
 
     out.mkdir(parents=True, exist_ok=True)
@@ -181,8 +233,8 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
         return rows
     ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
     try:
-        task = ray.remote(run_case)
-        pending = [task.remote(c, ctrl, spec.success_window_s) for c, ctrl in todo]
+        task = ray.remote(run_single_or_batch)
+        pending = [task.remote(cs, ctrl, spec.success_window_s) for cs, ctrl in batches(todo, batch_size)]
         new_file = not csv_file.exists()
         with csv_file.open("a", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=COLUMNS)
@@ -190,10 +242,10 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
                 writer.writeheader()
             while pending:
                 ready, pending = ray.wait(pending, num_returns=1)
-                row = ray.get(ready[0])
-                writer.writerow(row)
+                for row in ray.get(ready[0]):
+                    writer.writerow(row)
+                    rows.append({k: str(v) for k, v in row.items()})
                 fh.flush()
-                rows.append({k: str(v) for k, v in row.items()})
                 if progress is not None:
                     progress(len(rows), len(done) + len(todo))
     finally:

@@ -1,9 +1,9 @@
 """Run scenarios in closed loop: the batched truth model + flight software with ``predict(measurement)``.
 
 One code path for one spacecraft and for a batch: :func:`run_closed_loop` is :func:`run_closed_loop_batch`
-with ``n = 1``. A batch shares the plant, timing and guidance; its spacecraft differ in initial state, faults
-and sensor seeds (:func:`attitude_rl.control.controllers.as_scenarios`), and each one's trajectory is the one it
-would have flown alone, to the last bit.
+with ``n = 1``. A batch shares the plant, timing and controller settings; its spacecraft differ in initial
+state, target schedule, faults and sensor seeds (:func:`attitude_rl.control.controllers.as_scenarios`), and
+each one's trajectory is the one it would have flown alone, to the last bit.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import numpy as np
 
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.controllers import FlightController, as_scenarios, make_controller
-from attitude_rl.control.guidance import InertialGuidance
+from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import SensorModel
 from attitude_rl.dynamics.mrp import mrp_sub_rows
 from attitude_rl.dynamics.orbit import elements_to_rv
@@ -65,7 +65,7 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
     n = len(scs)
     plant = batch_plant(scs)
     sensors = SensorModel(*(s.sensors for s in scs))
-    guidance = InertialGuidance.from_scenario(sc)
+    guidance = BatchGuidance.from_scenarios(scs)
     n_ctrl, n_log = sim.steps(sim.control_period_s), sim.steps(sim.log_period_s)
     total = sim.steps(sim.duration_s)
     nw = plant.params.n_wheels
@@ -82,7 +82,7 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
         if k % n_log == 0:
             t = plant.t_s
             sigma_BN = plant.sigma_BN
-            sigma_RN = np.broadcast_to(guidance.sigma_RN(t), (n, 3))
+            sigma_RN = guidance.sigma_RN(t)
             t_log[r] = t
             mrp_sub_rows(np.ascontiguousarray(sigma_BN), np.ascontiguousarray(sigma_RN), log["sigma_BR"][r])
             log["omega"][r] = plant.omega_BN_B

@@ -10,7 +10,7 @@ Prints the median over repeats of the mean time per call (microseconds) and the 
 from __future__ import annotations
 
 import argparse
-import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -21,6 +21,9 @@ from attitude_rl.agents.controller import load_trusted_zip
 from attitude_rl.agents.export import export_policy
 from attitude_rl.agents.inference import CompiledPolicy
 from attitude_rl.resources import POLICY_DIR
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import cpu_name  # noqa: E402
 
 REPO_POLICIES = Path(__file__).resolve().parents[1] / "policies"
 
@@ -47,7 +50,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
     th.set_num_threads(1)
-    print(f"CPU: {platform.processor() or platform.machine()}; torch {th.__version__} (1 thread), "
+    print(f"CPU: {cpu_name()}; torch {th.__version__} (1 thread), "
           f"onnxruntime {ort.__version__} (1 thread)")
     so = ort.SessionOptions()
     so.intra_op_num_threads = so.inter_op_num_threads = 1

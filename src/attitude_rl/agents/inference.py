@@ -213,42 +213,67 @@ META_COLS = 6  # per layer: heads, inputs, outputs, activation code, offset of W
 
 
 @njit(cache=True)
-def _activate(c, a, n, act):
-    """``a[:n] = act(c[:n])``: 0 identity, 1 relu, 2 tanh."""
-    for j in range(n):
-        a[j] = max(c[j], 0.0) if act == 1 else (np.tanh(c[j]) if act == 2 else c[j])
+def _dot_heads(A, W, C, n_heads, n_in):
+    """``C[h, 0] += A[h, i] W[h, i, 0]`` for ``i = 0, 1, ...`` in order, four heads at a time in registers."""
+    h = 0
+    while h + 4 <= n_heads:
+        s0, s1, s2, s3 = C[h, 0], C[h + 1, 0], C[h + 2, 0], C[h + 3, 0]
+        for i in range(n_in):
+            s0 += A[h, i] * W[h, i, 0]
+            s1 += A[h + 1, i] * W[h + 1, i, 0]
+            s2 += A[h + 2, i] * W[h + 2, i, 0]
+            s3 += A[h + 3, i] * W[h + 3, i, 0]
+        C[h, 0], C[h + 1, 0], C[h + 2, 0], C[h + 3, 0] = s0, s1, s2, s3
+        h += 4
+    for k in range(h, n_heads):
+        s = C[k, 0]
+        for i in range(n_in):
+            s += A[k, i] * W[k, i, 0]
+        C[k, 0] = s
 
 
 @njit(cache=True)
-def _forward_row(x, params, meta, a, c, out):
-    """One feature row ``x`` through every head's layers; head outputs side by side in ``out``. Each output
-    starts at its bias and each input is added into all outputs in input order (``y[j] += x[i] W[i, j]``): a
-    fixed summation order whose inner loop over outputs vectorises without reassociation."""
-    n_layers = meta.shape[0]
-    n_heads = meta[0, 0]
-    col = 0
+def _layer(A, W, b, C, n_heads, n_in, n_out, act):
+    """``A[h, :n_out] = act(b[h] + sum_i A[h, i] W[h, i, :])`` for every head, the inputs added in order."""
     for h in range(n_heads):
-        d = x.shape[0]
-        for j in range(d):
-            a[j] = x[j]
-        for li in range(n_layers):
-            n_in, n_out, act = meta[li, 1], meta[li, 2], meta[li, 3]
-            w0 = meta[li, 4] + h * n_in * n_out
-            b0 = meta[li, 5] + h * n_out
-            W = params[w0:w0 + n_in * n_out].reshape((n_in, n_out))
-            b = params[b0:b0 + n_out]
-            for j in range(n_out):
-                c[j] = b[j]
+        for j in range(n_out):
+            C[h, j] = b[h, j]
+    if n_out == 1:  # a per-wheel head's single output: the heads' sums side by side, in registers
+        _dot_heads(A, W, C, n_heads, n_in)
+    else:  # each input into all outputs: the loop over outputs vectorises
+        for h in range(n_heads):
             for i in range(n_in):
-                xi = a[i]
-                Wi = W[i]
+                ai = A[h, i]
                 for j in range(n_out):
-                    c[j] += xi * Wi[j]
-            _activate(c, a, n_out, act)
-            d = n_out
+                    C[h, j] += ai * W[h, i, j]
+    for h in range(n_heads):
+        for j in range(n_out):
+            v = C[h, j]
+            A[h, j] = max(v, 0.0) if act == 1 else (np.tanh(v) if act == 2 else v)
+
+
+@njit(cache=True)
+def _forward_row(x, params, meta, A, C, out):
+    """One feature row ``x`` through every head's layers; head outputs side by side in ``out``.
+
+    Each output starts at its bias and each input is added into all outputs in input order
+    (``C[h, j] += A[h, i] W[h, i, j]`` for ``i = 0, 1, ...``): one fixed summation order, whatever the loop
+    arrangement (vectorised over outputs, or several heads' single-output sums side by side), so no sum is ever
+    reassociated. ``A``, ``C``: scratch (heads, width)."""
+    n_heads = meta[0, 0]
+    d = x.shape[0]
+    for h in range(n_heads):
         for j in range(d):
-            out[col + j] = a[j]
-        col += d
+            A[h, j] = x[j]
+    for li in range(meta.shape[0]):
+        n_in, n_out = meta[li, 1], meta[li, 2]
+        W = params[meta[li, 4]:meta[li, 4] + n_heads * n_in * n_out].reshape((n_heads, n_in, n_out))
+        b = params[meta[li, 5]:meta[li, 5] + n_heads * n_out].reshape((n_heads, n_out))
+        _layer(A, W, b, C, n_heads, n_in, n_out, meta[li, 3])
+        d = n_out
+    for h in range(n_heads):
+        for j in range(d):
+            out[h * d + j] = A[h, j]
 
 
 @njit(cache=True)
@@ -260,26 +285,50 @@ def _to_action(y, low, high, unscale):
             y[j] = min(max(y[j], low[j]), high[j])
 
 
+# the kernel's settings, one float64 array (a numba call pays per argument: few arguments, small latency)
+C_GOAL, C_SIGMA_RES, C_OBS_CLIP, C_UNSCALE, C_WIDTH, C_N_OBS, C_BOUNDS = range(7)
+
+
 @njit(cache=True)
-def act_flat(obs, params, meta, width, low, high, unscale, out):
-    """Actions ``out`` (n, n_act) of observation rows ``obs`` (n, in), float64 arithmetic."""
-    a = np.empty(width)
-    c = np.empty(width)
-    x = np.empty(obs.shape[1])
-    for r in range(obs.shape[0]):
-        for j in range(obs.shape[1]):
-            x[j] = obs[r, j]
-        _forward_row(x, params, meta, a, c, out[r])
+def _settings(meta, cfg, n_act):
+    n_heads = meta[0, 0]
+    width = int(cfg[C_WIDTH])
+    return (np.empty((n_heads, width)), np.empty((n_heads, width)), cfg[C_BOUNDS:C_BOUNDS + n_act],
+            cfg[C_BOUNDS + n_act:C_BOUNDS + 2 * n_act], cfg[C_UNSCALE] != 0.0)
+
+
+@njit(cache=True)
+def act_rows(x, params, meta, cfg, out):
+    """Actions ``out`` (n, n_act) of feature rows ``x`` (``flat`` features: the observation), float64 arithmetic.
+    ``cfg``: the ``C_*`` settings, then the action bounds."""
+    A, C, low, high, unscale = _settings(meta, cfg, out.shape[1])
+    row = np.empty(x.shape[1])
+    for r in range(x.shape[0]):
+        for j in range(x.shape[1]):
+            row[j] = x[r, j]
+        _forward_row(row, params, meta, A, C, out[r])
         _to_action(out[r], low, high, unscale)
 
 
 @njit(cache=True)
-def act_goal(observation, achieved, desired, sigma_resolution, obs_clip, params, meta, width, low, high, unscale,
-             out):
-    """Actions of goal-env rows: the goal-error features (:func:`goal_error_features`), then the network."""
-    x = np.empty((observation.shape[0], 3 + observation.shape[1]))
-    goal_error_features(achieved, desired, observation, sigma_resolution, obs_clip, x)
-    act_flat(x, params, meta, width, low, high, unscale, out)
+def act_goal_rows(observation, achieved, desired, params, meta, cfg, out):
+    """Actions of goal-env rows: the goal-error features (:func:`goal_error_features`, from the float64 values of
+    the float32 observation), then the network."""
+    A, C, low, high, unscale = _settings(meta, cfg, out.shape[1])
+    n, n_obs = observation.shape
+    ach = np.empty((1, 9))
+    des = np.empty((1, 9))
+    ob = np.empty((1, n_obs))
+    feats = np.empty((1, 3 + n_obs))
+    for r in range(n):
+        for j in range(9):
+            ach[0, j] = achieved[r, j]
+            des[0, j] = desired[r, j]
+        for j in range(n_obs):
+            ob[0, j] = observation[r, j]
+        goal_error_features(ach, des, ob, cfg[C_SIGMA_RES], cfg[C_OBS_CLIP], feats)
+        _forward_row(feats[0], params, meta, A, C, out[r])
+        _to_action(out[r], low, high, unscale)
 
 
 class CompiledPolicy:
@@ -301,12 +350,14 @@ class CompiledPolicy:
             off += b.size
         self._params = np.concatenate(chunks)
         self._meta = np.array(meta, np.int64).reshape(-1, META_COLS)
-        self._width = int(max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers)))
+        width = int(max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers)))
         self.low = np.ascontiguousarray(arrays.action_low, np.float64)
         self.high = np.ascontiguousarray(arrays.action_high, np.float64)
-        self._unscale = arrays.output == "unscale"
         self.action_dim = arrays.action_dim
         self._goal = arrays.features == "goal_error"
+        self._cfg = np.concatenate([[float(self._goal), arrays.sigma_resolution, arrays.obs_clip,
+                                     float(arrays.output == "unscale"), width, arrays.in_dim - 3], self.low,
+                                    self.high])
 
     @classmethod
     def from_file(cls, path: str | Path) -> CompiledPolicy:
@@ -314,27 +365,30 @@ class CompiledPolicy:
 
     @staticmethod
     def _rows(x) -> np.ndarray:
-        """Rows of float64 (float32 observations are exact in it; all arithmetic is float64)."""
+        """2-D C-contiguous float32 or float64 rows (the kernels read them into float64: all arithmetic is
+        float64)."""
         x = np.asarray(x)
         if x.ndim == 1:
             x = x[None]
-        return np.ascontiguousarray(x, np.float64)
+        if x.dtype != np.float32 and x.dtype != np.float64:
+            x = x.astype(np.float64)
+        return x if x.flags.c_contiguous else np.ascontiguousarray(x)
 
     def act(self, obs) -> np.ndarray:
         """Deterministic actions (n, action_dim), float64."""
         a = self.arrays
         if self._goal:
             ob, ach, des = (self._rows(obs[k]) for k in ("observation", "achieved_goal", "desired_goal"))
-            if 3 + ob.shape[1] != a.in_dim or ach.shape[1] < 6 or des.shape[1] < 6:
-                raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives "
-                                      f"{3 + ob.shape[1]}")
+            if (3 + ob.shape[1] != a.in_dim or ach.shape[1] != 9 or des.shape[1] != 9 or not
+                    ob.shape[0] == ach.shape[0] == des.shape[0]):
+                raise PolicyFileError(f"the policy reads rows of {a.in_dim - 3} observation entries and 9-entry "
+                                      f"goals; this observation gives {ob.shape}, {ach.shape}, {des.shape}")
             out = np.empty((ob.shape[0], self.action_dim))
-            act_goal(ob, ach, des, a.sigma_resolution, a.obs_clip, self._params, self._meta, self._width, self.low,
-                     self.high, self._unscale, out)
+            act_goal_rows(ob, ach, des, self._params, self._meta, self._cfg, out)
             return out
         x = self._rows(obs)
         if x.shape[1] != a.in_dim:
             raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives {x.shape[1]}")
         out = np.empty((x.shape[0], self.action_dim))
-        act_flat(x, self._params, self._meta, self._width, self.low, self.high, self._unscale, out)
+        act_rows(x, self._params, self._meta, self._cfg, out)
         return out

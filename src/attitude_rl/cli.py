@@ -100,28 +100,22 @@ def simulate(
 def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False) -> None:
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
-    from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
-    from attitude_rl.experiments.simulate import run_closed_loop
+    from attitude_rl.experiments.evaluate import run_evaluation
 
-    try:
-        ctrl = make_any_controller(kind, sc, trust_zip=trust_zip)
-    except (PolicyError, ValueError) as exc:
-        _fail(str(exc))
-    name = getattr(ctrl, "name", kind)
     duration = sc.simulation.duration_s
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
                   TimeRemainingColumn(), console=err_console, transient=True) as bar:
-        task = bar.add_task(f"{sc.name} / {name}", total=duration)
+        task = bar.add_task(f"{sc.name} / {kind}", total=duration)
         try:
-            traj = run_closed_loop(sc, ctrl, progress=lambda t: bar.update(task, completed=t))
-        except (SimulationDiverged, ValueError) as exc:
+            ev = run_evaluation(kind, sc, progress=lambda t: bar.update(task, completed=t), trust_zip=trust_zip)
+        except (PolicyError, SimulationDiverged, ValueError) as exc:
             _fail(str(exc))
-    s = summarize_run(traj, sc)
-    console.print(summary_table([s], title=f"{sc.name}: {name}, {duration:g} s"))
-    for ev in traj.events:
-        backup = f", backup RW{ev['backup']} activated" if ev["backup"] is not None else ""
+    s, traj = ev.summary, ev.trajectory
+    console.print(summary_table([s], title=f"{sc.name}: {ev.controller}, {duration:g} s"))
+    for e in traj.events:
+        backup = f", backup RW{e['backup']} activated" if e["backup"] is not None else ""
         who = "oracle (told the truth)" if kind == "pd-oracle" else "FDIR"
-        console.print(f"{who}: RW{ev['wheel']} declared failed at t = {ev['t_s']:.1f} s{backup}")
+        console.print(f"{who}: RW{e['wheel']} declared failed at t = {e['t_s']:.1f} s{backup}")
     if s.detection_delay_s is not None:
         console.print(f"detection delay: {s.detection_delay_s:.1f} s after the fault at t = {s.fault_time_s:g} s")
     if csv is not None:
@@ -173,11 +167,9 @@ def export(
                   + (f", ONNX {onnx}" if onnx else ""))
 
 
-class Algo(str, Enum):
-    ppo = "ppo"
-    a2c = "a2c"
-    td3 = "td3"
-    td3hd = "td3hd"
+from attitude_rl.config.train import ALGOS  # noqa: E402
+
+Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the config's algorithm names
 
 
 
@@ -359,32 +351,26 @@ def paper(
     """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario
     and an ensemble of its variations; tables, the paper's figures per controller, a comparison figure,
     metrics.csv/json, ensemble.csv and report.html."""
-    import time
-
     from attitude_rl.experiments.ensemble import EnsembleSpec
-    from attitude_rl.experiments.paper import available_controllers, paper_scenario, run_paper, write_outputs
+    from attitude_rl.experiments.paper import paper as run_and_write
 
-    t0 = time.perf_counter()
-    names, missing = available_controllers()
-    for m in missing:
-        _say("warning", "yellow", f"no shipped policy for {m} (policies/{m}.npz); skipped")
-    sc = paper_scenario(quick)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
-        task = bar.add_task(f"{sc.name}: {len(names)} controllers x {1 + ensemble} runs, "
-                            f"{sc.simulation.duration_s:g} s", total=2)
-        results = run_paper(quick, ensemble=EnsembleSpec(size=ensemble))
-        bar.update(task, advance=1, description="figures and report")
-        write_outputs(results, out, sc, quick)
-        bar.update(task, advance=1)
-    console.print(paper_table(results, title=f"{sc.name}, {sc.simulation.duration_s:g} s: the paper case"))
+        task = bar.add_task(f"paper: 6 controllers x {1 + ensemble} runs", total=2)
+        stages = {"simulations": 0, "outputs": 1}
+        run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
+                            progress=lambda stage: bar.update(task, completed=stages[stage], description=stage))
+    for m in run.missing:
+        _say("warning", "yellow", f"no shipped policy for {m} (policies/{m}.npz); skipped")
+    sc = run.scenario
+    console.print(paper_table(run.results, title=f"{sc.name}, {sc.simulation.duration_s:g} s: the paper case"))
     if ensemble:
-        console.print(ensemble_table(results, title=f"{sc.name}: ensemble of {ensemble} variations, mean "
-                                                    "[95 % interval]"))
+        console.print(ensemble_table(run.results, title=f"{sc.name}: ensemble of {ensemble} variations, mean "
+                                                        "[95 % interval]"))
     console.print(f"written to {out}: report.html, metrics.csv, metrics.json, "
                   + ("ensemble.csv, " if ensemble else "")
-                  + f"comparison_error_angle.png and {2 * len(results)} per-controller figures "
-                  f"({time.perf_counter() - t0:.1f} s)")
+                  + f"comparison_error_angle.png and {2 * len(run.results)} per-controller figures "
+                  f"({run.wall_s:.1f} s)")
 
 
 def main() -> None:  # pragma: no cover

@@ -8,16 +8,16 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
+
+from attitude_rl.config.base import StrictModel
 
 REWARDS = ("paper", "fine_pointing")
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-class ObservationConfig(_Strict):
+class ObservationConfig(StrictModel):
     """``features``: extra observation parts, in this order, after ``[sigma_BR, omega_BR]``."""
 
     features: list[Literal["wheel_speeds", "wheel_availability", "previous_action"]] = []
@@ -26,7 +26,7 @@ class ObservationConfig(_Strict):
     omega_full_scale_rads: Annotated[float, Field(gt=0)] = 0.1
 
 
-class RewardConfig(_Strict):
+class RewardConfig(StrictModel):
     """``paper``: eq. 8-11 with the error ``e`` in degrees; ``fine_pointing``: log-precision + rate + effort."""
 
     kind: Literal["paper", "fine_pointing"] = "paper"
@@ -37,7 +37,7 @@ class RewardConfig(_Strict):
     effort_weight: Annotated[float, Field(ge=0)] = 0.01  # fine_pointing only
 
 
-class EpisodeConfig(_Strict):
+class EpisodeConfig(StrictModel):
     """``train``: each reset draws from the distribution below (``self.np_random`` only); ``eval``: the
     scenario's own initial state, faults and duration (the paper's 8000 s case)."""
 
@@ -58,14 +58,14 @@ class EpisodeConfig(_Strict):
     random_orbit_phase: bool = True
 
 
-class TerminationConfig(_Strict):
+class TerminationConfig(StrictModel):
     """Loss of control: body rate above ``max_rate_deg_s`` or a wheel at its speed limit."""
 
     max_rate_deg_s: Annotated[float, Field(gt=0)] = 10.0
     wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] = 0.999
 
 
-class EnvConfig(_Strict):
+class EnvConfig(StrictModel):
     observation: ObservationConfig = ObservationConfig()
     reward: RewardConfig = RewardConfig()
     episode: EpisodeConfig = EpisodeConfig()

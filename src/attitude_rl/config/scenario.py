@@ -12,8 +12,9 @@ import typing
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
+from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
 from attitude_rl.config.presets import WHEEL_PRESETS
 
@@ -28,11 +29,9 @@ CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle")
 PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-class SpacecraftConfig(_Strict):
+class SpacecraftConfig(StrictModel):
     """Rigid spacecraft. ``inertia_kgm2`` is the whole spacecraft's about its centre of mass, wheels included."""
 
     inertia_kgm2: Annotated[list[Vec3], Field(min_length=3, max_length=3)]
@@ -54,14 +53,14 @@ class SpacecraftConfig(_Strict):
         return v
 
 
-class FrictionConfig(_Strict):
+class FrictionConfig(StrictModel):
     """Basilisk's Coulomb + viscous wheel friction (Stribeck off), linearised below 1e-4 rad/s."""
 
     coulomb_nm: NonNegFloat = 0.0
     viscous_nms: NonNegFloat = 0.0
 
 
-class WheelsConfig(_Strict):
+class WheelsConfig(StrictModel):
     """Reaction-wheel array (Basilisk ``BalancedWheels``).
 
     ``spin_axes`` is ``pyramid`` (four wheels, axes (+-1, +-1, 1)/sqrt(3)) or a list of unit vectors in B.
@@ -144,7 +143,7 @@ class WheelsConfig(_Strict):
         return self
 
 
-class OrbitConfig(_Strict):
+class OrbitConfig(StrictModel):
     """Keplerian elements; ``altitude_km`` is that of the semi-major axis above Earth's equatorial radius."""
 
     altitude_km: Annotated[float, Field(gt=100.0)] = 500.0
@@ -155,12 +154,12 @@ class OrbitConfig(_Strict):
     true_anomaly_deg: float = 0.0
 
 
-class DisturbancesConfig(_Strict):
+class DisturbancesConfig(StrictModel):
     gravity_gradient: bool = True
     constant_torque_nm: Vec3 = [0.0, 0.0, 0.0]
 
 
-class InitialConfig(_Strict):
+class InitialConfig(StrictModel):
     sigma_BN: Vec3 = [0.0, 0.0, 0.0]
     omega_BN_B_rads: Vec3 = [0.0, 0.0, 0.0]
 
@@ -172,19 +171,19 @@ class InitialConfig(_Strict):
         return v
 
 
-class RetargetConfig(_Strict):
+class RetargetConfig(StrictModel):
     t_s: NonNegFloat
     sigma_RN: Vec3
 
 
-class TargetConfig(_Strict):
+class TargetConfig(StrictModel):
     """Inertially fixed reference attitude, optionally re-targeted at given times (piecewise constant)."""
 
     sigma_RN: Vec3 = [0.0, 0.0, 0.0]
     schedule: list[RetargetConfig] = []
 
 
-class FaultConfig(_Strict):
+class FaultConfig(StrictModel):
     """One fault of the truth model. Controllers are never told.
 
     kinds: ``unresponsive`` (no motor torque, the wheel coasts), ``degraded`` (torque x ``factor`` in [0, 1)),
@@ -222,7 +221,7 @@ MAX_INTEGRATION_STEPS = 20_000_000  # duration_s / dt_s: 250x the paper case, ab
 MAX_LOG_ROWS = 2_000_000  # duration_s / log_period_s: a telemetry of a few hundred MB
 
 
-class SimulationConfig(_Strict):
+class SimulationConfig(StrictModel):
     duration_s: PositiveFloat = 8000.0
     dt_s: PositiveFloat = 0.1
     control_period_s: PositiveFloat = 1.0
@@ -254,7 +253,7 @@ class SimulationConfig(_Strict):
         return int(round(period_s / self.dt_s))
 
 
-class SensorsConfig(_Strict):
+class SensorsConfig(StrictModel):
     """Attitude sensors seen by the flight software (the truth is never noisy). Star tracker: white noise of
     ``star_tracker_noise_arcsec`` (1 sigma per axis, a small rotation composed with the true attitude). Gyro:
     white noise ``gyro_noise_rad_s`` (1 sigma per axis per sample) plus a constant ``gyro_bias_rad_s``. Wheel
@@ -270,7 +269,7 @@ class SensorsConfig(_Strict):
         return self.star_tracker_noise_arcsec == 0 and self.gyro_noise_rad_s == 0 and not any(self.gyro_bias_rad_s)
 
 
-class FdirConfig(_Strict):
+class FdirConfig(StrictModel):
     """Wheel fault detection from telemetry (see docs/truth-model.md, section FDIR).
 
     A wheel is suspected when the torque it delivered over the last control period, estimated from measured
@@ -283,7 +282,7 @@ class FdirConfig(_Strict):
     persistence_s: NonNegFloat = 5.0
 
 
-class ControllerConfig(_Strict):
+class ControllerConfig(StrictModel):
     """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant."""
 
     kind: Literal["pd", "pd-fdir", "pd-oracle"] = "pd"
@@ -294,7 +293,7 @@ class ControllerConfig(_Strict):
     fdir: FdirConfig = FdirConfig()
 
 
-class Scenario(_Strict):
+class Scenario(StrictModel):
     """A whole closed-loop scenario: plant, disturbances, initial state, target, faults, timing, controller."""
 
     name: str

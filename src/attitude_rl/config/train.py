@@ -3,20 +3,20 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, get_args
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import Field, ValidationError
 
+from attitude_rl.config.base import StrictModel
 from attitude_rl.config.loading import ScenarioError, _describe, read_yaml
 
-ALGOS = ("ppo", "a2c", "td3", "td3hd")
+Algo = Literal["ppo", "a2c", "td3", "td3hd"]
+ALGOS: tuple[str, ...] = get_args(Algo)  # the one list of algorithm names
 
 
-class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
-class PolicyConfig(_Strict):
+class PolicyConfig(StrictModel):
     """``actor`` / ``critic`` hidden sizes (for TD3-HD ``actor`` is each wheel's sub-network); ``net_arch`` for
     PPO/A2C (shared by policy and value function)."""
 
@@ -26,13 +26,13 @@ class PolicyConfig(_Strict):
     shared_actor: bool = False  # TD3-HD ablation: one actor network for all wheels
 
 
-class HerConfig(_Strict):
+class HerConfig(StrictModel):
     enabled: bool = True
     n_sampled_goal: Annotated[int, Field(gt=0)] = 4
     goal_selection_strategy: Literal["future", "final", "episode"] = "future"
 
 
-class DwcConfig(_Strict):
+class DwcConfig(StrictModel):
     enabled: bool = True
     eps: Annotated[float, Field(gt=0)] = 0.2
     alpha_is: Annotated[float, Field(gt=0)] = 1.0
@@ -40,7 +40,7 @@ class DwcConfig(_Strict):
     reference: Literal["snapshot", "target"] = "snapshot"
 
 
-class TrainingConfig(_Strict):
+class TrainingConfig(StrictModel):
     steps: Annotated[int, Field(gt=0)] = 200_000
     checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
     eval_every: Annotated[int, Field(gt=0)] = 10_000
@@ -48,8 +48,8 @@ class TrainingConfig(_Strict):
     action_noise_std: Annotated[float, Field(ge=0)] = 0.1  # TD3 / TD3-HD exploration
 
 
-class TrainConfig(_Strict):
-    algo: Literal["ppo", "a2c", "td3", "td3hd"]
+class TrainConfig(StrictModel):
+    algo: Algo
     source: str = ""  # where the hyperparameters come from
     scenario: str = "scenarios/paper.yaml"
     env: dict[str, Any] = {}

@@ -5,15 +5,17 @@ policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: the package's ``policies/NAME.npz`
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 from attitude_rl.config.scenario import Scenario
+from attitude_rl.config.train import ALGOS
 from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
 from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.resources import POLICY_DIR
 from attitude_rl.units import RPM
 
-LEARNED = ("ppo", "a2c", "td3", "td3hd")
+LEARNED = ALGOS  # a shipped policy per algorithm
 
 
 def controller_names() -> list[str]:
@@ -24,9 +26,10 @@ def policy_file(name: str) -> Path:
     return POLICY_DIR / f"{name}.npz"
 
 
-def make_any_controller(name: str | Path, sc: Scenario, trust_zip: bool = False):
-    """The controller called ``name`` for scenario ``sc`` (raises ``ValueError`` naming the allowed ones).
-    ``trust_zip``: an SB3 ``.zip`` may be loaded with SB3's unpickling loader (else it is refused)."""
+def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
+    """The controller called ``name`` for scenario ``sc`` or a batch of them (raises ``ValueError`` naming the
+    allowed ones): the one controller factory of the closed loop, the CLI, paper and campaign. ``trust_zip``: an
+    SB3 ``.zip`` may be loaded with SB3's unpickling loader (else it is refused)."""
     from attitude_rl.agents.controller import PolicyController
 
     key = str(name)
@@ -52,3 +55,21 @@ def summarize_run(traj, sc: Scenario):
 def evaluate(name: str | Path, sc: Scenario, progress=None, trust_zip: bool = False):
     """Closed-loop run of controller ``name`` on ``sc``: a :class:`~attitude_rl.experiments.trajectory.Trajectory`."""
     return run_closed_loop(sc, make_any_controller(name, sc, trust_zip=trust_zip), progress=progress)
+
+
+@dataclass
+class Evaluation:
+    """One controller on one scenario: the trajectory, its summary and who flew it."""
+
+    controller: str
+    kind: str
+    trajectory: object
+    summary: object
+
+
+def run_evaluation(name: str | Path, sc: Scenario, progress=None, trust_zip: bool = False) -> Evaluation:
+    """What ``attitude-rl simulate`` / ``evaluate`` print: build the controller, fly, summarise."""
+    ctrl = make_any_controller(name, sc, trust_zip=trust_zip)
+    traj = run_closed_loop(sc, ctrl, progress=progress)
+    return Evaluation(controller=str(getattr(ctrl, "name", name)), kind=str(name), trajectory=traj,
+                      summary=summarize_run(traj, sc))

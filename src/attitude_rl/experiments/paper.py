@@ -98,6 +98,36 @@ def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int =
     return out
 
 
+@dataclass
+class PaperRun:
+    """What ``attitude-rl paper`` made: the scenario, each controller's result, the shipped policies that were
+    missing (skipped), the ensemble size, the files written and the wall time."""
+
+    scenario: Scenario
+    results: list[ControllerResult]
+    missing: list[str]
+    ensemble_size: int
+    files: dict[str, Path] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+
+def paper(out: Path, quick: bool = False, ensemble: EnsembleSpec = EnsembleSpec(), progress=None) -> PaperRun:
+    """The whole comparison: fly (:func:`run_paper`), then write figures, tables and the report into ``out``.
+    ``progress(stage)`` is told ``"simulations"`` and ``"outputs"`` as each starts."""
+    import time
+
+    t0 = time.perf_counter()
+    _, missing = available_controllers()
+    sc = paper_scenario(quick)
+    if progress is not None:
+        progress("simulations")
+    results = run_paper(quick, ensemble=ensemble)
+    if progress is not None:
+        progress("outputs")
+    files = write_outputs(results, out, sc, quick)
+    return PaperRun(sc, results, missing, ensemble.size, files, time.perf_counter() - t0)
+
+
 def ensemble_rows(results: list[ControllerResult]) -> list[dict]:
     """``ensemble.csv``: per controller and metric, the mean, the 95 % interval and the members counted."""
     rows = []
@@ -156,5 +186,8 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
            "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens]}
     (out / "metrics.json").write_text(json.dumps(doc, indent=2))
     report = write_report(out / "report.html", results, comparison, sc, rows, quick)
-    return {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",
-            "report": report}
+    files = {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",
+             "report": report}
+    if ens:
+        files["ensemble_csv"] = out / "ensemble.csv"
+    return files

@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.control.controllers import FlightController, as_scenarios, make_controller
+from attitude_rl.control.controllers import FlightController, as_scenarios
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import SensorModel
 from attitude_rl.dynamics.mrp import mrp_sub_rows
@@ -57,8 +57,10 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
         sim.check_size()  # also for a scenario changed in code (model_copy skips validation)
     except ValueError as exc:
         raise ValueError(f"{sc.name}: simulation: {exc}") from None
-    if controller is None or isinstance(controller, str):
-        controller = make_controller(scs, controller)
+    if controller is None or isinstance(controller, str):  # a name: the one controller factory
+        from attitude_rl.experiments.evaluate import make_any_controller
+
+        controller = make_any_controller(controller or sc.controller.kind, scs)
     if getattr(controller, "n", 1) != len(scs):
         raise ValueError(f"the controller flies {controller.n} spacecraft, the batch has {len(scs)}")
     controller.reset()

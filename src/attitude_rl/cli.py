@@ -335,7 +335,7 @@ def ensemble_table(results, title: str) -> Table:
         for k in keys:
             st = r.ensemble[k]
             count = "" if st.n_finite == st.n else f" ({st.n_finite}/{st.n})"
-            cells.append("-" if st.n_finite == 0 else f"{_fmt(st.mean, digits=3)} [{_fmt(st.low, digits=3)}, "
+            cells.append("never" if st.n_finite == 0 else f"{_fmt(st.mean, digits=3)} [{_fmt(st.low, digits=3)}, "
                                                        f"{_fmt(st.high, digits=3)}]{count}")
         table.add_row(r.name, *cells)
     return table

@@ -54,7 +54,7 @@ def _ensemble_table(results) -> str:
         for k in keys:
             st = r.ensemble.get(k)
             if st is None or st.n_finite == 0:
-                cells.append("-")
+                cells.append("-" if st is None else "never")
                 continue
             count = "" if st.n_finite == st.n else f" ({st.n_finite}/{st.n})"
             cells.append(f"{_cell(st.mean)} [{_cell(st.low)}, {_cell(st.high)}]{count}")

@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
+from attitude_rl.control.controllers import active_wheels
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
@@ -261,11 +262,16 @@ class PolicyController:
         sigma = np.atleast_2d(np.asarray(m.sigma_BN, float))
         omega = np.atleast_2d(np.asarray(m.omega_BN_B, float))
         Omega = np.atleast_2d(np.asarray(m.Omega, float))
+        before = self.fdir.failed.copy()
         for k, wheel in self.fdir.update(m.t_s, omega, Omega) if self.uses_fdir else ():
-            # eq. 7 switches in the first backup at the first detection (envs.redistribution)
-            first = self.sc.env.redistribution and self.backup and not self.detections[k]
-            self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=self.backup[0] if first
-                                                else None))
+            backup = None  # with eq. 7 on, the action layer switches in a backup (control.active_wheels)
+            if self.sc.env.redistribution:
+                after = before[k].copy()
+                after[wheel] = True
+                new = np.flatnonzero(active_wheels(after, self.backup) & ~active_wheels(before[k], self.backup))
+                backup = int(new[0]) if len(new) else None
+                before[k] = after
+            self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
         err = self.guidance.error(m.t_s, sigma, omega)
         obs = self.observe(m, err)
         a, u = self.action_layer(self._act(obs), self.fdir.failed, Omega, err.sigma_BR, omega)

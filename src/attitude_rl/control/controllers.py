@@ -44,8 +44,24 @@ class FlightController(Protocol):
 
 def backup_after(failed: int, spares: list[int]) -> int | None:
     """The backup wheel switched in when ``failed`` is declared failed: the first spare that is not the
-    failed wheel itself (the one home of this rule; ``spares`` in configured order)."""
+    failed wheel itself (``spares`` in configured order). The one home of the "failed wheel -> next backup"
+    rule, with :func:`active_wheels` (its form for a whole set of failure flags)."""
     return next((b for b in spares if b != failed), None)
+
+
+def active_wheels(failed: np.ndarray, backup: list[int]) -> np.ndarray:
+    """The wheels in use given failure flags ``failed`` (n_wheels,): the nominal (non-backup) wheels that have
+    not failed, plus, for each failed nominal wheel, the next healthy backup in configured order."""
+    f = np.asarray(failed, bool)
+    active = np.ones(len(f), bool)
+    active[list(backup)] = False
+    spares = [b for b in backup if not f[b]]
+    for wheel in np.flatnonzero(active & f):
+        b = backup_after(int(wheel), spares)
+        if b is not None:
+            spares.remove(b)
+            active[b] = True
+    return active & ~f
 
 
 def as_scenarios(sc: Scenario | Sequence[Scenario]) -> list[Scenario]:

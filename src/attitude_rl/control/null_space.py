@@ -44,7 +44,5 @@ class NullSpaceDamping:
         """Null-motion torques (n, n_wheels) in N m for wheel speeds ``Omega`` (n, n_wheels) in rad/s."""
         Omega = np.atleast_2d(np.asarray(Omega, float))
         active = np.broadcast_to(np.asarray(active, bool), Omega.shape)
-        out = np.empty_like(Omega)
-        for i in range(Omega.shape[0]):
-            out[i] = -self.gain_nms * matvec(self.projector(active[i]), Omega[i])
-        return out
+        P = np.stack([self.projector(a) for a in active])  # one projector per active set, computed once
+        return -self.gain_nms * matvec(P, Omega)

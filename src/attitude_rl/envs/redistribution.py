@@ -10,6 +10,8 @@ in an average sense, the agent still has to learn the new geometry.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from attitude_rl.dynamics.linalg import inv3, matmul, matvec
@@ -19,20 +21,23 @@ def redistribution_weights(failed: np.ndarray, backup: list[int]) -> np.ndarray:
     """lambda for each wheel given the flight software's failure flags, shape like ``failed`` (..., n)."""
     failed = np.asarray(failed, bool)
     n = failed.shape[-1]
-    nominal = np.ones(n, bool)
-    nominal[list(backup)] = False
-    n_nominal = nominal.sum()
     flat = failed.reshape(-1, n)
-    lam = np.zeros(flat.shape)
-    for k, f in enumerate(flat):
-        active = nominal & ~f
-        spares = [b for b in backup if not f[b]]
-        for _ in range(int((nominal & f).sum())):
-            if spares:
-                active[spares.pop(0)] = True
-        if active.any():
-            lam[k, active] = n_nominal / active.sum()
+    key = tuple(backup)
+    lam = np.stack([_weights(f.tobytes(), key) for f in flat]) if len(flat) else np.zeros(flat.shape)
     return lam.reshape(failed.shape)
+
+
+@lru_cache(maxsize=4096)
+def _weights(failed_bytes: bytes, backup: tuple[int, ...]) -> np.ndarray:
+    from attitude_rl.control.controllers import active_wheels
+
+    f = np.frombuffer(failed_bytes, bool)
+    lam = np.zeros(len(f))
+    active = active_wheels(f, list(backup))
+    if active.any():
+        lam[active] = (len(f) - len(set(backup))) / active.sum()
+    lam.setflags(write=False)
+    return lam
 
 
 def apply_redistribution(action: np.ndarray, lam: np.ndarray) -> np.ndarray:

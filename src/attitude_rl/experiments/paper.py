@@ -57,17 +57,29 @@ def paper_scenario(quick: bool = False) -> Scenario:
     return sc
 
 
-def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, MetricStats]]:
+def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, MetricStats], dict[str, Path]]:
     """The paper case and its ensemble for one controller, one batch; only the paper case's trajectory is
-    returned (the ensemble's are summarised here)."""
-    name, scs = args
+    returned (the ensemble's are summarised here); with ``figures_dir``, its two figures are drawn here too
+    (in the worker process, beside the other controllers')."""
+    name, scs, figures_dir = args
     import torch
 
     torch.set_num_threads(1)
     trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
     stats = ensemble_stats([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) if len(scs) > 1 \
         else {}
-    return name, trs[0], summarize_run(trs[0], scs[0]), stats
+    figures = _controller_figures(name, trs[0], figures_dir) if figures_dir is not None else {}
+    return name, trs[0], summarize_run(trs[0], scs[0]), stats, figures
+
+
+def _controller_figures(name: str, tr: Trajectory, out: Path) -> dict[str, Path]:
+    from attitude_rl.analysis.plots import plot_error_metrics, plot_torque_history
+
+    out.mkdir(parents=True, exist_ok=True)
+    figs = {"error metrics": out / f"{name}_error_metrics.png", "torque history": out / f"{name}_torque_history.png"}
+    plot_error_metrics(tr, figs["error metrics"])
+    plot_torque_history(tr, figs["torque history"])
+    return figs
 
 
 def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]]:
@@ -79,22 +91,22 @@ def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]
 
 
 def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int = 2,
-              ensemble: EnsembleSpec = EnsembleSpec()) -> list[ControllerResult]:
+              ensemble: EnsembleSpec = EnsembleSpec(), figures_dir: Path | None = None) -> list[ControllerResult]:
     sc = paper_scenario(quick)
     names, _ = available_controllers(controllers)
     scs = [sc, *ensemble_scenarios(sc, ensemble)] if ensemble.size > 0 else [sc]
-    jobs = [(n, scs) for n in names]
+    jobs = [(n, scs, figures_dir) for n in names]
     if workers > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:
             done = list(pool.map(_run_one, jobs))
     else:
         done = [_run_one(j) for j in jobs]
     out = []
-    for name, tr, s, stats in done:
+    for name, tr, s, stats, figs in done:
         man = None
         if name in LEARNED:
             man = json.loads(policy_file(name).with_suffix(".json").read_text())
-        out.append(ControllerResult(name, s, tr, man, ensemble=stats))
+        out.append(ControllerResult(name, s, tr, man, figures=figs, ensemble=stats))
     return out
 
 
@@ -121,7 +133,7 @@ def paper(out: Path, quick: bool = False, ensemble: EnsembleSpec = EnsembleSpec(
     sc = paper_scenario(quick)
     if progress is not None:
         progress("simulations")
-    results = run_paper(quick, ensemble=ensemble)
+    results = run_paper(quick, ensemble=ensemble, figures_dir=Path(out))
     if progress is not None:
         progress("outputs")
     files = write_outputs(results, out, sc, quick)
@@ -158,15 +170,13 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
     """Figures, metrics.csv, metrics.json and report.html into ``out``; returns the paths."""
     import csv
 
-    from attitude_rl.analysis.plots import plot_comparison, plot_error_metrics, plot_torque_history
+    from attitude_rl.analysis.plots import plot_comparison
     from attitude_rl.analysis.report import write_report
 
     out.mkdir(parents=True, exist_ok=True)
-    for r in results:
-        r.figures["error metrics"] = out / f"{r.name}_error_metrics.png"
-        r.figures["torque history"] = out / f"{r.name}_torque_history.png"
-        plot_error_metrics(r.trajectory, r.figures["error metrics"])
-        plot_torque_history(r.trajectory, r.figures["torque history"])
+    for r in results:  # drawn by the worker when run_paper was given the folder
+        if not r.figures or any(p.parent != out or not p.exists() for p in r.figures.values()):
+            r.figures = _controller_figures(r.name, r.trajectory, out)
     comparison = out / "comparison_error_angle.png"
     plot_comparison([r.trajectory for r in results], comparison,
                     title=f"{sc.name}: error angle of all controllers ({sc.simulation.duration_s:g} s)")

@@ -25,6 +25,22 @@ def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
     want |= {f"attitude_rl/data/policies/{a}.{ext}" for a in LEARNED for ext in ("npz", "json")}
     assert len(want) > 20 and want <= names, sorted(want - names)
     assert not any(n.endswith(".zip") for n in names)  # the SB3 zips (pickles) stay in the repository
+    # installed from the wheel (not the checkout) into another folder, the package finds its data and flies
+    target, work = tmp_path / "site", tmp_path / "elsewhere"
+    work.mkdir()
+    proc = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target),
+                           str(wheel)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    env = {**os.environ, "PYTHONPATH": str(target), "COLUMNS": "40"}
+    code = ("import attitude_rl, attitude_rl.resources as r; print(attitude_rl.__file__); print(r.PAPER_SCENARIO)")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert all(line.startswith(str(target)) for line in proc.stdout.split()), proc.stdout
+    short = work / "short.yaml"
+    short.write_text(PAPER_SCENARIO.read_text().replace("duration_s: 8000", "duration_s: 60"))
+    proc = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "evaluate", "-c", "td3hd", "-s", str(short)],
+                          cwd=work, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0 and "td3hd" in proc.stdout, proc.stderr
 
 
 def test_data_is_found_through_the_package_not_the_working_directory():

@@ -153,9 +153,55 @@ def test_interrupted_run_resumes_to_the_same_step_count(tmp_path):
     assert n_final == 1000
     after = TD3HD.load(final, env=make_env(cfg))
     after.load_replay_buffer(tmp_path / "checkpoints" / "ckpt_replay_buffer_1000_steps.pkl")
-    assert after.replay_buffer.size() >= 999  # all but the last step (see StopAtSteps)
+    assert after.replay_buffer.size() == 1000  # every counted step is stored (see StopAtSteps)
     np.testing.assert_array_equal(after.replay_buffer.observations["achieved_goal"][:n], saved_obs)
     assert (tmp_path / "tb").is_dir() and any((tmp_path / "tb").rglob("events.out.tfevents.*"))
+
+
+def _buffer_size(path, steps, cfg):
+    m = TD3HD.load(path, env=make_env(cfg))
+    m.load_replay_buffer(path.parent / f"ckpt_replay_buffer_{steps}_steps.pkl")
+    return m.num_timesteps, m.replay_buffer.size()
+
+
+def test_checkpoints_hold_every_transition_and_resume_skips_a_broken_one(tmp_path):
+    """Periodic checkpoints at N steps hold N transitions; a checkpoint left truncated by a kill mid-write
+    (imitated: a 0-byte model, a cut pickle) is skipped by --resume, which says so and resumes from the newest
+    one that loads."""
+    from attitude_rl.experiments.train import list_checkpoints, run_training
+
+    cfg = small_cfg()
+    run_training(cfg, tmp_path, seed=0, steps=600, progress=False)
+    ckpts = list_checkpoints(tmp_path / "checkpoints")
+    assert ckpts[0][1] == 600 and len(ckpts) >= 3
+    for path, n in ckpts:
+        assert _buffer_size(path, n, cfg) == (n, n)
+    d = tmp_path / "checkpoints"
+    (d / "ckpt_900_steps.zip").write_bytes(b"")  # killed while writing the model
+    good = (d / "ckpt_replay_buffer_600_steps.pkl").read_bytes()
+    (d / "ckpt_1200_steps.zip").write_bytes((d / "ckpt_600_steps.zip").read_bytes())
+    (d / "ckpt_replay_buffer_1200_steps.pkl").write_bytes(good[: len(good) // 3])  # killed mid-buffer
+    man = run_training(cfg, tmp_path, seed=0, steps=900, resume=True, progress=False)
+    assert man["resumed_from"].endswith("ckpt_600_steps.zip") and man["num_timesteps"] == 900
+    assert {p.rsplit("/", 1)[-1] for p in (s["file"] for s in man["skipped_checkpoints"])} == {
+        "ckpt_1200_steps.zip", "ckpt_900_steps.zip"}
+
+
+def test_a_run_folder_is_locked_while_in_use(tmp_path):
+    import subprocess
+    import sys
+
+    from attitude_rl.experiments.checkpoints import RunLock, RunLocked
+    from attitude_rl.experiments.train import run_training
+
+    with RunLock(tmp_path):
+        with pytest.raises(RunLocked, match="already using this folder"):
+            run_training(small_cfg(), tmp_path, seed=0, steps=200, progress=False)
+        proc = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "train", "--algo", "td3hd", "--steps", "200",
+                               "--out", str(tmp_path)], capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 2 and "already using this folder" in proc.stderr, proc.stderr
+        assert "Traceback" not in proc.stderr
+    assert not (tmp_path / "model.zip").exists()
 
 
 @pytest.mark.parametrize("ablation", ["no_her", "no_dwc", "shared_actor", "no_redistribution"])

@@ -50,12 +50,13 @@ def test_data_is_found_through_the_package_not_the_working_directory():
 
 def test_cli_from_another_directory(tmp_path):
     env = {**os.environ, "COLUMNS": "40"}
-    proc = subprocess.run([*CLI, "evaluate", "-c", "td3hd", "-s", "paper.yaml", "--csv", "out.csv"], cwd=tmp_path,
+    proc = subprocess.run([*CLI, "evaluate", "-c", "td3hd", "-s", "paper.yaml", "--csv", "out.csv"],
+                          cwd=tmp_path,
                           capture_output=True, text=True, timeout=300, env=env)
     assert proc.returncode == 0, proc.stderr
     assert "td3hd" in proc.stdout and (tmp_path / "out.csv").stat().st_size > 100_000
-    proc = subprocess.run([*CLI, "paper", "--quick", "--ensemble", "2", "--out", "X"], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=600, env=env)
+    proc = subprocess.run([*CLI, "paper", "--quick", "--ensemble", "2", "--out", "X"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600, env=env)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "X" / "metrics.csv").exists() and (tmp_path / "X" / "report.html").exists()
 

@@ -190,6 +190,7 @@ def train(
     """Train ALGO with TensorBoard logs, periodic evaluation on the paper's fault case and checkpoints."""
     from attitude_rl.agents.factory import Ablations
     from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.train import TrainingInterrupted, run_training
 
     config = config or CONFIG_DIR / f"{algo.value}.yaml"
@@ -210,8 +211,10 @@ def train(
     except TrainingInterrupted as exc:
         err_console.print(f"[yellow]{exc}[/]; continue with --resume", highlight=False)
         raise typer.Exit(code=130) from None
-    except (FileNotFoundError, ScenarioError, TypeError, ValueError) as exc:
+    except (FileNotFoundError, ScenarioError, TypeError, ValueError, RunLocked) as exc:
         _fail(str(exc))
+    for skipped in manifest.get("skipped_checkpoints", []):
+        _say("warning", "yellow", f"--resume skipped {skipped['file']}: {skipped['reason']}")
     ev = manifest["eval"]
     console.print(f"{algo.value}: {manifest['num_timesteps']} steps in {manifest['wall_time_s']:.1f} s -> {out}")
     console.print("evaluation on the fault case: " + ", ".join(f"{k} = {v:.4g}" for k, v in ev.items()))

@@ -82,13 +82,20 @@ class RichProgressCallback(BaseCallback):
 
 
 class StopAtSteps(BaseCallback):
-    """End training exactly at ``total`` env steps (SB3 otherwise finishes the current rollout or training
-    round, overshooting by up to ``train_freq`` or ``n_steps``). The transition of the very last step is then
-    not stored: SB3 checks the callbacks before storing."""
+    """End training at ``total`` env steps (SB3 otherwise finishes the current rollout or training round,
+    overshooting by up to ``train_freq`` or ``n_steps``). SB3 asks the callbacks before storing a step's
+    transition: with ``store_last`` (off-policy) the ``total``-th step is still stored and the first step beyond
+    is refused (the runner drops it from the count), so the buffer holds every counted step; without it the
+    rollout ends at ``total`` (on-policy: a partial rollout is discarded anyway)."""
 
-    def __init__(self, total: int):
+    def __init__(self, total: int, store_last: bool = False):
         super().__init__()
         self.total = total
+        self.store_last = store_last
+        self.refused = 0  # env steps counted by SB3 but refused here (not stored): the runner uncounts them
 
     def _on_step(self) -> bool:
-        return self.num_timesteps < self.total
+        go = self.num_timesteps <= self.total if self.store_last else self.num_timesteps < self.total
+        if not go and self.store_last:
+            self.refused = self.training_env.num_envs
+        return go

@@ -1,24 +1,36 @@
 """``attitude-rl train``: train one algorithm, with TensorBoard logs, periodic evaluation, checkpoints (model,
-replay buffer) every K steps, a checkpoint on Ctrl-C, and ``--resume`` from the latest checkpoint."""
+replay buffer) every K steps, a checkpoint on Ctrl-C, and ``--resume`` from the newest checkpoint that loads.
+Checkpoints and outputs are written atomically and the run folder is locked while in use
+(:mod:`attitude_rl.experiments.checkpoints`)."""
 
 from __future__ import annotations
 
 import json
 import platform
-import re
 import sys
 import time
 from importlib.metadata import version
 from pathlib import Path
 
-from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+from stable_baselines3.common.callbacks import CallbackList
 
 from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps, evaluate_pointing
 from attitude_rl.agents.factory import ALGO_CLASSES, Ablations, make_env, make_model
 from attitude_rl.config.train import TrainConfig
+from attitude_rl.experiments.checkpoints import (
+    CKPT_PREFIX,
+    CheckpointCallback,
+    RunLock,
+    RunLocked,
+    latest_checkpoint,
+    list_checkpoints,
+    load_latest,
+    save_checkpoint,
+    write_atomic,
+)
 
-CKPT_PREFIX = "ckpt"
-_CKPT = re.compile(rf"{CKPT_PREFIX}_(\d+)_steps\.zip$")
+__all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
+           "run_training", "save_checkpoint"]
 
 
 class TrainingInterrupted(Exception):
@@ -27,21 +39,6 @@ class TrainingInterrupted(Exception):
     def __init__(self, path: Path, steps: int):
         super().__init__(f"interrupted at {steps} steps; checkpoint saved to {path}")
         self.path, self.steps = path, steps
-
-
-def latest_checkpoint(ckpt_dir: Path) -> tuple[Path, int] | None:
-    found = [(p, int(m.group(1))) for p in ckpt_dir.glob(f"{CKPT_PREFIX}_*_steps.zip") if (m := _CKPT.search(p.name))]
-    return max(found, key=lambda x: x[1]) if found else None
-
-
-def save_checkpoint(model, ckpt_dir: Path) -> Path:
-    """Model and (off-policy) replay buffer under the names SB3's CheckpointCallback uses."""
-    ckpt_dir.mkdir(parents=True, exist_ok=True)
-    path = ckpt_dir / f"{CKPT_PREFIX}_{model.num_timesteps}_steps.zip"
-    model.save(path)
-    if hasattr(model, "replay_buffer") and model.replay_buffer is not None:
-        model.save_replay_buffer(ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{model.num_timesteps}_steps.pkl")
-    return path
 
 
 def _drop_unstored_step(model) -> None:
@@ -66,31 +63,34 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     ``out/model.zip`` (final), ``out/policy.npz`` with ``out/policy.json`` (its data-only export),
     ``out/manifest.json`` (command, config, seed, steps, wall time, versions, eval).
     """
-    steps = steps or cfg.training.steps
     out = Path(out)
+    with RunLock(out):
+        return _run_training(cfg, out, seed, steps or cfg.training.steps, resume, ablations, config_file, progress,
+                             callback)
+
+
+def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations: Ablations,
+                  config_file: str | None, progress: bool, callback) -> dict:
+    import io
+
     ckpt_dir = out / "checkpoints"
     env = make_env(cfg, ablations, seed=seed)
     t_fault = _fault_time(cfg)
     eval_env = make_env(cfg, ablations, seed=seed + 1000, evaluation=True,
                         eval_duration_s=cfg.training.eval_duration_s)
     tb = str(out / "tb")
-    start = latest_checkpoint(ckpt_dir) if resume else None
-    if resume and start is None:
-        raise FileNotFoundError(f"--resume: no checkpoint in {ckpt_dir}")
-    if start is not None:
-        model = ALGO_CLASSES[cfg.algo].load(start[0], env=env, tensorboard_log=tb)
-        buffer = ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{start[1]}_steps.pkl"
-        if buffer.exists():
-            model.load_replay_buffer(buffer)
+    off_policy = cfg.algo in ("td3", "td3hd")
+    start, skipped = None, []
+    if resume:
+        model, start, skipped = load_latest(ALGO_CLASSES[cfg.algo], ckpt_dir, off_policy, env=env,
+                                            tensorboard_log=tb)
     else:
         model = make_model(cfg, env, seed, ablations, tensorboard_log=tb, steps=steps)
     evaluator = PointingEvalCallback(eval_env, cfg.training.eval_every, t_fault)
-    n_envs = env.num_envs
     # every checkpoint_every steps, but at least four times per run so that a short run can be resumed too
     every = min(cfg.training.checkpoint_every, max(steps // 4, 100))
-    callbacks = [CheckpointCallback(save_freq=max(every // n_envs, 1),
-                                    save_path=str(ckpt_dir), name_prefix=CKPT_PREFIX, save_replay_buffer=True,
-                                    save_vecnormalize=True), evaluator, StopAtSteps(steps)]
+    stop = StopAtSteps(steps, store_last=off_policy)
+    callbacks = [CheckpointCallback(ckpt_dir, every), evaluator, stop]
     if progress:
         callbacks.append(RichProgressCallback(steps, evaluator))
     if callback is not None:
@@ -104,17 +104,21 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     except KeyboardInterrupt:
         _drop_unstored_step(model)
         raise TrainingInterrupted(save_checkpoint(model, ckpt_dir), model.num_timesteps) from None
+    model.num_timesteps -= stop.refused  # the step beyond ``steps`` was counted, not stored
     wall = time.perf_counter() - t0
     save_checkpoint(model, ckpt_dir)
-    model.save(out / "model.zip")
+    buf = io.BytesIO()
+    model.save(buf)
+    write_atomic(out / "model.zip", buf.getvalue())
     final_eval = evaluate_pointing(model, eval_env, t_fault)
     manifest = {
         "command": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
+        "skipped_checkpoints": [{"file": str(p), "reason": r} for p, r in skipped],
         "wall_time_s": wall, "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
     }
-    (out / "manifest.json").write_text(json.dumps(manifest, indent=2, default=str))
+    write_atomic(out / "manifest.json", json.dumps(manifest, indent=2, default=str).encode())
     from attitude_rl.agents.export import export_policy
 
     export_policy(out)  # policy.npz + policy.json: what evaluate, paper, campaign and ship fly

@@ -31,7 +31,9 @@ def test_shipped_policy_and_manifest(algo):
     assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
     # the listed command used the committed config, unchanged since (the scenario path was resolved on the
     # training machine)
-    cfg = dict(man["config"])
+    from attitude_rl.config.train import TrainConfig
+
+    cfg = TrainConfig.model_validate(man["config"]).model_dump()  # keys added since take their defaults
     committed = load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
     assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
     assert cfg == committed

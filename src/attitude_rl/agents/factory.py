@@ -5,18 +5,18 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from stable_baselines3 import A2C, PPO, TD3, HerReplayBuffer
+from stable_baselines3 import A2C, PPO, HerReplayBuffer
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.agents.policies import PerWheelMlpPolicy, PerWheelMultiInputPolicy
-from attitude_rl.agents.td3hd import TD3HD
+from attitude_rl.agents.td3hd import TD3HD, FastTD3
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv, make_vec
 from attitude_rl.envs.attitude_env import resolve_scenario
 
-ALGO_CLASSES = {"ppo": PPO, "a2c": A2C, "td3": TD3, "td3hd": TD3HD}
+ALGO_CLASSES = {"ppo": PPO, "a2c": A2C, "td3": FastTD3, "td3hd": TD3HD}
 
 
 @dataclass(frozen=True)
@@ -48,8 +48,8 @@ def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0
     sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, evaluation))
     if evaluation and eval_duration_s is not None:
         sc = sc.model_copy(update={"simulation": sc.simulation.model_copy(update={"duration_s": eval_duration_s})})
-    if cfg.algo in ("ppo", "a2c") and not evaluation:
-        return make_vec(cfg.n_envs, scenario=sc, seed=seed)
+    if not evaluation and (cfg.algo in ("ppo", "a2c") or cfg.n_envs > 1):  # parallel episodes, one batched task
+        return make_vec(cfg.n_envs, scenario=sc, seed=seed, goal=uses_goal_env(cfg, ablations))
     cls = AttitudeGoalEnv if uses_goal_env(cfg, ablations) else AttitudeEnv
     venv = DummyVecEnv([lambda: cls(scenario=sc)])
     venv.seed(seed)
@@ -81,9 +81,11 @@ def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = 
         hp["train_freq"] = tuple(hp["train_freq"])
     n = env.action_space.shape[0]
     noise = NormalActionNoise(np.zeros(n), cfg.training.action_noise_std * np.ones(n))
-    policy_kwargs = {"net_arch": {"pi": cfg.policy.actor, "qf": cfg.policy.critic}}
+    # Adam's multi-tensor ("foreach") implementation: one fused update instead of a loop over parameters
+    policy_kwargs = {"net_arch": {"pi": cfg.policy.actor, "qf": cfg.policy.critic},
+                     "optimizer_kwargs": {"foreach": True}}
     if cfg.algo == "td3":
-        return TD3(policy="MlpPolicy", policy_kwargs=policy_kwargs, action_noise=noise, **common, **hp)
+        return FastTD3(policy="MlpPolicy", policy_kwargs=policy_kwargs, action_noise=noise, **common, **hp)
     goal = uses_goal_env(cfg, ablations)
     if ablations.shared_actor or cfg.policy.shared_actor:
         policy = "MultiInputPolicy" if goal else "MlpPolicy"
@@ -101,5 +103,5 @@ def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = 
     d = cfg.dwc
     return TD3HD(policy=policy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled and not ablations.no_dwc, dwc_eps=d.eps, alpha_is=d.alpha_is,
-                 dwc_penalty_target=d.penalty_target, reference=d.reference,
+                 dwc_penalty_target=d.penalty_target, reference=d.reference, reference_refresh=d.reference_refresh,
                  availability_index=availability_index(cfg, ablations, n), **common, **hp)

@@ -1,6 +1,7 @@
 """TD3-HD: TD3 + Hindsight Experience Replay + Dimension-Wise Clipping + per-wheel actor (docs/td3hd.md).
 
-A small subclass of SB3's ``TD3``: the critic update is TD3's; the delayed actor update uses the DWC loss
+A small subclass of :class:`FastTD3` (SB3's ``TD3`` with a cheaper update, the same numbers): the critic update
+is TD3's; the delayed actor update uses the DWC loss
 
     L = -E[ Q1(s, mu_bar + clip(m * Delta, -eps, eps)) ] + alpha_IS E[ 1/2 sum_d (m_d Delta_d / eps_d)^2 ]
     Delta = mu_theta(s) - mu_bar(s)
@@ -18,7 +19,6 @@ import copy
 import numpy as np
 import torch as th
 from stable_baselines3 import TD3
-from stable_baselines3.common.utils import polyak_update
 from torch.nn import functional as F
 
 ALPHA_MIN, ALPHA_MAX = 2.0**-10, 64.0
@@ -34,87 +34,66 @@ def dwc_actor_loss(q1, obs, mu, mu_bar, mask, eps, alpha):
     return q_term + alpha * penalty, q_term, penalty, delta
 
 
-class TD3HD(TD3):
-    """:param dwc: use dimension-wise clipping (False: TD3's actor loss, with the mask still applied)
-    :param dwc_eps: per-wheel threshold eps_d in the normalised action space (paper: 0.2)
-    :param alpha_is: initial weight of the proximity penalty (paper: 1), adapted as DISC does
-    :param dwc_penalty_target: the per-sample penalty alpha_IS steers to
-    :param reference: ``"snapshot"`` (paper's Algorithm 1: the actor copied at the start of each training
-        round, held for the round's gradient steps) or ``"target"`` (the Polyak target actor)
-    :param availability_index: start of the wheel-availability flags in the (``observation`` part of the)
-        observation, or None (no masking)
-    Other arguments: as SB3's ``TD3``.
+class FastTD3(TD3):
+    """SB3's ``TD3`` with the same update at a lower fixed cost per gradient step (what makes many small
+    updates on the batched simulator affordable): the Polyak updates of all target parameters as two fused
+    ``torch._foreach`` calls (the same arithmetic as SB3's ``polyak_update``: ``t = t (1 - tau) + tau p``), and no
+    host synchronisation per step (losses are kept as tensors and read once per ``train`` call, when logged).
+    ``optimizer_kwargs={"foreach": True}`` (set by the factory) fuses Adam too. The plain TD3 baseline of this
+    project is this class; TD3-HD subclasses it.
     """
-
-    def __init__(self, policy, env, dwc: bool = True, dwc_eps: float | list[float] = 0.2, alpha_is: float = 1.0,
-                 dwc_penalty_target: float = 0.1, reference: str = "snapshot",
-                 availability_index: int | None = None, **kwargs):
-        if reference not in ("snapshot", "target"):
-            raise ValueError(f"reference must be 'snapshot' or 'target', not {reference!r}")
-        self.dwc = dwc
-        self.dwc_eps = dwc_eps
-        self.alpha_is = float(alpha_is)
-        self.dwc_penalty_target = float(dwc_penalty_target)
-        self.reference = reference
-        self.availability_index = availability_index
-        super().__init__(policy=policy, env=env, **kwargs)
 
     def _setup_model(self) -> None:
         super()._setup_model()
-        self._reference = copy.deepcopy(self.actor)
-        self._reference.requires_grad_(False)
-        n = self.action_space.shape[0]
-        self._eps = th.as_tensor(np.broadcast_to(np.asarray(self.dwc_eps, np.float32), (n,)).copy(),
-                                 device=self.device)
+        self._targets = None
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_reference", "_eps"]
+        return [*super()._excluded_save_params(), "_targets"]
 
-    def _mask(self, obs) -> th.Tensor:
-        n = self.action_space.shape[0]
-        if self.availability_index is None:
-            return th.ones(n, device=self.device)
-        flat = obs["observation"] if isinstance(obs, dict) else obs
-        return flat[:, self.availability_index:self.availability_index + n]
+    def _polyak(self) -> None:
+        if self._targets is None:  # the parameter lists, built once
+            self._targets = ([*self.critic_target.parameters(), *self.actor_target.parameters()],
+                             [*self.critic.parameters(), *self.actor.parameters()])
+        targets, sources = self._targets
+        with th.no_grad():
+            th._foreach_mul_(targets, 1.0 - self.tau)
+            th._foreach_add_(targets, sources, alpha=self.tau)
+            for src, dst in ((self.critic_batch_norm_stats, self.critic_batch_norm_stats_target),
+                             (self.actor_batch_norm_stats, self.actor_batch_norm_stats_target)):
+                if src:
+                    th._foreach_copy_(dst, src)
+
+    def _on_train_round(self) -> None:
+        """Called at the start of each ``train`` call (a subclass's per-round work)."""
+
+    def _before_update(self) -> None:
+        """Called before each gradient step."""
+
+    def _actor_loss(self, obs) -> th.Tensor:
+        return -self.critic.q1_forward(obs, self.actor(obs)).mean()
 
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
-        if self.reference == "snapshot":  # the round's stable policy reference
-            self._reference.load_state_dict(self.actor.state_dict())
-        reference = self._reference if self.reference == "snapshot" else self.actor_target
-        actor_losses, critic_losses, penalties, clipped = [], [], [], []
+        self._on_train_round()
+        actor_losses, critic_losses = [], []
         for _ in range(gradient_steps):
             self._n_updates += 1
+            self._before_update()
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             critic_losses.append(self._critic_step(data))
             if self._n_updates % self.policy_delay != 0:
                 continue
-            obs = data.observations
-            mu = self.actor(obs)
-            mask = self._mask(obs)
-            with th.no_grad():
-                mu_bar = reference(obs)
-            if self.dwc:
-                loss, _, penalty, delta = dwc_actor_loss(self.critic.q1_forward, obs, mu, mu_bar, mask, self._eps,
-                                                         self.alpha_is)
-                penalties.append(penalty.item())
-                clipped.append((delta.abs() > self._eps).float().mean(dim=0).cpu().numpy())
-            else:  # TD3's loss; a masked wheel's action is held at its value without gradient
-                action = mu * mask + mu.detach() * (1 - mask)
-                loss = -self.critic.q1_forward(obs, action).mean()
-            actor_losses.append(loss.item())
+            loss = self._actor_loss(data.observations)
+            actor_losses.append(loss.detach())
             self.actor.optimizer.zero_grad()
             loss.backward()
             self.actor.optimizer.step()
-            polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-            polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
-            polyak_update(self.critic_batch_norm_stats, self.critic_batch_norm_stats_target, 1.0)
-            polyak_update(self.actor_batch_norm_stats, self.actor_batch_norm_stats_target, 1.0)
-        self._log(actor_losses, critic_losses, penalties, clipped)
+            self._polyak()
+        self._log(actor_losses, critic_losses)
 
-    def _critic_step(self, data) -> float:
-        """TD3's clipped double-Q critic update (unchanged)."""
+    def _critic_step(self, data) -> th.Tensor:
+        """TD3's clipped double-Q critic update (unchanged); the loss, detached."""
         discounts = data.discounts if data.discounts is not None else self.gamma
         with th.no_grad():
             noise = data.actions.clone().data.normal_(0, self.target_policy_noise)
@@ -128,21 +107,104 @@ class TD3HD(TD3):
         self.critic.optimizer.zero_grad()
         critic_loss.backward()
         self.critic.optimizer.step()
-        return critic_loss.item()
+        return critic_loss.detach()
 
-    def _log(self, actor_losses, critic_losses, penalties, clipped) -> None:
+    def _log(self, actor_losses, critic_losses) -> None:
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         if critic_losses:
-            self.logger.record("train/critic_loss", np.mean(critic_losses))
+            self.logger.record("train/critic_loss", float(th.stack(critic_losses).mean()))
         if actor_losses:
-            self.logger.record("train/actor_loss", np.mean(actor_losses))
-        if penalties:
-            p = float(np.mean(penalties))
+            self.logger.record("train/actor_loss", float(th.stack(actor_losses).mean()))
+
+
+class TD3HD(FastTD3):
+    """:param dwc: use dimension-wise clipping (False: TD3's actor loss, with the mask still applied)
+    :param dwc_eps: per-wheel threshold eps_d in the normalised action space (paper: 0.2)
+    :param alpha_is: initial weight of the proximity penalty (paper: 1), adapted as DISC does
+    :param dwc_penalty_target: the per-sample penalty alpha_IS steers to
+    :param reference: ``"snapshot"`` (paper's Algorithm 1: a copy of the actor held fixed while the actor takes
+        gradient steps away from it) or ``"target"`` (the Polyak target actor)
+    :param reference_refresh: gradient steps between snapshot refreshes; None: at the start of every ``train``
+        call (Algorithm 1's round: right with 100 gradient steps per call, a no-op with one, where Delta = 0 at
+        the only step: set it for training on parallel episodes with few gradient steps per call)
+    :param availability_index: start of the wheel-availability flags in the (``observation`` part of the)
+        observation, or None (no masking)
+    Other arguments: as SB3's ``TD3``.
+    """
+
+    def __init__(self, policy, env, dwc: bool = True, dwc_eps: float | list[float] = 0.2, alpha_is: float = 1.0,
+                 dwc_penalty_target: float = 0.1, reference: str = "snapshot", reference_refresh: int | None = None,
+                 availability_index: int | None = None, **kwargs):
+        if reference not in ("snapshot", "target"):
+            raise ValueError(f"reference must be 'snapshot' or 'target', not {reference!r}")
+        if reference_refresh is not None and reference_refresh < 1:
+            raise ValueError(f"reference_refresh must be a positive number of gradient steps, not {reference_refresh}")
+        self.dwc = dwc
+        self.dwc_eps = dwc_eps
+        self.alpha_is = float(alpha_is)
+        self.dwc_penalty_target = float(dwc_penalty_target)
+        self.reference = reference
+        self.reference_refresh = reference_refresh
+        self.availability_index = availability_index
+        super().__init__(policy=policy, env=env, **kwargs)
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self._reference = copy.deepcopy(self.actor)
+        self._reference.requires_grad_(False)
+        n = self.action_space.shape[0]
+        self._eps = th.as_tensor(np.broadcast_to(np.asarray(self.dwc_eps, np.float32), (n,)).copy(),
+                                 device=self.device)
+        self._penalties, self._clipped = [], []
+
+    def _excluded_save_params(self) -> list[str]:
+        return [*super()._excluded_save_params(), "_reference", "_eps", "_penalties", "_clipped"]
+
+    def _mask(self, obs) -> th.Tensor:
+        n = self.action_space.shape[0]
+        if self.availability_index is None:
+            return th.ones(n, device=self.device)
+        flat = obs["observation"] if isinstance(obs, dict) else obs
+        return flat[:, self.availability_index:self.availability_index + n]
+
+    def _refresh_reference(self) -> None:
+        self._reference.load_state_dict(self.actor.state_dict())
+
+    def _on_train_round(self) -> None:
+        self._penalties, self._clipped = [], []
+        if self.reference == "snapshot" and self.reference_refresh is None:  # the round's stable reference
+            self._refresh_reference()
+
+    def _before_update(self) -> None:
+        if (self.reference == "snapshot" and self.reference_refresh is not None
+                and (self._n_updates - 1) % self.reference_refresh == 0):
+            self._refresh_reference()
+
+    def _actor_loss(self, obs) -> th.Tensor:
+        mu = self.actor(obs)
+        mask = self._mask(obs)
+        reference = self._reference if self.reference == "snapshot" else self.actor_target
+        with th.no_grad():
+            mu_bar = reference(obs)
+        if not self.dwc:  # TD3's loss; a masked wheel's action is held at its value without gradient
+            action = mu * mask + mu.detach() * (1 - mask)
+            return -self.critic.q1_forward(obs, action).mean()
+        loss, _, penalty, delta = dwc_actor_loss(self.critic.q1_forward, obs, mu, mu_bar, mask, self._eps,
+                                                 self.alpha_is)
+        self._penalties.append(penalty.detach())
+        self._clipped.append((delta.detach().abs() > self._eps).float().mean(dim=0))
+        return loss
+
+    def _log(self, actor_losses, critic_losses) -> None:
+        super()._log(actor_losses, critic_losses)
+        if self._penalties:
+            p = float(th.stack(self._penalties).mean())
             if p > 1.5 * self.dwc_penalty_target:  # DISC's adaptation of the IS weight
                 self.alpha_is = min(self.alpha_is * 2.0, ALPHA_MAX)
             elif p < self.dwc_penalty_target / 1.5:
                 self.alpha_is = max(self.alpha_is / 2.0, ALPHA_MIN)
             self.logger.record("dwc/penalty", p)
             self.logger.record("dwc/alpha_is", self.alpha_is)
-            for d, frac in enumerate(np.mean(clipped, axis=0)):
+            self.clip_fraction = th.stack(self._clipped).mean(dim=0).cpu().numpy()
+            for d, frac in enumerate(self.clip_fraction):
                 self.logger.record(f"dwc/clip_frac_rw{d}", float(frac))

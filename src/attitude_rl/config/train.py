@@ -38,6 +38,8 @@ class DwcConfig(StrictModel):
     alpha_is: Annotated[float, Field(gt=0)] = 1.0
     penalty_target: Annotated[float, Field(gt=0)] = 0.1
     reference: Literal["snapshot", "target"] = "snapshot"
+    # gradient steps between refreshes of the snapshot reference; null: at every training round (Algorithm 1)
+    reference_refresh: Annotated[int, Field(gt=0)] | None = None
 
 
 class TrainingConfig(StrictModel):

@@ -15,6 +15,58 @@ GOAL_DIM = 9  # [sigma_BN at the step start (3), sigma_BN now (3), omega_BN_B no
 OMEGA_BOUND = 10.0  # rad/s, bound of the rate part of the goal space
 
 
+def goal_spaces(task: AttitudeTask) -> tuple[spaces.Dict, spaces.Box]:
+    """The goal env's observation and action spaces for ``task``."""
+    obs_dim = task.obs_dim - 3  # the attitude error is not part of `observation`
+    goal_low = np.array([-1.0] * 6 + [-OMEGA_BOUND] * 3, np.float32)
+    goal = spaces.Box(goal_low, -goal_low, dtype=np.float32)
+    return (spaces.Dict({"observation": spaces.Box(-OBS_CLIP, OBS_CLIP, (obs_dim,), np.float32),
+                         "achieved_goal": goal, "desired_goal": goal}),
+            spaces.Box(-1.0, 1.0, (task.n_wheels,), np.float32))
+
+
+def goal_observation(task: AttitudeTask, sigma_prev: np.ndarray) -> dict:
+    """Rows ``{observation, achieved_goal, desired_goal}`` (n, ...) of every spacecraft of ``task``."""
+    n = task.n
+    achieved = np.concatenate([sigma_prev, task._sigma_BN, np.clip(task._omega, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
+    desired = np.concatenate([task.sigma_RN, task.sigma_RN, np.zeros((n, 3))], axis=1)
+    return {"observation": task.observation()[:, 3:], "achieved_goal": achieved.astype(np.float32),
+            "desired_goal": desired.astype(np.float32)}
+
+
+class GoalReward:
+    """The goal env's reward for any (batch of) achieved / desired goals: exactly the step reward."""
+
+    def __init__(self, reward_cfg):
+        self.cfg = reward_cfg
+
+    def terms(self, achieved_goal, desired_goal, effort=None):
+        ach = np.asarray(achieved_goal, float)
+        target = np.asarray(desired_goal, float)[..., 3:6]
+        e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
+        e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
+        rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
+        reward, terms = compute_reward(e_prev, e, rate_deg_s, None, self.cfg)
+        if self.cfg.kind == "fine_pointing":  # the goal-free effort term, as the step computed it
+            terms["r_effort"] = np.broadcast_to(np.asarray(effort, float), np.shape(e)).copy()
+            reward = terms["r_point"] + terms["r_rate"] + terms["r_effort"]
+        return reward, terms
+
+    @staticmethod
+    def effort(info) -> np.ndarray | float:
+        infos = [info] if isinstance(info, dict) else list(np.ravel(info))
+        try:
+            eff = np.array([float(i["r_effort"]) for i in infos])
+        except KeyError:
+            raise ValueError("the fine_pointing reward needs info['r_effort'] of each transition; with SB3's "
+                             "HerReplayBuffer set replay_buffer_kwargs copy_info_dict=True") from None
+        return eff[0] if isinstance(info, dict) else eff.reshape(np.shape(info))
+
+    def __call__(self, achieved_goal, desired_goal, info):
+        effort = self.effort(info) if self.cfg.kind == "fine_pointing" else None
+        return self.terms(achieved_goal, desired_goal, effort)[0]
+
+
 class AttitudeGoalEnv(gym.Env):
     """## Description
     :class:`~attitude_rl.envs.AttitudeEnv` with a Dict observation ``{observation, achieved_goal,
@@ -45,54 +97,19 @@ class AttitudeGoalEnv(gym.Env):
     def __init__(self, scenario=None, env: dict | None = None, backend: str = "numba"):
         self.scenario = resolve_scenario(scenario, env)
         self.task = AttitudeTask(self.scenario, n=1, backend=backend)
-        nw = self.task.n_wheels
-        obs_dim = self.task.obs_dim - 3  # the attitude error is not part of `observation`
-        goal_low = np.array([-1.0] * 6 + [-OMEGA_BOUND] * 3, np.float32)
-        goal = spaces.Box(goal_low, -goal_low, dtype=np.float32)
-        self.observation_space = spaces.Dict({
-            "observation": spaces.Box(-OBS_CLIP, OBS_CLIP, (obs_dim,), np.float32),
-            "achieved_goal": goal,
-            "desired_goal": goal,
-        })
-        self.action_space = spaces.Box(-1.0, 1.0, (nw,), np.float32)
+        self.observation_space, self.action_space = goal_spaces(self.task)
+        self.reward = GoalReward(self.scenario.env.reward)
         self._sigma_prev = np.zeros(3)
 
     def _obs(self) -> dict:
-        t = self.task
-        observation = t.observation()[0, 3:]  # the task's observation without the attitude error
-        achieved = np.concatenate([self._sigma_prev, t._sigma_BN[0], np.clip(t._omega[0], -OMEGA_BOUND,
-                                                                                OMEGA_BOUND)])
-        desired = np.concatenate([t.sigma_RN[0], t.sigma_RN[0], np.zeros(3)])
-        return {"observation": observation, "achieved_goal": achieved.astype(np.float32),
-                "desired_goal": desired.astype(np.float32)}
+        return {k: v[0] for k, v in goal_observation(self.task, self._sigma_prev[None]).items()}
 
     def _terms(self, achieved_goal, desired_goal, effort=None):
-        ach = np.asarray(achieved_goal, float)
-        target = np.asarray(desired_goal, float)[..., 3:6]
-        e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
-        e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
-        rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
-        cfg = self.scenario.env.reward
-        reward, terms = compute_reward(e_prev, e, rate_deg_s, None, cfg)
-        if cfg.kind == "fine_pointing":  # the goal-free effort term, as the step computed it
-            terms["r_effort"] = np.broadcast_to(np.asarray(effort, float), np.shape(e)).copy()
-            reward = terms["r_point"] + terms["r_rate"] + terms["r_effort"]
-        return reward, terms
-
-    @staticmethod
-    def _effort(info) -> np.ndarray | float:
-        infos = [info] if isinstance(info, dict) else list(np.ravel(info))
-        try:
-            eff = np.array([float(i["r_effort"]) for i in infos])
-        except KeyError:
-            raise ValueError("the fine_pointing reward needs info['r_effort'] of each transition; with SB3's "
-                             "HerReplayBuffer set replay_buffer_kwargs copy_info_dict=True") from None
-        return eff[0] if isinstance(info, dict) else eff.reshape(np.shape(info))
+        return self.reward.terms(achieved_goal, desired_goal, effort)
 
     def compute_reward(self, achieved_goal, desired_goal, info):
         """Vectorised reward of (batches of) transitions for any desired goal; equals the step reward."""
-        effort = self._effort(info) if self.scenario.env.reward.kind == "fine_pointing" else None
-        return self._terms(achieved_goal, desired_goal, effort)[0]
+        return self.reward(achieved_goal, desired_goal, info)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -58,6 +58,9 @@ class AttitudeVecEnv(VecEnv):
     def close(self) -> None:
         pass
 
+    def get_images(self):
+        return [None for _ in range(self.num_envs)]
+
     def get_attr(self, attr_name, indices=None):
         return [getattr(self, attr_name) for _ in self._get_indices(indices)]
 
@@ -71,9 +74,67 @@ class AttitudeVecEnv(VecEnv):
         return [False for _ in self._get_indices(indices)]
 
 
-def make_vec(n: int, scenario=None, env: dict | None = None, seed: int | None = None) -> AttitudeVecEnv:
-    """``n`` attitude envs stepped by one compiled call (an SB3 ``VecEnv``, for PPO and A2C)."""
-    venv = AttitudeVecEnv(n, scenario=scenario, env=env)
+class AttitudeGoalVecEnv(AttitudeVecEnv):
+    """``n`` copies of :class:`~attitude_rl.envs.AttitudeGoalEnv` (Dict observations for HER) stepped by one
+    compiled call, with the same autoreset semantics as :class:`AttitudeVecEnv`; ``compute_reward`` (what
+    SB3's ``HerReplayBuffer`` calls through ``env_method``) equals the step reward of every env."""
+
+    def __init__(self, n: int, scenario=None, env: dict | None = None):
+        from attitude_rl.envs.goal_env import GoalReward, goal_spaces
+
+        super().__init__(n, scenario=scenario, env=env)
+        self.observation_space, self.action_space = goal_spaces(self.task)
+        self.reward = GoalReward(self.scenario.env.reward)
+        self._sigma_prev = np.zeros((n, 3))
+
+    def _obs(self) -> dict:
+        from attitude_rl.envs.goal_env import goal_observation
+
+        return goal_observation(self.task, self._sigma_prev)
+
+    def reset(self):
+        for i, s in enumerate(self._seeds):
+            if s is not None:
+                self._rngs[i] = np.random.default_rng(s)
+        self._reset_seeds()
+        self._reset_options()
+        self.task.reset(self._all, self._rngs)
+        self._sigma_prev = self.task._sigma_BN.copy()
+        return self._obs()
+
+    def compute_reward(self, achieved_goal, desired_goal, info):
+        return self.reward(achieved_goal, desired_goal, info)
+
+    def step_wait(self):
+        _, step_terms, terminated, truncated, _ = self.task.step(self._actions)
+        obs = self._obs()
+        self._sigma_prev = self.task._sigma_BN.copy()
+        effort = step_terms.get("r_effort")
+        reward, terms = self.reward.terms(obs["achieved_goal"], obs["desired_goal"], effort)
+        keys = list(terms)
+        cols = [np.asarray(terms[k], float).tolist() for k in keys]
+        err = self.task.e_prev_deg.tolist()
+        infos = [{**{k: c[i] for k, c in zip(keys, cols, strict=True)}, "error_deg": err[i]}
+                 for i in range(self.num_envs)]
+        dones = terminated | truncated
+        done_idx = np.nonzero(dones)[0]
+        if len(done_idx):
+            for i in done_idx:
+                infos[i]["terminal_observation"] = {k: v[i].copy() for k, v in obs.items()}
+                infos[i]["TimeLimit.truncated"] = bool(truncated[i])
+            self.task.reset(done_idx, [self._rngs[i] for i in done_idx])
+            self._sigma_prev[done_idx] = self.task._sigma_BN[done_idx]
+            fresh = self._obs()
+            for k in obs:
+                obs[k][done_idx] = fresh[k][done_idx]
+        return obs, np.asarray(reward, np.float32), dones, infos
+
+
+def make_vec(n: int, scenario=None, env: dict | None = None, seed: int | None = None,
+             goal: bool = False) -> AttitudeVecEnv:
+    """``n`` attitude envs stepped by one compiled call (an SB3 ``VecEnv``: PPO, A2C, and TD3 / TD3-HD on
+    parallel episodes); ``goal``: the goal-conditioned version for HER."""
+    venv = (AttitudeGoalVecEnv if goal else AttitudeVecEnv)(n, scenario=scenario, env=env)
     if seed is not None:
         venv.seed(seed)
     return venv

@@ -131,3 +131,26 @@ def test_td3hd_trains_on_parallel_episodes_and_dwc_still_binds():
         clip[refresh] = max(watch.fracs) if watch.fracs else 0.0
     assert clip[None] == 0.0  # Delta = 0 at the only gradient step after each refresh
     assert clip[25] > 0.0
+
+
+def test_shared_info_her_buffer_samples_what_sb3s_does():
+    from stable_baselines3 import HerReplayBuffer
+
+    from attitude_rl.agents.her import SharedInfoHerReplayBuffer
+
+    cfg = small_cfg(learning_starts=250)
+    cfg = cfg.model_copy(update={"env": {**cfg.env, "reward": {"kind": "fine_pointing"}}})
+    model = make_model(cfg, make_env(cfg, seed=0), seed=0, steps=2000)
+    model.learn(300)
+    buf = model.replay_buffer
+    assert isinstance(buf, SharedInfoHerReplayBuffer) and buf.copy_info_dict
+    idx = np.arange(0, 200, 3)
+    env_idx = np.zeros_like(idx)
+    np.random.seed(4)
+    ours = buf._get_virtual_samples(idx, env_idx)
+    np.random.seed(4)
+    theirs = HerReplayBuffer._get_virtual_samples(buf, idx, env_idx)
+    for k in ours.observations:
+        assert th.equal(ours.observations[k], theirs.observations[k])
+    assert th.equal(ours.rewards, theirs.rewards) and th.equal(ours.dones, theirs.dones)
+    assert ours.rewards.std() > 0

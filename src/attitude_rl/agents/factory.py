@@ -5,11 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from stable_baselines3 import A2C, PPO, HerReplayBuffer
+from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from attitude_rl.agents.features import GoalErrorExtractor
+from attitude_rl.agents.her import SharedInfoHerReplayBuffer
 from attitude_rl.agents.policies import PerWheelMlpPolicy, PerWheelMultiInputPolicy
 from attitude_rl.agents.td3hd import TD3HD, FastTD3
 from attitude_rl.config.train import TrainConfig
@@ -93,7 +94,7 @@ def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = 
         policy = PerWheelMultiInputPolicy if goal else PerWheelMlpPolicy
     if goal:
         sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, False))
-        hp["replay_buffer_class"] = HerReplayBuffer
+        hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
         hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
                                       "goal_selection_strategy": cfg.her.goal_selection_strategy,
                                       # the fine_pointing effort term travels in info (see AttitudeGoalEnv)

@@ -1,0 +1,120 @@
+"""Time to a quality bar, not steps per second: wall time until a training run's policy reaches post-fault RMS
+<= ``--bar`` deg (default 0.1) on the paper case and in the mean over 16 validation episodes
+(:mod:`attitude_rl.experiments.validation`: unresponsive faults on random wheels at random times, initial errors
+up to 30 deg), measured with the project's metrics, for the old path (``configs/td3hd.yaml``: SB3's one env,
+rounds of 100 steps + 100 gradient steps) and the new one (``configs/td3hd-vec.yaml``: 64 parallel episodes of
+the batched simulator), seeds side by side in one run.
+
+    .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd.yaml,configs/td3hd-vec.yaml]
+        [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--out docs/results/learn]
+
+Validation runs every ``--validate-every-s`` seconds of training and is not counted in the time to the bar
+(its own wall time is reported). A run that does not reach the bar within ``--max-minutes`` of training is
+reported as not reached, with its best validation. Each run: one process, one torch thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import cpu_name  # noqa: E402
+
+
+def run_one(job) -> dict:
+    import torch
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from attitude_rl.agents.factory import make_env, make_model
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.paper import paper_scenario
+    from attitude_rl.experiments.validation import validate, validation_scenarios
+
+    config, seed, max_minutes, every_s, bar = job
+    torch.set_num_threads(1)
+    cfg = load_train_config(config)
+    scs = validation_scenarios(paper_scenario())
+    model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=cfg.training.steps)
+    history: list[dict] = []
+
+    class Clock(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.train_s = 0.0
+            self.val_s = 0.0
+            self.reached = None
+            self._t = time.perf_counter()
+            self._next = every_s
+
+        def _on_step(self) -> bool:
+            now = time.perf_counter()
+            self.train_s += now - self._t
+            self._t = now
+            if self.train_s < self._next:
+                return True
+            self._next += every_s
+            v = validate(model, cfg, scs)
+            self._t = time.perf_counter()
+            self.val_s += self._t - now
+            history.append({"train_s": self.train_s, "steps": int(self.num_timesteps),
+                            "paper_rms_post_deg": v.paper_rms_post_deg,
+                            "episodes_rms_post_mean_deg": v.episodes_rms_post_mean_deg})
+            if v.reaches(bar):
+                self.reached = self.train_s
+                return False
+            return self.train_s < max_minutes * 60.0
+
+    clock = Clock()
+    model.learn(cfg.training.steps, callback=clock)
+    best = min(history, key=lambda h: max(h["paper_rms_post_deg"], h["episodes_rms_post_mean_deg"]), default={})
+    return {"config": str(config), "seed": seed, "n_envs": cfg.n_envs, "steps": int(model.num_timesteps),
+            "train_s": clock.train_s, "validation_s": clock.val_s,
+            "env_steps_per_s": model.num_timesteps / max(clock.train_s, 1e-9),
+            "reached_bar_s": clock.reached, "best": best, "history": history}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--configs", default="configs/td3hd.yaml,configs/td3hd-vec.yaml")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--max-minutes", type=float, default=8.0)
+    ap.add_argument("--validate-every-s", type=float, default=60.0)
+    ap.add_argument("--bar", type=float, default=0.1)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--out", default=None, help="folder for results.json")
+    args = ap.parse_args()
+    configs = [c for c in args.configs.split(",") if c]
+    seeds = [int(s) for s in args.seeds.split(",") if s]
+    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar) for s in seeds for c in configs]
+    print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
+          f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        results = list(pool.map(run_one, jobs))
+    print(f"\n{'config':28s} {'seed':>4s} {'env-steps/s':>12s} {'steps':>10s} {'to bar (min)':>13s} "
+          f"{'best paper / val mean (deg)':>28s} {'validation (s)':>15s}")
+    for r in results:
+        to_bar = f"{r['reached_bar_s'] / 60:.1f}" if r["reached_bar_s"] is not None else \
+            f"> {r['train_s'] / 60:.1f}"
+        b = r["best"]
+        best = f"{b.get('paper_rms_post_deg', float('nan')):.3g} / {b.get('episodes_rms_post_mean_deg', float('nan')):.3g}"
+        print(f"{Path(r['config']).name:28s} {r['seed']:4d} {r['env_steps_per_s']:12,.0f} {r['steps']:10,d} "
+              f"{to_bar:>13s} {best:>28s} {r['validation_s']:15.0f}")
+    for c in configs:
+        rs = [r for r in results if r["config"] == c]
+        rate = sorted(r["env_steps_per_s"] for r in rs)[len(rs) // 2]
+        print(f"{Path(c).name}: median {rate:,.0f} env-steps/s; reached the bar in {sum(r['reached_bar_s'] is not None for r in rs)}/{len(rs)} runs")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "results.json").write_text(json.dumps({"cpu": cpu_name(), "args": vars(args), "runs": results},
+                                                     indent=1, default=str))
+        print(f"written: {out / 'results.json'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""Validation of a policy while it trains, with the project's own metrics (what ``evaluate`` prints).
+
+The validation set: the paper case and ``n`` fixed episodes of the paper scenario with an unresponsive fault on
+a random wheel at a random time in [1000, 5000] s and an initial attitude error up to 30 deg about a random
+axis (``default_rng([seed, k])``), all 8000 s, flown as one batch by the batched closed loop with the policy as
+flight software (:class:`~attitude_rl.agents.controller.PolicyController`). The bar of
+``benchmarks/bench_learn.py``: post-fault RMS error <= 0.1 deg on the paper case and in the mean over the
+episodes.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from attitude_rl.config.scenario import Scenario
+from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+
+
+def validation_scenarios(sc: Scenario, n: int = 16, seed: int = 7, max_angle_deg: float = 30.0) -> list[Scenario]:
+    """The paper case followed by ``n`` validation episodes (see the module docstring)."""
+    out = [sc]
+    for k in range(n):
+        rng = np.random.default_rng([seed, k])
+        axis = rng.normal(size=3)
+        axis /= math.sqrt(float(axis @ axis))
+        angle = math.radians(float(rng.uniform(0.0, max_angle_deg)))
+        sigma = mrp_add(np.asarray(sc.target.sigma_RN, float), mrp_from_axis_angle(axis, angle))
+        fault = sc.faults[0].model_copy(update={"wheel": int(rng.integers(sc.wheels.n_wheels)),
+                                                "start_s": float(rng.uniform(1000.0, 5000.0))})
+        out.append(sc.model_copy(update={"name": f"{sc.name}-validation-{k}", "faults": [fault],
+                                         "initial": sc.initial.model_copy(update={"sigma_BN": sigma.tolist()})}))
+    return out
+
+
+@dataclass(frozen=True)
+class Validation:
+    paper_rms_post_deg: float
+    episodes_rms_post_mean_deg: float
+    episodes_rms_post_max_deg: float
+
+    def reaches(self, bar_deg: float) -> bool:
+        return self.paper_rms_post_deg <= bar_deg and self.episodes_rms_post_mean_deg <= bar_deg
+
+
+def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> Validation:
+    """Fly the SB3 ``model`` (trained with config ``cfg``) on the validation batch ``scs``."""
+    from attitude_rl.agents.controller import PolicyController, TorchActor
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.simulate import run_closed_loop_batch
+
+    manifest = {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": ablations or {}}
+    was_training = model.policy.training
+    model.policy.set_training_mode(False)
+    try:
+        trs = run_closed_loop_batch(scs, PolicyController(TorchActor(model), manifest, scs))
+    except Exception:  # a policy that makes the truth model diverge fails its validation
+        return Validation(math.inf, math.inf, math.inf)
+    finally:
+        model.policy.set_training_mode(was_training)
+    rms = [summarize_run(tr, s).rms_post_deg for tr, s in zip(trs, scs, strict=True)]
+    ep = np.asarray(rms[1:], float)
+    return Validation(float(rms[0]), float(np.mean(ep)) if len(ep) else math.nan,
+                      float(np.max(ep)) if len(ep) else math.nan)

@@ -154,3 +154,16 @@ def test_shared_info_her_buffer_samples_what_sb3s_does():
         assert th.equal(ours.observations[k], theirs.observations[k])
     assert th.equal(ours.rewards, theirs.rewards) and th.equal(ours.dones, theirs.dones)
     assert ours.rewards.std() > 0
+
+
+@pytest.mark.parametrize("name", ["td3hd-vec", "td3-vec"])
+def test_vectorised_configs_build_their_parallel_env(name):
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.envs.vec_env import AttitudeVecEnv
+
+    cfg = load_train_config(ROOT / "configs" / f"{name}.yaml")
+    env = make_env(cfg, seed=0)
+    assert isinstance(env, AttitudeVecEnv) and env.num_envs == cfg.n_envs == 64
+    assert isinstance(env, AttitudeGoalVecEnv) == (cfg.algo == "td3hd")
+    if cfg.algo == "td3hd":
+        assert cfg.dwc.reference_refresh and cfg.hyperparameters["learning_starts"] > 64 * 100

@@ -242,6 +242,56 @@ def ship(
     console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.npz')}")
 
 
+@app.command()
+def sweep(
+    algos: list[str] = typer.Option(["td3hd", "td3"], "--algos", help="algorithms (comma-separated or repeated)"),
+    seeds: list[str] = typer.Option(["0", "1", "2"], "--seeds", help="training seeds (comma-separated or repeated)"),
+    steps: int | None = typer.Option(None, "--steps", min=1, help="env steps per run (default: the config's)"),
+    config: Path | None = typer.Option(None, "--config", help="training config (a sweep of one algorithm)"),
+    out: Path = typer.Option(Path("runs"), "--out", help="folder of the runs (OUT/ALGO-sSEED)"),
+    address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
+    policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),
+    ship_runs: bool = typer.Option(True, "--ship/--no-ship", help="ship each algorithm's best seed at the end"),
+) -> None:
+    """Train algorithms x seeds as Ray tasks (one core each), resumable: a rerun skips finished runs and resumes
+    unfinished ones from their checkpoints; then ship each algorithm's best seed."""
+    from rich.live import Live
+
+    from attitude_rl.experiments.sweep import plan, run_sweep, ship_all
+
+    names = _split(algos)
+    for a in names:
+        if a not in ALGOS:
+            _fail(f"--algos: unknown algorithm {a!r}; allowed: {', '.join(ALGOS)}")
+    try:
+        seed_list = [int(s) for s in _split(seeds)]
+        runs = plan(names, seed_list, out, steps, config)
+    except ValueError as exc:
+        _fail(f"--seeds or --config: {exc}")
+    except ScenarioError as exc:
+        _fail(str(exc))
+
+    def table(progress) -> Table:
+        t = Table(title=f"sweep: {len(runs)} runs into {out}")
+        for col in ("run", "state", "steps", "env-steps/s", "eval RMS post (deg)"):
+            t.add_column(col, justify="right")
+        for r, p in zip(runs, progress, strict=True):
+            t.add_row(r.name, p["state"], f"{p['steps']:,}/{p['total']:,}", _fmt(p.get("env_steps_per_s")),
+                      _fmt(p.get("eval_rms_post_fault_deg")))
+        return t
+
+    with Live(console=err_console, auto_refresh=False) as live:
+        try:
+            final = run_sweep(runs, address, on_progress=lambda rs, pr: live.update(table(pr), refresh=True))
+        except KeyboardInterrupt:
+            _say("interrupted", "yellow", f"checkpoints are in {out}/*/checkpoints; rerun the same command to resume")
+            raise typer.Exit(code=130) from None
+    console.print(table(final))
+    if ship_runs:
+        for algo, man in ship_all(runs, policies or out / "policies").items():
+            console.print(f"{algo}: shipped seed {man['seed']} -> {(policies or out / 'policies') / (algo + '.npz')}")
+
+
 def _split(values: list[str]) -> list[str]:
     return [v.strip() for item in values for v in item.split(",") if v.strip()]
 

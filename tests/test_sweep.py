@@ -1,0 +1,53 @@
+"""``attitude-rl sweep``: Ray tasks, resume logic (nothing finished is trained again), ship at the end."""
+
+import json
+
+import pytest
+import yaml
+from conftest import ROOT, with_updates
+from typer.testing import CliRunner
+
+from attitude_rl.cli import app
+from attitude_rl.config import load_scenario
+from attitude_rl.experiments.sweep import plan, run_sweep, ship_all, status
+
+
+@pytest.fixture
+def tiny_config(tmp_path):
+    cfg = yaml.safe_load((ROOT / "configs" / "td3.yaml").read_text())
+    cfg["scenario"] = str(ROOT / "scenarios" / "paper.yaml")
+    cfg["hyperparameters"].update(learning_starts=100, buffer_size=1000, batch_size=32)
+    cfg["policy"] = {"actor": [16], "critic": [16, 16]}
+    cfg["training"].update(steps=300, checkpoint_every=100, eval_every=100000, eval_duration_s=20)
+    path = tmp_path / "tiny-td3.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_sweep_resumes_and_never_retrains_a_finished_run(tmp_path, tiny_config):
+    out = tmp_path / "runs"
+    runs = plan(["td3"], [0, 1], out, config=tiny_config)
+    assert [status(r) for r in runs] == ["new", "new"]
+    final = run_sweep(runs)
+    assert [p["state"] for p in final] == ["done", "done"] and all(p["steps"] == 300 for p in final)
+    done_mtime = (out / "td3-s0" / "manifest.json").stat().st_mtime_ns
+    # run 1 killed before it finished: its manifest and last checkpoint gone, older checkpoints left
+    (out / "td3-s1" / "manifest.json").unlink()
+    for p in (out / "td3-s1" / "checkpoints").glob("*300_steps*"):
+        p.unlink()
+    assert [status(r) for r in runs] == ["done", "resume"]
+    final = run_sweep(runs)
+    assert all(p["state"] == "done" and p["steps"] == 300 for p in final)
+    assert (out / "td3-s0" / "manifest.json").stat().st_mtime_ns == done_mtime  # not trained again
+    man = json.loads((out / "td3-s1" / "manifest.json").read_text())
+    assert man["resumed_from"] is not None and man["num_timesteps"] == 300
+    short = with_updates(load_scenario(ROOT / "scenarios" / "paper.yaml"), simulation={"duration_s": 60})
+    shipped = ship_all(runs, tmp_path / "policies", scenario=short)
+    assert shipped["td3"]["seed"] in (0, 1) and (tmp_path / "policies" / "td3.npz").exists()
+
+
+def test_sweep_cli_refuses_bad_arguments(tmp_path, tiny_config):
+    res = CliRunner().invoke(app, ["sweep", "--algos", "sac"])
+    assert res.exit_code == 2 and "allowed" in res.output
+    res = CliRunner().invoke(app, ["sweep", "--algos", "td3,ppo", "--config", str(tiny_config)])
+    assert res.exit_code == 2 and "one algorithm" in res.output

@@ -1,7 +1,9 @@
 #!/bin/bash
 # Retrain every shipped policy: 3 seeds x {td3hd, td3, ppo, a2c} with the committed configs, as two queues
 # (one per core of the 2-core machine they were trained on), then ship the best seed of each to policies/.
-# Run from the repository root after `make test` (or any command that creates .venv).
+# Run from the repository root after `make test` (or any command that creates .venv). The same with Ray (resumable,
+# a live table, shipping at the end; runs/ALGO-sSEED as here):
+#   .venv/bin/attitude-rl sweep --algos td3hd,td3,ppo,a2c --seeds 0,1,2 --out runs --policies policies
 set -e
 export OMP_NUM_THREADS=1 NUMBA_NUM_THREADS=1
 train() { .venv/bin/attitude-rl train --algo "$1" --seed "$2" --out "runs/$1-s$2" > "runs/$1-s$2.log" 2>&1; }

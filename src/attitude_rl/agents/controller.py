@@ -131,6 +131,10 @@ def load_actor(path: str | Path, trust_zip: bool = False):
     ``policy.npz``), or, with ``trust_zip``, an SB3 ``NAME.zip`` / a run's ``model.zip``."""
     path = Path(path)
     if path.is_dir():
+        if not (path / "policy.npz").exists() and (path / "model.zip").exists() and not trust_zip:
+            raise PolicyError(f"{path}: a training run without its data-only policy file; write it with "
+                              f"`attitude-rl export {path}` (reads only the weights of model.zip), or pass "
+                              "--trust-policy-file to fly model.zip as it is")
         path = path / "policy.npz" if (path / "policy.npz").exists() or not trust_zip else path / "model.zip"
     if path.suffix == ".zip":
         if not path.is_file():

@@ -167,3 +167,22 @@ def test_vectorised_configs_build_their_parallel_env(name):
     assert isinstance(env, AttitudeGoalVecEnv) == (cfg.algo == "td3hd")
     if cfg.algo == "td3hd":
         assert cfg.dwc.reference_refresh and cfg.hyperparameters["learning_starts"] > 64 * 100
+
+
+def test_goal_feature_cache_returns_the_same_features_only_for_the_same_tensors():
+    from gymnasium import spaces
+
+    from attitude_rl.agents.features import GoalErrorExtractor
+
+    space = spaces.Dict({"observation": spaces.Box(-1, 1, (7,)), "achieved_goal": spaces.Box(-1, 1, (9,)),
+                         "desired_goal": spaces.Box(-1, 1, (9,))})
+    a, b = GoalErrorExtractor(space), GoalErrorExtractor(space)
+    gen = th.Generator().manual_seed(0)
+    obs = {k: th.rand((5, s.shape[0]), generator=gen) * 0.5 for k, s in space.spaces.items()}
+    first = a(obs)
+    assert b(obs) is first  # another extractor, the very same tensors: reused
+    copy = {k: v.clone() for k, v in obs.items()}
+    again = b(copy)
+    assert again is not first and th.equal(again, first)  # equal values, other tensors: computed, same result
+    other = {**obs, "desired_goal": th.zeros_like(obs["desired_goal"])}
+    assert not th.equal(a(other)[:, :3], first[:, :3])

@@ -45,7 +45,23 @@ class GoalErrorExtractor(BaseFeaturesExtractor):
         self.sigma_resolution = float(sigma_resolution)
         self._k = 1.0 / math.asinh(1.0 / self.sigma_resolution)
 
+    # One TD3 update passes the same observation tensors through five extractors (actor, actor target, both
+    # critics, DWC's reference): parameter-free and identical, so the last results are reused for the very same
+    # tensor objects (identity, held alive by the cache: no address reuse). 14 % of TD3-HD's update time here.
+    _recent: list[tuple] = []
+
     def forward(self, observations: dict[str, th.Tensor]) -> th.Tensor:
+        a, d, o = observations["achieved_goal"], observations["desired_goal"], observations["observation"]
+        if not (a.requires_grad or d.requires_grad or o.requires_grad):
+            for ca, cd, co, res, out in GoalErrorExtractor._recent:
+                if ca is a and cd is d and co is o and res == self.sigma_resolution:
+                    return out
+        out = self._features(observations)
+        if not (a.requires_grad or d.requires_grad or o.requires_grad):
+            GoalErrorExtractor._recent = [(a, d, o, self.sigma_resolution, out), *GoalErrorExtractor._recent[:3]]
+        return out
+
+    def _features(self, observations: dict[str, th.Tensor]) -> th.Tensor:
         # float64 for the subtraction: float32 MRPs resolve ~1e-7, i.e. ~2e-5 deg, well below the resolution
         ach = observations["achieved_goal"][:, 3:6].double()
         des = observations["desired_goal"][:, 3:6].double()

@@ -34,6 +34,9 @@ class AttitudeVecEnv(VecEnv):
         self._reset_seeds()
         self._reset_options()
         self.task.reset(self._all, self._rngs)
+        return self._after_reset()
+
+    def _after_reset(self):
         return self.task.observation()
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -92,13 +95,7 @@ class AttitudeGoalVecEnv(AttitudeVecEnv):
 
         return goal_observation(self.task, self._sigma_prev)
 
-    def reset(self):
-        for i, s in enumerate(self._seeds):
-            if s is not None:
-                self._rngs[i] = np.random.default_rng(s)
-        self._reset_seeds()
-        self._reset_options()
-        self.task.reset(self._all, self._rngs)
+    def _after_reset(self) -> dict:
         self._sigma_prev = self.task._sigma_BN.copy()
         return self._obs()
 

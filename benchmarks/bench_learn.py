@@ -101,13 +101,15 @@ def main() -> None:
         to_bar = f"{r['reached_bar_s'] / 60:.1f}" if r["reached_bar_s"] is not None else \
             f"> {r['train_s'] / 60:.1f}"
         b = r["best"]
-        best = f"{b.get('paper_rms_post_deg', float('nan')):.3g} / {b.get('episodes_rms_post_mean_deg', float('nan')):.3g}"
+        nan = float("nan")
+        best = f"{b.get('paper_rms_post_deg', nan):.3g} / {b.get('episodes_rms_post_mean_deg', nan):.3g}"
         print(f"{Path(r['config']).name:28s} {r['seed']:4d} {r['env_steps_per_s']:12,.0f} {r['steps']:10,d} "
               f"{to_bar:>13s} {best:>28s} {r['validation_s']:15.0f}")
     for c in configs:
         rs = [r for r in results if r["config"] == c]
         rate = sorted(r["env_steps_per_s"] for r in rs)[len(rs) // 2]
-        print(f"{Path(c).name}: median {rate:,.0f} env-steps/s; reached the bar in {sum(r['reached_bar_s'] is not None for r in rs)}/{len(rs)} runs")
+        reached = sum(r["reached_bar_s"] is not None for r in rs)
+        print(f"{Path(c).name}: median {rate:,.0f} env-steps/s; reached the bar in {reached}/{len(rs)} runs")
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)

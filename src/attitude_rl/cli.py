@@ -13,6 +13,7 @@ from rich.table import Table
 from rich.text import Text
 
 from attitude_rl.config import ScenarioError, load_scenario
+from attitude_rl.config.train import ALGOS
 from attitude_rl.resources import CONFIG_DIR
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -152,7 +153,7 @@ def export(
     """Write a data-only policy file (.npz arrays + .json manifest) from an SB3 policy, reading only its weights
     (nothing in the zip is unpickled); optionally an ONNX model of it."""
     from attitude_rl.agents.controller import PolicyError
-    from attitude_rl.agents.export import export_policy
+    from attitude_rl.agents.export import export_path, export_policy
     from attitude_rl.agents.inference import PolicyFileError
 
     try:
@@ -162,15 +163,12 @@ def export(
     except ImportError as exc:
         _fail(f"--onnx needs the onnx extra (pip install onnx onnxruntime): {exc}")
     pf = man["policy_file"]
-    dest = (out or (source / "policy.npz" if source.is_dir() else source.with_suffix(".npz"))).with_suffix(".npz")
+    dest = export_path(source, out)
     console.print(f"policy file written: {dest} (sha256 {pf['sha256'][:16]}...), manifest {dest.with_suffix('.json')}"
                   + (f", ONNX {onnx}" if onnx else ""))
 
 
-from attitude_rl.config.train import ALGOS  # noqa: E402
-
 Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the config's algorithm names
-
 
 
 

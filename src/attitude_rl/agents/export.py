@@ -15,7 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.inference import ACTIVATIONS, PolicyArrays, PolicyFileError, file_sha256
+from attitude_rl.agents.inference import FORMAT, PolicyArrays, PolicyFileError, file_sha256
+from attitude_rl.files import write_atomic
 
 ACT_NAMES = {"ReLU": "relu", "Tanh": "tanh", "Identity": "identity"}
 
@@ -103,9 +104,16 @@ def arrays_from_model(model) -> PolicyArrays:
         features, res = "flat", 4.363e-5
     else:
         raise PolicyFileError(f"cannot export features extractor {type(fe).__name__}; allowed: flatten, goal error")
-    assert all(a in ACTIVATIONS for _, _, a in layers)
     return PolicyArrays(features=features, layers=tuple(tuple(x) for x in layers), output=output,
                         action_low=low, action_high=high, sigma_resolution=float(res)).validate()
+
+
+def export_path(source: str | Path, out: str | Path | None = None) -> Path:
+    """Where :func:`export_policy` writes: ``out`` (as ``.npz``), else ``NAME.npz`` beside a ``NAME.zip``, or
+    ``RUN/policy.npz`` for a training run folder."""
+    source = Path(source)
+    dest = Path(out) if out is not None else (source / "policy.npz" if source.is_dir() else source)
+    return dest.with_suffix(".npz")
 
 
 def export_policy(source: str | Path, out: str | Path | None = None, onnx: str | Path | None = None) -> dict:
@@ -119,19 +127,14 @@ def export_policy(source: str | Path, out: str | Path | None = None, onnx: str |
     if zip_path.suffix != ".zip" or not zip_path.is_file():
         raise PolicyError(f"{zip_path}: no such SB3 policy file (a NAME.zip or a training run folder)")
     manifest = read_manifest(man_path)
-    out = Path(out) if out is not None else (source / "policy.npz" if source.is_dir() else source.with_suffix(".npz"))
-    if out.suffix != ".npz":
-        out = out.with_suffix(".npz")
+    out = export_path(source, out)
     model = build_model_from_weights(zip_path, manifest)
     arrays = arrays_from_model(model)
     arrays.to_npz(out)
     manifest = dict(manifest)
-    manifest["policy_file"] = {"format": "attitude_rl-policy-v1", "file": out.name, "sha256": file_sha256(out),
+    manifest["policy_file"] = {"format": FORMAT, "file": out.name, "sha256": file_sha256(out),
                                "exported_from": zip_path.name, "exported_from_sha256": file_sha256(zip_path)}
-    man_out = out.with_suffix(".json")
-    tmp = man_out.with_name(man_out.name + ".tmp")
-    tmp.write_text(json.dumps(manifest, indent=2, default=str))
-    tmp.replace(man_out)
+    write_atomic(out.with_suffix(".json"), json.dumps(manifest, indent=2, default=str).encode())
     if onnx is not None:
         from attitude_rl.agents.onnx_export import write_onnx
 

@@ -34,6 +34,8 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from attitude_rl.files import write_atomic
+
 FORMAT = "attitude_rl-policy-v1"
 ACTIVATIONS = ("identity", "relu", "tanh")
 FEATURES = ("flat", "goal_error")
@@ -106,11 +108,7 @@ class PolicyArrays:
             d[f"W{i}"], d[f"b{i}"], d[f"act{i}"] = W, b, np.array(act)
         buf = io.BytesIO()
         np.savez(buf, **d)
-        tmp = path.with_name(path.name + ".tmp")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_bytes(buf.getvalue())
-        tmp.replace(path)  # atomic: a reader never sees half a file
-        return path
+        return write_atomic(path, buf.getvalue())
 
     @classmethod
     def from_npz(cls, path: str | Path) -> PolicyArrays:

@@ -183,12 +183,12 @@ class TD3HD(FastTD3):
     def _actor_loss(self, obs) -> th.Tensor:
         mu = self.actor(obs)
         mask = self._mask(obs)
-        reference = self._reference if self.reference == "snapshot" else self.actor_target
-        with th.no_grad():
-            mu_bar = reference(obs)
         if not self.dwc:  # TD3's loss; a masked wheel's action is held at its value without gradient
             action = mu * mask + mu.detach() * (1 - mask)
             return -self.critic.q1_forward(obs, action).mean()
+        reference = self._reference if self.reference == "snapshot" else self.actor_target
+        with th.no_grad():
+            mu_bar = reference(obs)
         loss, _, penalty, delta = dwc_actor_loss(self.critic.q1_forward, obs, mu, mu_bar, mask, self._eps,
                                                  self.alpha_is)
         self._penalties.append(penalty.detach())

@@ -15,8 +15,6 @@ from attitude_rl.config.base import StrictModel
 REWARDS = ("paper", "fine_pointing")
 
 
-
-
 class ObservationConfig(StrictModel):
     """``features``: extra observation parts, in this order, after ``[sigma_BR, omega_BR]``."""
 

@@ -29,8 +29,6 @@ CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle")
 PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
 
 
-
-
 class SpacecraftConfig(StrictModel):
     """Rigid spacecraft. ``inertia_kgm2`` is the whole spacecraft's about its centre of mass, wheels included."""
 
@@ -338,4 +336,3 @@ def check_fault_overlap(faults) -> None:
                 raise ValueError(f"faults.{j}: overlaps faults.{i} on wheel {wheel} ({a.kind} from {a.start_s:g} s "
                                  f"{'on' if a.end_s is None else f'to {a.end_s:g} s'}, {b.kind} from {b.start_s:g} s); "
                                  "a wheel has one fault at a time: end the first (end_s) before the next starts")
-

@@ -14,8 +14,6 @@ Algo = Literal["ppo", "a2c", "td3", "td3hd"]
 ALGOS: tuple[str, ...] = get_args(Algo)  # the one list of algorithm names
 
 
-
-
 class PolicyConfig(StrictModel):
     """``actor`` / ``critic`` hidden sizes (for TD3-HD ``actor`` is each wheel's sub-network); ``net_arch`` for
     PPO/A2C (shared by policy and value function)."""

@@ -38,15 +38,14 @@ class InertialGuidance:
         return current
 
     def error(self, t_s: float, sigma_BN: np.ndarray, omega_BN_B: np.ndarray) -> TrackingError:
-        """Tracking errors of one spacecraft (vectors (3,)) or of a batch (rows (n, 3)), same shape out."""
+        """Tracking errors of one spacecraft (vectors (3,)) or of a batch (rows (n, 3)), same shape out
+        (:meth:`BatchGuidance.error` with this schedule for every row)."""
         s = np.asarray(sigma_BN, float)
-        rows = np.ascontiguousarray(s.reshape(-1, 3))
-        ref = np.ascontiguousarray(np.broadcast_to(self.sigma_RN(t_s), rows.shape))
-        out = np.empty_like(rows)
-        mrp_sub_rows(rows, ref, out)
-        zero = np.zeros(s.shape)
-        return TrackingError(sigma_BR=out.reshape(s.shape), omega_BR_B=np.asarray(omega_BN_B, float).copy(),
-                             omega_RN_B=zero, domega_RN_B=zero)
+        e = BatchGuidance([self] * len(np.atleast_2d(s))).error(t_s, s, omega_BN_B)
+        if s.ndim > 1:
+            return e
+        return TrackingError(sigma_BR=e.sigma_BR[0], omega_BR_B=e.omega_BR_B[0], omega_RN_B=e.omega_RN_B[0],
+                             domega_RN_B=e.domega_RN_B[0])
 
 
 class BatchGuidance:

@@ -104,9 +104,6 @@ class AttitudeGoalEnv(gym.Env):
     def _obs(self) -> dict:
         return {k: v[0] for k, v in goal_observation(self.task, self._sigma_prev[None]).items()}
 
-    def _terms(self, achieved_goal, desired_goal, effort=None):
-        return self.reward.terms(achieved_goal, desired_goal, effort)
-
     def compute_reward(self, achieved_goal, desired_goal, info):
         """Vectorised reward of (batches of) transitions for any desired goal; equals the step reward."""
         return self.reward(achieved_goal, desired_goal, info)
@@ -122,7 +119,7 @@ class AttitudeGoalEnv(gym.Env):
         obs = self._obs()
         self._sigma_prev = self.task._sigma_BN[0].copy()
         effort = step_terms["r_effort"][0] if "r_effort" in step_terms else None
-        reward, terms = self._terms(obs["achieved_goal"], obs["desired_goal"], effort)
+        reward, terms = self.reward.terms(obs["achieved_goal"], obs["desired_goal"], effort)
         info = {k: float(v) for k, v in terms.items()}
         info["error_deg"] = float(self.task.e_prev_deg[0])
         return obs, float(reward), bool(terminated[0]), bool(truncated[0]), info

@@ -127,9 +127,10 @@ def _metrics(s, success_window_s: float) -> dict:
 
 
 def run_cases(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:
-    """One controller on a batch of cases of one scenario file, flown as one batch (the batched closed loop);
-    if a simulation diverges, each case is flown alone so the others keep their results and the diverged one
-    is a failed run with its message. ``wall_s`` is the batch's wall time shared out over its cases."""
+    """One controller on a batch of cases of one scenario file, flown as one batch (the batched closed loop):
+    a Ray task of the campaign. If a simulation diverges, each case of a batch is flown alone so the others keep
+    their results; a diverged case alone is a failed run with its message. ``wall_s`` is the batch's wall time
+    shared out over its cases."""
     import torch
 
     from attitude_rl.dynamics.plant import SimulationDiverged
@@ -144,10 +145,11 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
         trs = run_closed_loop_batch(scs, make_any_controller(controller, scs))
         for row, tr, sc in zip(rows, trs, scs, strict=True):
             row.update(_metrics(summarize_run(tr, sc), success_window_s))
-    except SimulationDiverged:
-        if len(cases) == 1:
-            raise
-        return [r for c in cases for r in run_cases([c], controller, success_window_s)]
+    except SimulationDiverged as exc:
+        if len(cases) > 1:
+            return [run_case(c, controller, success_window_s) for c in cases]
+        rows[0].update(success=False, error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
+        return rows
     wall = (time.perf_counter() - t0) / len(cases)
     for row in rows:
         row["wall_s"] = wall
@@ -156,25 +158,7 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
 
 def run_case(case: Case, controller: str, success_window_s: float) -> dict:
     """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
-    from attitude_rl.dynamics.plant import SimulationDiverged
-
-    t0 = time.perf_counter()
-    try:
-        return run_cases([case], controller, success_window_s)[0]
-    except SimulationDiverged as exc:
-        row = _row(case, case_scenario(case), controller)
-        row.update(success=False, error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
-        return row
-
-
-def run_single_or_batch(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:
-    """A Ray task: :func:`run_cases`, or :func:`run_case` for a batch of one (its divergence recorded)."""
-    if len(cases) == 1:
-        return [run_case(cases[0], controller, success_window_s)]
-    try:
-        return run_cases(cases, controller, success_window_s)
-    except Exception:  # a divergence in the fallback of one case: record each case alone
-        return [run_case(c, controller, success_window_s) for c in cases]
+    return run_cases([case], controller, success_window_s)[0]
 
 
 def batches(todo: list[tuple[Case, str]], size: int) -> list[tuple[list[Case], str]]:
@@ -233,7 +217,7 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
         return rows
     ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
     try:
-        task = ray.remote(run_single_or_batch)
+        task = ray.remote(run_cases)
         pending = [task.remote(cs, ctrl, spec.success_window_s) for cs, ctrl in batches(todo, batch_size)]
         new_file = not csv_file.exists()
         with csv_file.open("a", newline="") as fh:

@@ -23,6 +23,11 @@ from pathlib import Path
 
 from stable_baselines3.common.callbacks import BaseCallback
 
+from attitude_rl.files import write_atomic
+
+__all__ = ["CKPT_PREFIX", "CheckpointCallback", "RunLock", "RunLocked", "checkpoint_paths", "latest_checkpoint",
+           "list_checkpoints", "load_latest", "save_checkpoint", "write_atomic"]
+
 CKPT_PREFIX = "ckpt"
 _CKPT = re.compile(rf"^{CKPT_PREFIX}_(\d+)_steps\.zip$")
 
@@ -31,15 +36,6 @@ def checkpoint_paths(ckpt_dir: Path, steps: int) -> tuple[Path, Path]:
     """``(model zip, replay buffer pkl)`` of the checkpoint at ``steps``."""
     return (ckpt_dir / f"{CKPT_PREFIX}_{steps}_steps.zip",
             ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{steps}_steps.pkl")
-
-
-def write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 def save_checkpoint(model, ckpt_dir: Path) -> Path:

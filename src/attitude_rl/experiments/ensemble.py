@@ -42,15 +42,21 @@ class EnsembleSpec:
     fault_window_s: float = 300.0
 
 
+def random_rotation(sigma: np.ndarray, rng: np.random.Generator, max_angle_deg: float) -> np.ndarray:
+    """``sigma`` rotated about a uniformly random axis by an angle uniform in ``[0, max_angle_deg]`` (fixed-order
+    arithmetic: the same MRP on every CPU)."""
+    axis = rng.normal(size=3)
+    axis /= math.sqrt(float(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2))
+    angle = math.radians(float(rng.uniform(0.0, max_angle_deg)))
+    return mrp_add(np.asarray(sigma, float), mrp_from_axis_angle(axis, angle))
+
+
 def ensemble_scenarios(sc: Scenario, spec: EnsembleSpec = EnsembleSpec()) -> list[Scenario]:
     """The ``spec.size`` variations of ``sc`` (see the module docstring)."""
     out = []
     for k in range(spec.size):
         rng = np.random.default_rng([spec.seed, k])
-        axis = rng.normal(size=3)
-        axis /= math.sqrt(float(axis[0] ** 2 + axis[1] ** 2 + axis[2] ** 2))
-        angle = math.radians(float(rng.uniform(0.0, spec.attitude_spread_deg)))
-        sigma = mrp_add(np.asarray(sc.initial.sigma_BN, float), mrp_from_axis_angle(axis, angle))
+        sigma = random_rotation(sc.initial.sigma_BN, rng, spec.attitude_spread_deg)
         omega = np.asarray(sc.initial.omega_BN_B_rads, float) + rng.normal(0.0, spec.rate_spread_rads, 3)
         shift = float(rng.uniform(-spec.fault_window_s, spec.fault_window_s))
         faults = [f.model_copy(update={"start_s": max(f.start_s + shift, 0.0),

@@ -18,6 +18,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from attitude_rl.experiments.checkpoints import latest_checkpoint, write_atomic
+
 
 @dataclass(frozen=True)
 class SweepRun:
@@ -62,13 +64,11 @@ def status(run: SweepRun) -> str:
                 return "done"
         except (json.JSONDecodeError, OSError):
             pass
-    return "resume" if any((out / "checkpoints").glob("ckpt_*_steps.zip")) else "new"
+    return "resume" if latest_checkpoint(out / "checkpoints") is not None else "new"
 
 
 def _progress_callback(run: SweepRun):
     from stable_baselines3.common.callbacks import BaseCallback
-
-    from attitude_rl.experiments.checkpoints import write_atomic
 
     class Progress(BaseCallback):
         """Writes ``progress.json`` every few seconds (what the driver's table shows)."""

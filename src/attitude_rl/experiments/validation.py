@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+from attitude_rl.experiments.ensemble import random_rotation
 
 
 def validation_scenarios(sc: Scenario, n: int = 16, seed: int = 7, max_angle_deg: float = 30.0) -> list[Scenario]:
@@ -24,10 +24,7 @@ def validation_scenarios(sc: Scenario, n: int = 16, seed: int = 7, max_angle_deg
     out = [sc]
     for k in range(n):
         rng = np.random.default_rng([seed, k])
-        axis = rng.normal(size=3)
-        axis /= math.sqrt(float(axis @ axis))
-        angle = math.radians(float(rng.uniform(0.0, max_angle_deg)))
-        sigma = mrp_add(np.asarray(sc.target.sigma_RN, float), mrp_from_axis_angle(axis, angle))
+        sigma = random_rotation(sc.target.sigma_RN, rng, max_angle_deg)
         fault = sc.faults[0].model_copy(update={"wheel": int(rng.integers(sc.wheels.n_wheels)),
                                                 "start_s": float(rng.uniform(1000.0, 5000.0))})
         out.append(sc.model_copy(update={"name": f"{sc.name}-validation-{k}", "faults": [fault],
@@ -48,6 +45,7 @@ class Validation:
 def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> Validation:
     """Fly the SB3 ``model`` (trained with config ``cfg``) on the validation batch ``scs``."""
     from attitude_rl.agents.controller import PolicyController, TorchActor
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import summarize_run
     from attitude_rl.experiments.simulate import run_closed_loop_batch
 
@@ -56,7 +54,7 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
     model.policy.set_training_mode(False)
     try:
         trs = run_closed_loop_batch(scs, PolicyController(TorchActor(model), manifest, scs))
-    except Exception:  # a policy that makes the truth model diverge fails its validation
+    except SimulationDiverged:  # a policy that makes the truth model diverge fails its validation
         return Validation(math.inf, math.inf, math.inf)
     finally:
         model.policy.set_training_mode(was_training)

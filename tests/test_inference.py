@@ -49,6 +49,27 @@ def exported(tmp_path_factory):
     return d
 
 
+def test_rational_tanh_is_tanh_to_1e_10_and_odd():
+    from numba import njit
+
+    from attitude_rl.agents.inference import tanh_rational
+
+    @njit
+    def apply(x):
+        out = np.empty_like(x)
+        for i in range(x.shape[0]):
+            out[i] = tanh_rational(x[i])
+        return out
+
+    x = np.concatenate([np.linspace(-40, 40, 800_001), np.geomspace(1e-300, 1, 2001)])
+    y = apply(x)
+    assert np.abs(y - np.tanh(x)).max() < 1e-10
+    assert np.array_equal(apply(-x), -y)  # odd, exactly
+    assert np.abs(y).max() <= 1.0
+    small = np.geomspace(1e-300, 1e-9, 100)
+    assert np.array_equal(apply(small), small)  # tanh(x) = x to double precision there
+
+
 @pytest.mark.parametrize("algo", LEARNED)
 def test_compiled_forward_equals_torch(exported, algo):
     """float64 compiled pass vs SB3's float32 torch policy on random observations: 1e-5."""

@@ -230,6 +230,43 @@ def _dot_heads(A, W, C, n_heads, n_in):
         C[k, 0] = s
 
 
+# tanh as a fixed rational function, x P(x^2) / Q(x^2) on [-12, 12] (+-1 beyond, where tanh is within 7.5e-11 of
+# it); max |error| 7e-11 against the C library (tests/test_inference.py). Plain multiply, add and divide: no libm
+# call (glibc's tanh goes through expm1, which glibc picks per CPU at load time, and differs between versions), and
+# the activation loop vectorises. Coefficients: a least-squares rational fit, scripts/fit_tanh.py.
+TANH_CLAMP = 12.0
+TANH_P = (1.0, 0.14485298261792445, 0.004961243884663488, 5.8165504897430725e-05, 2.4446054148024435e-07,
+          3.0381886223808064e-10, 4.894956603435342e-14)
+TANH_Q = (1.0, 0.4781863159264526, 0.031023349241871827, 0.0006093603909850337, 4.310051984457557e-06,
+          1.0292979365581936e-08, 5.616842544768354e-12)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def tanh_rational(x):
+    """``tanh(x)`` to 7e-11, pure arithmetic (see ``TANH_P``; Horner, highest power first)."""
+    P, Q = TANH_P, TANH_Q
+    a = min(max(x, -TANH_CLAMP), TANH_CLAMP)
+    u = a * a
+    p = (((((P[6] * u + P[5]) * u + P[4]) * u + P[3]) * u + P[2]) * u + P[1]) * u + P[0]
+    q = (((((Q[6] * u + Q[5]) * u + Q[4]) * u + Q[3]) * u + Q[2]) * u + Q[1]) * u + Q[0]
+    return a * p / q
+
+
+@njit(cache=True, error_model="numpy")  # numpy: no zero-divisor check, so the tanh loop vectorises
+def _activate(A, C, n_heads, n_out, act):
+    """``A[h, j] = act(C[h, j])``: one activation per loop, so each loop vectorises."""
+    for h in range(n_heads):
+        if act == 1:
+            for j in range(n_out):
+                A[h, j] = max(C[h, j], 0.0)
+        elif act == 2:
+            for j in range(n_out):
+                A[h, j] = tanh_rational(C[h, j])
+        else:
+            for j in range(n_out):
+                A[h, j] = C[h, j]
+
+
 @njit(cache=True)
 def _layer(A, W, b, C, n_heads, n_in, n_out, act):
     """``A[h, :n_out] = act(b[h] + sum_i A[h, i] W[h, i, :])`` for every head, the inputs added in order."""
@@ -240,14 +277,21 @@ def _layer(A, W, b, C, n_heads, n_in, n_out, act):
         _dot_heads(A, W, C, n_heads, n_in)
     else:  # each input into all outputs: the loop over outputs vectorises
         for h in range(n_heads):
-            for i in range(n_in):
+            i = 0
+            while i + 4 <= n_in:  # four inputs per pass over the outputs, added one after the other
+                a0, a1, a2, a3 = A[h, i], A[h, i + 1], A[h, i + 2], A[h, i + 3]
+                for j in range(n_out):
+                    c = C[h, j] + a0 * W[h, i, j]
+                    c = c + a1 * W[h, i + 1, j]
+                    c = c + a2 * W[h, i + 2, j]
+                    C[h, j] = c + a3 * W[h, i + 3, j]
+                i += 4
+            while i < n_in:
                 ai = A[h, i]
                 for j in range(n_out):
                     C[h, j] += ai * W[h, i, j]
-    for h in range(n_heads):
-        for j in range(n_out):
-            v = C[h, j]
-            A[h, j] = max(v, 0.0) if act == 1 else (np.tanh(v) if act == 2 else v)
+                i += 1
+    _activate(A, C, n_heads, n_out, act)
 
 
 @njit(cache=True)

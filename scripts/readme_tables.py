@@ -1,0 +1,68 @@
+"""Print the README's two results tables (markdown) from a paper run's CSVs, so the README quotes exactly what
+``make run`` wrote.
+
+    .venv/bin/python scripts/readme_tables.py [docs/results/paper]
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import sys
+from pathlib import Path
+
+NAMES = {"pd": "pd (paper's, fault-unaware)", "pd-fdir": "pd-fdir", "pid-fdir": "pid-fdir", "ppo": "PPO",
+         "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD"}
+ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms")
+SINGLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms")
+
+
+def _g(x: float, digits: int) -> str:
+    return f"{x:.{digits}g}"
+
+
+def ensemble_table(path: Path) -> str:
+    rows: dict[str, dict[str, dict[str, str]]] = {}
+    with path.open() as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["controller"], {})[r["metric"]] = r
+    out = ["| controller | RMS pre (deg) | RMS post (deg) | max post (deg) | settle post (s) | effort (N m s) |",
+           "|---|---|---|---|---|---|"]
+    for c, m in rows.items():
+        cells = []
+        for k in ENSEMBLE:
+            r = m[k]
+            if int(r["n_finite"]) == 0:
+                cells.append("never")
+            else:
+                cells.append(f"{_g(float(r['mean']), 3)} [{_g(float(r['ci_low']), 3)}, {_g(float(r['ci_high']), 3)}]")
+        out.append(f"| {NAMES.get(c, c)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def single_table(path: Path) -> str:
+    out = ["| controller | RMS pre (deg) | RMS post (deg) | max post (deg) | settle post (s) | effort (N m s) | "
+           "RMS post over seeds (deg) |", "|---|---|---|---|---|---|---|"]
+    with path.open() as f:
+        for r in csv.DictReader(f):
+            cells = []
+            for k in SINGLE:
+                v = float(r[k])
+                cells.append("not settled" if math.isinf(v) else _g(v, 4))
+            seeds = "-"
+            if r.get("n_seeds"):
+                seeds = (f"{_g(float(r['seeds_rms_post_mean_deg']), 3)} +- "
+                         f"{_g(float(r['seeds_rms_post_std_deg']), 2)} (n={r['n_seeds']})")
+            out.append(f"| {NAMES.get(r['controller'], r['controller'])} | " + " | ".join(cells) + f" | {seeds} |")
+    return "\n".join(out)
+
+
+def main() -> None:
+    d = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results/paper")
+    print(ensemble_table(d / "ensemble.csv"))
+    print()
+    print(single_table(d / "metrics.csv"))
+
+
+if __name__ == "__main__":
+    main()

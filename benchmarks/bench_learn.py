@@ -1,11 +1,11 @@
 """Time to a quality bar, not steps per second: wall time until a training run's policy reaches post-fault RMS
 <= ``--bar`` deg (default 0.1) on the paper case and in the mean over 16 validation episodes
 (:mod:`attitude_rl.experiments.validation`: unresponsive faults on random wheels at random times, initial errors
-up to 30 deg), measured with the project's metrics, for the old path (``configs/td3hd.yaml``: SB3's one env,
-rounds of 100 steps + 100 gradient steps) and the new one (``configs/td3hd-vec.yaml``: 64 parallel episodes of
+up to 30 deg), measured with the project's metrics, for the old path (``configs/td3hd-paper.yaml``: SB3's one env,
+rounds of 100 steps + 100 gradient steps) and the new one (``configs/td3hd.yaml``: 64 parallel episodes of
 the batched simulator), seeds side by side in one run.
 
-    .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd.yaml,configs/td3hd-vec.yaml]
+    .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd-paper.yaml,configs/td3hd.yaml]
         [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--out docs/results/learn]
 
 Validation runs every ``--validate-every-s`` seconds of training and is not counted in the time to the bar
@@ -80,7 +80,7 @@ def run_one(job) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--configs", default="configs/td3hd.yaml,configs/td3hd-vec.yaml")
+    ap.add_argument("--configs", default="configs/td3hd-paper.yaml,configs/td3hd.yaml")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--max-minutes", type=float, default=8.0)
     ap.add_argument("--validate-every-s", type=float, default=60.0)

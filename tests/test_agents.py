@@ -90,7 +90,7 @@ def test_per_wheel_actor_shapes_and_independence():
 
 
 def test_paper_config_defaults():
-    cfg = load_train_config(ROOT / "configs" / "td3hd.yaml")
+    cfg = load_train_config(ROOT / "configs" / "td3hd-paper.yaml")
     hp = cfg.hyperparameters
     assert (hp["learning_rate"], hp["buffer_size"], hp["batch_size"], hp["policy_delay"]) == (3e-4, 1_000_000, 128, 2)
     assert cfg.dwc.eps == 0.2 and cfg.dwc.alpha_is == 1.0 and cfg.policy.actor == [256]

@@ -1,6 +1,7 @@
 """``attitude-rl sweep``: Ray tasks, resume logic (nothing finished is trained again), ship at the end."""
 
 import json
+from pathlib import Path
 
 import pytest
 import yaml
@@ -14,7 +15,7 @@ from attitude_rl.experiments.sweep import plan, run_sweep, ship_all, status
 
 @pytest.fixture
 def tiny_config(tmp_path):
-    cfg = yaml.safe_load((ROOT / "configs" / "td3.yaml").read_text())
+    cfg = yaml.safe_load((ROOT / "configs" / "td3-paper.yaml").read_text())  # one env: exact step counts
     cfg["scenario"] = str(ROOT / "scenarios" / "paper.yaml")
     cfg["hyperparameters"].update(learning_starts=100, buffer_size=1000, batch_size=32)
     cfg["policy"] = {"actor": [16], "critic": [16, 16]}
@@ -51,3 +52,13 @@ def test_sweep_cli_refuses_bad_arguments(tmp_path, tiny_config):
     assert res.exit_code == 2 and "allowed" in res.output
     res = CliRunner().invoke(app, ["sweep", "--algos", "td3,ppo", "--config", str(tiny_config)])
     assert res.exit_code == 2 and "one algorithm" in res.output
+
+
+def test_plan_takes_a_folder_of_configs_one_per_algorithm(tmp_path):
+    runs = plan(["td3hd", "td3", "ppo", "a2c"], [0, 2], tmp_path, config=ROOT / "configs" / "direct")
+    assert [(r.algo, r.seed) for r in runs] == [(a, s) for a in ("td3hd", "td3", "ppo", "a2c") for s in (0, 2)]
+    assert all(Path(r.config).parent.name == "direct" and Path(r.config).stem == r.algo for r in runs)
+    with pytest.raises(ValueError, match="no such training config"):
+        plan(["td3"], [0], tmp_path, config=tmp_path)  # a folder without td3.yaml
+    with pytest.raises(ValueError, match="one algorithm"):
+        plan(["td3", "ppo"], [0], tmp_path, config=ROOT / "configs" / "td3.yaml")

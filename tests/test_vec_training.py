@@ -156,7 +156,7 @@ def test_shared_info_her_buffer_samples_what_sb3s_does():
     assert ours.rewards.std() > 0
 
 
-@pytest.mark.parametrize("name", ["td3hd-vec", "td3-vec"])
+@pytest.mark.parametrize("name", ["td3hd", "td3", "direct/td3hd", "direct/td3"])
 def test_vectorised_configs_build_their_parallel_env(name):
     from attitude_rl.config.train import load_train_config
     from attitude_rl.envs.vec_env import AttitudeVecEnv
@@ -166,7 +166,9 @@ def test_vectorised_configs_build_their_parallel_env(name):
     assert isinstance(env, AttitudeVecEnv) and env.num_envs == cfg.n_envs == 64
     assert isinstance(env, AttitudeGoalVecEnv) == (cfg.algo == "td3hd")
     if cfg.algo == "td3hd":
-        assert cfg.dwc.reference_refresh and cfg.hyperparameters["learning_starts"] > 64 * 100
+        steps = cfg.env["episode"].get("steps", 100)
+        assert cfg.dwc.reference_refresh and cfg.hyperparameters["learning_starts"] > 64 * steps
+    assert cfg.env["action_mode"] == ("direct" if name.startswith("direct/") else "residual")
 
 
 def test_goal_feature_cache_returns_the_same_features_only_for_the_same_tensors():

@@ -14,6 +14,7 @@ from rich.text import Text
 
 from attitude_rl.config import ScenarioError, load_scenario
 from attitude_rl.config.train import ALGOS
+from attitude_rl.config.scenario import CONTROLLER_KINDS
 from attitude_rl.resources import CONFIG_DIR
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -25,10 +26,7 @@ console = Console(width=WIDTH, soft_wrap=True)
 err_console = Console(stderr=True, width=WIDTH, soft_wrap=True)
 
 
-class ControllerKind(str, Enum):
-    pd = "pd"
-    pd_fdir = "pd-fdir"
-    pd_oracle = "pd-oracle"
+ControllerKind = Enum("ControllerKind", {k.replace("-", "_"): k for k in CONTROLLER_KINDS}, type=str)
 
 
 @app.callback()
@@ -47,6 +45,7 @@ def _fmt(x, unit: str = "", digits: int = 4) -> str:
 SUMMARY_COLUMNS = (("RMS pre (deg)", "rms_pre_deg"), ("RMS post (deg)", "rms_post_deg"),
                    ("max post (deg)", "max_post_deg"), ("settle post (s)", "settle_post_s"),
                    ("steady state (deg)", "steady_state_deg"), ("effort (N m s)", "effort_nms"),
+                   ("torque TV (N m/s)", "torque_tv_nm_per_s"),
                    ("peak |Omega| (rpm)", "peak_wheel_speed_rpm"), ("detection delay (s)", "detection_delay_s"))
 
 
@@ -115,7 +114,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
     console.print(summary_table([s], title=f"{sc.name}: {ev.controller}, {duration:g} s"))
     for e in traj.events:
         backup = f", backup RW{e['backup']} activated" if e["backup"] is not None else ""
-        who = "oracle (told the truth)" if kind == "pd-oracle" else "FDIR"
+        who = "oracle (told the truth)" if kind.endswith("-oracle") else "FDIR"
         console.print(f"{who}: RW{e['wheel']} declared failed at t = {e['t_s']:.1f} s{backup}")
     if s.detection_delay_s is not None:
         console.print(f"detection delay: {s.detection_delay_s:.1f} s after the fault at t = {s.fault_time_s:g} s")
@@ -129,7 +128,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
 @app.command()
 def evaluate(
     controller: str = typer.Option(..., "--controller", "-c",
-                                   help="pd, pd-fdir, pd-oracle, a shipped policy (ppo, a2c, td3, td3hd) or a "
+                                   help="pd, pd-fdir, pd-oracle, pid-fdir, pid-oracle, a shipped policy (ppo, a2c, td3, td3hd) or a "
                                         "policy file NAME.npz (with NAME.json) or a training run folder"),
     scenario: Path = typer.Option(..., "--scenario", "-s", help="scenario YAML file"),
     csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
@@ -245,7 +244,7 @@ def sweep(
     algos: list[str] = typer.Option(["td3hd", "td3"], "--algos", help="algorithms (comma-separated or repeated)"),
     seeds: list[str] = typer.Option(["0", "1", "2"], "--seeds", help="training seeds (comma-separated or repeated)"),
     steps: int | None = typer.Option(None, "--steps", min=1, help="env steps per run (default: the config's)"),
-    config: Path | None = typer.Option(None, "--config", help="training config (a sweep of one algorithm)"),
+    config: Path | None = typer.Option(None, "--config", help="training config file (a sweep of one algorithm) or a folder of ALGO.yaml files"),
     out: Path = typer.Option(Path("runs"), "--out", help="folder of the runs (OUT/ALGO-sSEED)"),
     address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
     policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),
@@ -296,7 +295,7 @@ def _split(values: list[str]) -> list[str]:
 
 @app.command()
 def campaign(
-    controllers: list[str] = typer.Option(["pd", "pd-fdir", "td3hd"], "--controllers",
+    controllers: list[str] = typer.Option(["pd", "pd-fdir", "pid-fdir", "pid-oracle", "td3hd"], "--controllers",
                                           help="controllers (comma-separated or repeated)"),
     scenarios: list[Path] = typer.Option(..., "--scenarios", help="scenario files (comma-separated or repeated)"),
     seeds: list[str] = typer.Option(["0"], "--seeds", help="Monte Carlo seeds (comma-separated or repeated)"),
@@ -348,15 +347,19 @@ def campaign(
             raise typer.Exit(code=130) from None
     summary = summarize_campaign(rows, ctrls)
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
-    for col in ("controller", "runs", "success rate [95% CI]", "RMS post mean [95% CI] (deg)",
-                "max post mean [95% CI] (deg)", "effort mean (N m s)", "settle post median (s)", "diverged"):
+    for col in ("controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",
+                "RMS post mean [95% CI] (deg)", "max post mean [95% CI] (deg)", "effort mean (N m s)",
+                "torque TV mean (N m/s)", "settle post median (s)", "diverged"):
         table.add_column(col, justify="right")
     for s in summary:
         table.add_row(s["controller"], str(s["runs"]),
                       f"{s['success_rate']:.2f} [{s['success_ci_low']:.2f}, {s['success_ci_high']:.2f}]",
+                      (f"{s['success_rate_feasible']:.2f} [{s['feasible_ci_low']:.2f}, {s['feasible_ci_high']:.2f}] "
+                       f"({s['feasible_runs']} cases)" if s["feasible_runs"] else "- (no pid-oracle)"),
                       f"{_fmt(s['rms_post_mean_deg'])} [{_fmt(s['rms_post_ci_low'])}, {_fmt(s['rms_post_ci_high'])}]",
                       f"{_fmt(s['max_post_mean_deg'])} [{_fmt(s['max_post_ci_low'])}, {_fmt(s['max_post_ci_high'])}]",
-                      _fmt(s["effort_mean_nms"]), _fmt(s["settle_post_median_s"]), str(s["diverged"]))
+                      _fmt(s["effort_mean_nms"]), _fmt(s["torque_tv_mean_nm_per_s"]), _fmt(s["settle_post_median_s"]),
+                      str(s["diverged"]))
     console.print(table)
     write_summary(summary, out / "campaign_summary.csv")
     fig = plot_campaign(rows, ctrls, out / "campaign.png", success_window_s)

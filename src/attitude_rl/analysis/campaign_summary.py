@@ -20,24 +20,46 @@ def _f(r, k):
         return float("nan")
 
 
-def summarize_campaign(rows: list[dict], controllers) -> list[dict]:
-    """Per controller: runs, success rate with its Wilson 95 % interval, mean RMS / max post-fault error and
-    effort with bootstrap 95 % intervals, median settle time of the successful runs."""
+REFERENCE = "pid-oracle"  # the cases it fails are reported apart as infeasible
+
+
+def feasible_cases(rows: list[dict], reference: str = REFERENCE) -> set[str] | None:
+    """Cases (``case`` values) that ``reference`` solves; None when the campaign did not fly it."""
+    ref = [r for r in rows if r["controller"] == reference]
+    if not ref:
+        return None
+    return {str(r["case"]) for r in ref if str(r["success"]) == "True"}
+
+
+def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE) -> list[dict]:
+    """Per controller: runs, success rate with its Wilson 95 % interval, mean RMS / max post-fault error,
+    effort and torque total variation with bootstrap 95 % intervals, median settle time of the successful runs;
+    when ``reference`` (``pid-oracle``) was flown, the success rate over the cases it solves (``feasible``) and
+    the number of cases it fails (``infeasible``: reported apart)."""
+    feasible = feasible_cases(rows, reference)
     table = []
     for ctrl in controllers:
         rs = [r for r in rows if r["controller"] == ctrl]
         n = len(rs)
         k = sum(str(r["success"]) == "True" for r in rs)
         lo, hi = wilson_interval(k, n)
+        fs = [r for r in rs if feasible is not None and str(r["case"]) in feasible]
+        kf = sum(str(r["success"]) == "True" for r in fs)
+        flo, fhi = wilson_interval(kf, len(fs)) if fs else (float("nan"), float("nan"))
         rms = bootstrap_mean_ci([_f(r, "rms_post_deg") for r in rs])
         mx = bootstrap_mean_ci([_f(r, "max_post_deg") for r in rs])
         eff = bootstrap_mean_ci([_f(r, "effort_nms") for r in rs])
+        tv = bootstrap_mean_ci([_f(r, "torque_tv_nm_per_s") for r in rs])
         settle = [_f(r, "settle_post_s") for r in rs if str(r["success"]) == "True"]
         table.append({"controller": ctrl, "runs": n, "success_rate": k / n if n else float("nan"),
                       "success_ci_low": lo, "success_ci_high": hi,
+                      "feasible_runs": len(fs), "success_rate_feasible": kf / len(fs) if fs else float("nan"),
+                      "feasible_ci_low": flo, "feasible_ci_high": fhi,
+                      "infeasible": n - len(fs) if feasible is not None else float("nan"),
                       "rms_post_mean_deg": rms[0], "rms_post_ci_low": rms[1], "rms_post_ci_high": rms[2],
                       "max_post_mean_deg": mx[0], "max_post_ci_low": mx[1], "max_post_ci_high": mx[2],
                       "effort_mean_nms": eff[0], "effort_ci_low": eff[1], "effort_ci_high": eff[2],
+                      "torque_tv_mean_nm_per_s": tv[0], "torque_tv_ci_low": tv[1], "torque_tv_ci_high": tv[2],
                       "settle_post_median_s": float(np.median(settle)) if settle else float("nan"),
                       "diverged": sum(bool(r.get("error")) for r in rs)})
     return table

@@ -57,6 +57,7 @@ class PointingSummary:
     rate_rms_deg_s: float = float("nan")
     effort_nms: float = float("nan")
     saturated_fraction: float = float("nan")
+    torque_tv_nm_per_s: float = float("nan")
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -73,6 +74,16 @@ def control_effort_nms(t_s: np.ndarray, u_app: np.ndarray) -> float:
     """``int sum_i |u_i| dt`` with ``u_app[k]`` the torque held over the interval ending at ``t_s[k]``."""
     dt = np.diff(t_s)
     return float(np.sum(np.abs(u_app[1:]).sum(axis=1) * dt))
+
+
+def torque_total_variation_nm_per_s(t_s: np.ndarray, u_cmd: np.ndarray) -> float:
+    """Chatter: ``sum_k sum_i |u_i(t_k) - u_i(t_(k-1))| / (t_end - t_0)``, the total variation of the wheel
+    torque commands per second of the run (N m/s), over the logged commands (the log period is the control
+    period in the shipped scenarios; a coarser log sees less of it). A torque held constant scores 0; a command
+    flipping between +-a every control period of T seconds scores ``2 a / T`` per wheel."""
+    if len(t_s) < 2:
+        return float("nan")
+    return float(np.sum(np.abs(np.diff(u_cmd, axis=0))) / (t_s[-1] - t_s[0]))
 
 
 def saturated_fraction(t_s: np.ndarray, u_app: np.ndarray, Omega: np.ndarray, max_torque_nm, max_speed_rads) -> float:
@@ -111,6 +122,7 @@ def summarize(traj, max_torque_nm=None, max_speed_rads=None) -> PointingSummary:
         steady_state_deg=_rms(e[t >= t[-1] - STEADY_STATE_WINDOW_S - 1e-9]),
         rate_rms_deg_s=_rms(np.degrees(np.linalg.norm(traj.omega_BR_B, axis=1))),
         effort_nms=control_effort_nms(t, traj.u_app),
+        torque_tv_nm_per_s=torque_total_variation_nm_per_s(t, traj.u_cmd),
         saturated_fraction=(saturated_fraction(t, traj.u_app, traj.Omega, max_torque_nm, max_speed_rads)
                             if max_torque_nm is not None and max_speed_rads is not None else float("nan")),
     )

@@ -19,6 +19,7 @@ _HEAD = {"controller": "controller", "rms_pre_deg": "RMS pre (deg)", "max_pre_de
          "rms_post_deg": "RMS post (deg)", "max_post_deg": "max post (deg)", "t_acquire_s": "acquire (s)",
          "settle_post_s": "settle post (s)", "steady_state_deg": "steady state (deg)",
          "rate_rms_deg_s": "rate RMS (deg/s)", "effort_nms": "effort (N m s)",
+         "torque_tv_nm_per_s": "torque TV (N m/s)",
          "peak_wheel_speed_rpm": "peak wheel (rpm)", "saturated_fraction": "saturated (frac)",
          "detection_delay_s": "detection delay (s)", "seeds_rms_post_mean_deg": "seeds: RMS post mean (deg)",
          "seeds_rms_post_std_deg": "seeds: RMS post std (deg)", "n_seeds": "seeds"}

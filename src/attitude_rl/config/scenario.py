@@ -25,7 +25,7 @@ NonNegFloat = Annotated[float, Field(ge=0.0)]
 MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
 FaultKind = Literal["unresponsive", "degraded", "stuck_torque", "friction"]
 FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)  # the one list of fault kinds
-CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle")
+CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle")
 PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
 
 
@@ -280,15 +280,42 @@ class FdirConfig(StrictModel):
     persistence_s: NonNegFloat = 5.0
 
 
-class ControllerConfig(StrictModel):
-    """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant."""
+class PidConfig(StrictModel):
+    """``pid-fdir`` / ``pid-oracle``: mrpFeedback with gated integral feedback and fault accommodation
+    (docs/controllers.md). Defaults: the gains tuned by ``scripts/tune_pid.py`` on the campaign's tuning seeds.
 
-    kind: Literal["pd", "pd-fdir", "pd-oracle"] = "pd"
+    ``gate_deg``: the integral of ``K sigma_BR`` grows only while the pointing error is below it (no wind-up
+    during slews and re-targets; it keeps the disturbance estimate it had). ``min_gain``: a wheel found to
+    deliver less than this fraction of its command is dropped (its backup switched in); above it the wheel is
+    kept with its estimated gain. ``persistence_s``: the FDIR's persistence for these controllers.
+    ``bias_time_s``: time constant of the estimate of the torque a faulty wheel
+    delivers beyond ``gain x command`` (a stuck torque, extra friction), fed forward to the other wheels.
+    """
+
+    K_nm: PositiveFloat = 0.08
+    P_nms: PositiveFloat = 0.2
+    Ki: PositiveFloat = 0.1
+    integral_limit: PositiveFloat = 0.01
+    gate_deg: PositiveFloat = 1.0
+    min_gain: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.3
+    bias_time_s: PositiveFloat = 10.0
+    estimation_window_s: PositiveFloat = 20.0
+    # the FDIR's persistence for these kinds (the scenario's controller.fdir otherwise): a stuck wheel's torque
+    # acts on the body unopposed until it is declared, so isolation time costs pointing directly
+    persistence_s: NonNegFloat = 2.0
+
+
+class ControllerConfig(StrictModel):
+    """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant (``pid``: the settings
+    of the ``pid-*`` kinds)."""
+
+    kind: Literal["pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle"] = "pd"
     K_nm: PositiveFloat = 0.01
     P_nms: PositiveFloat = 0.045
     Ki: PositiveFloat | None = None
     integral_limit: PositiveFloat = 1.0
     fdir: FdirConfig = FdirConfig()
+    pid: PidConfig = PidConfig()
 
 
 class Scenario(StrictModel):

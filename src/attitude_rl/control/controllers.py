@@ -4,7 +4,12 @@
 - ``pd-fdir``: the same, with :class:`~attitude_rl.control.fdir.WheelFaultDetector` removing a wheel it
   finds failed and switching in a backup.
 - ``pd-oracle``: told the truth: at each fault's start time the faulty wheel is removed (backup switched in);
-  the upper bound for any fault-aware controller.
+  the upper bound for any fault-aware controller of this PD.
+- ``pid-fdir``: the strongest classical design here: mrpFeedback with gated integral feedback (no wind-up in
+  slews), the FDIR, and fault accommodation (:mod:`attitude_rl.control.accommodation`: a failed wheel's gain
+  and the torque it still delivers are estimated; it is kept with its gain or dropped, and its torque is fed
+  forward). Gains: ``controller.pid`` (tuned, docs/controllers.md).
+- ``pid-oracle``: the same law told the truth (each fault's kind, start and parameters): the upper reference.
 
 The action is the wheel motor torque command in N m, one per wheel.
 """
@@ -17,6 +22,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
+from attitude_rl.control.accommodation import FaultAccommodation
 from attitude_rl.control.allocation import Allocator
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
@@ -153,7 +159,95 @@ class PDController:
         return (u[0] if one else u), None
 
 
-CONTROLLER_MODES = {"pd": "none", "pd-fdir": "fdir", "pd-oracle": "oracle"}
+class PIDController(PDController):
+    """``pid-fdir`` (``mode="fdir"``) and ``pid-oracle`` (``mode="oracle"``): see the module docstring."""
+
+    def __init__(self, sc: Scenario | Sequence[Scenario], mode: str = "fdir"):
+        if mode not in ("fdir", "oracle"):
+            raise ValueError(f"unknown fault-handling mode {mode!r} for pid; allowed: fdir, oracle")
+        super().__init__(sc, mode)
+        scs = as_scenarios(sc)
+        sc0 = scs[0]
+        w, pid = sc0.wheels, sc0.controller.pid
+        self.name = f"pid-{mode}"
+        self.pid = pid
+        self.law = MrpFeedback(pid.K_nm, pid.P_nms, sc0.spacecraft.inertia_kgm2, self.gs_B, w.per_wheel("js_kgm2"),
+                               Ki=pid.Ki, integral_limit=pid.integral_limit, gate_rad=np.radians(pid.gate_deg))
+        T = self.period_s = sc0.simulation.control_period_s
+        self.accommodation = FaultAccommodation(self.n, len(self.gs_B), round(pid.estimation_window_s / T),
+                                                min(1.0, T / pid.bias_time_s))
+        self.fdir.persistence_s = pid.persistence_s
+        self._oracle_truth = [[f for f in s.faults] if mode == "oracle" else [] for s in scs]
+        self._allocators: dict[bytes, Allocator] = {}
+        self.reset()
+
+    def reset(self) -> None:
+        super().reset()
+        if hasattr(self, "accommodation"):
+            self.accommodation.reset()
+            self._oracle_done = [set() for _ in range(self.n)]
+
+    def _accommodate(self, k: int, wheel: int, gain: float, bias_nm: float, t_s: float) -> None:
+        self.accommodation.set(k, wheel, gain, bias_nm)
+        if gain < self.pid.min_gain:
+            self._declare_failed(k, wheel, t_s)  # drop it (backup in); its torque is still fed forward
+        else:
+            self.detections[k].append(Detection(wheel=wheel, t_s=t_s, backup_activated=None))
+
+    def _oracle(self, t_s: float, Omega: np.ndarray) -> None:
+        """Told the truth: at each fault's start, its wheel, kind and parameters; from there the bias is tracked
+        from telemetry as in ``pid-fdir``."""
+        for k, faults in enumerate(self._oracle_truth):
+            for i, f in enumerate(faults):
+                active = f.start_s <= t_s + 1e-9 and (f.end_s is None or t_s < f.end_s - 1e-9)
+                if not active or i in self._oracle_done[k]:
+                    continue
+                # a wheel with extra Coulomb friction (>= 5 % of its torque limit in the campaign) cannot deliver the
+                # micro-N m torques of fine pointing near zero speed (stick-slip): retired like the FDIR does
+                gain = {"unresponsive": 0.0, "degraded": f.factor, "stuck_torque": 0.0, "friction": 0.0}[f.kind]
+                # a retired friction wheel stops within a second or so (its friction brakes it; it is commanded 0),
+                # after which it delivers nothing: start its bias at 0 and let the telemetry filter follow it
+                bias = f.torque_nm if f.kind == "stuck_torque" else 0.0
+                self._oracle_done[k].add(i)
+                self._accommodate(k, f.wheel, float(gain), float(bias), t_s)
+
+    def _allocator(self, gains: np.ndarray) -> Allocator:
+        key = gains.tobytes()
+        if key not in self._allocators:
+            self._allocators[key] = Allocator(self.gs_B * gains[:, None], self.max_torque_nm)
+        return self._allocators[key]
+
+    def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
+        one = np.ndim(obs.omega_BN_B) == 1
+        Omega = np.atleast_2d(obs.Omega)
+        acc = self.accommodation
+        blocked = acc.blocked(Omega, self.fdir.max_speed_rads)
+        declared = self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega)  # the estimates, in both modes
+        if self.fdir._have_prev.any():
+            acc.record(self.fdir.expected_nm, self.fdir.delivered_nm, blocked)
+        if self.mode == "fdir":
+            acc.refine(self.available)
+            T = self.period_s
+            for k, wheel in declared:
+                n_suspect = int(round((obs.t_s - self.fdir.suspect_since[k, wheel]) / T))
+                gain, bias = acc.declare(k, wheel, n_suspect)
+                self._accommodate(k, wheel, gain, bias, obs.t_s)
+        else:
+            self._oracle(obs.t_s, Omega)
+        sigma = np.atleast_2d(obs.sigma_BN)
+        omega = np.atleast_2d(obs.omega_BN_B)
+        err = self.guidance.error(obs.t_s, sigma, omega)
+        Lr = self.law.torque(obs.t_s, err, omega, Omega, self.available)
+        Lr = Lr + acc.feed_forward_B(self.gs_B, acc.blocked(Omega, self.fdir.max_speed_rads))
+        u = np.empty((self.n, len(self.gs_B)))
+        for k in range(self.n):
+            u[k] = self._allocator(acc.gain[k])(Lr[k:k + 1], self.available[k:k + 1])[0]
+        self.fdir.commanded(u)
+        return (u[0] if one else u), None
+
+
+CONTROLLER_MODES = {"pd": "none", "pd-fdir": "fdir", "pd-oracle": "oracle", "pid-fdir": "fdir",
+                    "pid-oracle": "oracle"}
 
 
 def make_controller(sc: Scenario | Sequence[Scenario], kind: str | None = None) -> PDController:
@@ -162,4 +256,6 @@ def make_controller(sc: Scenario | Sequence[Scenario], kind: str | None = None) 
     kind = kind or as_scenarios(sc)[0].controller.kind
     if kind not in CONTROLLER_MODES:
         raise ValueError(f"unknown controller {kind!r}; allowed: {', '.join(CONTROLLER_MODES)}")
+    if kind.startswith("pid-"):
+        return PIDController(sc, CONTROLLER_MODES[kind])
     return PDController(sc, CONTROLLER_MODES[kind])

@@ -70,6 +70,8 @@ class WheelFaultDetector:
             self.suspect_since = np.full((self.n, nw), np.nan)
             self.failed = np.zeros((self.n, nw), bool)
             self.last_residual_nm = np.zeros((self.n, nw))
+            self.delivered_nm = np.zeros((self.n, nw))  # motor torque each wheel delivered (estimate)
+            self.expected_nm = np.zeros((self.n, nw))  # what it should have delivered over the same period
             self._t = np.full(self.n, np.nan)
             self._w = np.zeros((self.n, 3))
             self._O = np.zeros((self.n, nw))
@@ -80,6 +82,8 @@ class WheelFaultDetector:
         self.suspect_since[index] = np.nan
         self.failed[index] = False
         self.last_residual_nm[index] = 0.0
+        self.delivered_nm[index] = 0.0
+        self.expected_nm[index] = 0.0
         self._have_prev[index] = False
 
     def expected_torque(self, u_cmd: np.ndarray, Omega: np.ndarray) -> np.ndarray:
@@ -98,7 +102,9 @@ class WheelFaultDetector:
         if self._have_prev.any():
             _fdir_update(t, omega, Om, self._t, self._w, self._O, self._u_exp, self._have_prev, self.gs_B,
                          self.js_kgm2, self.coulomb_nm, self.viscous_nms, self.threshold_nm, self.relative,
-                         self.persistence_s, self.suspect_since, self.failed, self.last_residual_nm, due)
+                         self.persistence_s, self.suspect_since, self.failed, self.last_residual_nm,
+                         self.delivered_nm, due)
+            self.expected_nm[self._have_prev] = self._u_exp[self._have_prev]
         self._pending = (t.copy(), omega.copy(), Om.copy())
         if not due.any():
             return []
@@ -120,7 +126,7 @@ class WheelFaultDetector:
 
 @njit(cache=True)
 def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, viscous, threshold, relative,
-                 persistence, suspect_since, failed, residual, due):
+                 persistence, suspect_since, failed, residual, delivered, due):
     """The residual test and persistence logic of :class:`WheelFaultDetector`, per spacecraft and wheel."""
     n, nw = Om.shape
     for i in range(n):
@@ -136,6 +142,7 @@ def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, vi
             friction = -(coulomb[j] * sgn + viscous[j] * O_mid)
             res = abs(u_est - u_exp[i, j] - friction)
             residual[i, j] = res
+            delivered[i, j] = u_est - friction
             crossing = coulomb[j] > 0 and np.sign(Om[i, j]) != np.sign(O0[i, j])
             if failed[i, j] or crossing:
                 continue

@@ -9,6 +9,9 @@ With ``z = int_0^t K sigma_BR dt + [I] omega_BR`` (only when ``Ki`` is set) the 
 
 i.e. ``Lr = -K sigma_BR - P omega_BR`` for an inertial target without integral action. ``Lr`` is the torque
 wanted on the body.
+
+``gate_rad`` (not in Basilisk; off by default, which is Basilisk-exact): the integral grows only while the
+pointing error ``4 atan |sigma_BR|`` is below it, so it does not wind up during slews (docs/controllers.md).
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ class MrpFeedback:
     inertia, :param gs_B: wheel spin axes (rows), :param js_kgm2: wheel spin inertias."""
 
     def __init__(self, K_nm: float, P_nms: float, inertia_kgm2, gs_B, js_kgm2, Ki: float | None = None,
-                 integral_limit: float = 1.0, known_torque_nm=(0.0, 0.0, 0.0)):
+                 integral_limit: float = 1.0, known_torque_nm=(0.0, 0.0, 0.0), gate_rad: float | None = None):
         self.K, self.P = float(K_nm), float(P_nms)
         self.Ki = float(Ki) if Ki is not None and Ki > 0 else 0.0
         self.integral_limit = float(integral_limit)
@@ -33,6 +36,8 @@ class MrpFeedback:
         self.gs_B = np.asarray(gs_B, float)
         self.js = np.asarray(js_kgm2, float)
         self.known_torque = np.asarray(known_torque_nm, float)
+        # the gate as a bound on |sigma_BR|^2 (no arctangent in the loop)
+        self.gate_sigma2 = None if gate_rad is None else float(np.tan(float(gate_rad) / 4.0) ** 2)
         self.reset()
 
     def reset(self, n: int = 1) -> None:
@@ -56,7 +61,11 @@ class MrpFeedback:
         self._prior_t = t_s
         z = np.zeros(w.shape)
         if self.Ki > 0.0:
-            self.int_sigma = self.int_sigma + self.K * dt * sigma_BR
+            step = self.K * dt * sigma_BR
+            if self.gate_sigma2 is not None:
+                inside = np.sum(sigma_BR * sigma_BR, axis=1) < self.gate_sigma2
+                step = np.where(inside[:, None], step, 0.0)
+            self.int_sigma = self.int_sigma + step
             self.int_sigma = np.clip(self.int_sigma, -self.integral_limit, self.integral_limit)
             z = self.int_sigma + matvec(self.inertia, omega_BR)
         Lr = self.K * sigma_BR + self.P * omega_BR + self.P * self.Ki * z

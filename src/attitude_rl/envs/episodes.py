@@ -37,6 +37,19 @@ def scenario_episode(sc: Scenario) -> Episode:
                    r, v, np.asarray(sc.target.sigma_RN, float), list(sc.faults), steps)
 
 
+def fault_parameters(kind: str, rng: np.random.Generator, max_torque_nm: float) -> dict:
+    """The random parameter of a fault of ``kind``: the one distribution of the training episodes and the
+    campaign's cases. Degraded: factor U(0.2, 0.8); stuck torque: +-U(0.1, 0.5) of the wheel's torque limit;
+    friction: extra Coulomb friction U(0.05, 0.3) of it; unresponsive: none."""
+    if kind == "degraded":
+        return {"factor": float(rng.uniform(0.2, 0.8))}
+    if kind == "stuck_torque":
+        return {"torque_nm": float(rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 0.5) * max_torque_nm)}
+    if kind == "friction":
+        return {"coulomb_nm": float(rng.uniform(0.05, 0.3) * max_torque_nm)}
+    return {}
+
+
 def _random_fault(sc: Scenario, rng: np.random.Generator, steps: int) -> FaultConfig:
     ep = sc.env.episode
     kind = ep.fault_kinds[int(rng.integers(len(ep.fault_kinds)))]
@@ -44,13 +57,7 @@ def _random_fault(sc: Scenario, rng: np.random.Generator, steps: int) -> FaultCo
     period = sc.simulation.control_period_s
     lo, hi = ep.fault_time_fraction
     start = float(rng.integers(int(lo * steps), max(int(lo * steps), int(hi * steps)) + 1)) * period
-    params: dict = {}
-    if kind == "degraded":
-        params["factor"] = float(rng.uniform(0.0, 0.8))
-    elif kind == "stuck_torque":
-        params["torque_nm"] = float(rng.uniform(-0.5, 0.5) * sc.wheels.per_wheel("max_torque_nm")[wheel])
-    elif kind == "friction":
-        params["coulomb_nm"] = float(rng.uniform(0.05, 0.3) * sc.wheels.per_wheel("max_torque_nm")[wheel])
+    params = fault_parameters(kind, rng, float(sc.wheels.per_wheel("max_torque_nm")[wheel]))
     return FaultConfig(wheel=wheel, kind=kind, start_s=start, **params)
 
 

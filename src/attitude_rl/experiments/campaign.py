@@ -28,12 +28,14 @@ from attitude_rl.analysis.statistics import bootstrap_mean_ci, wilson_interval
 from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import FAULT_KINDS, FaultConfig, Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+from attitude_rl.envs.episodes import fault_parameters
 
 __all__ = ["CampaignSpec", "bootstrap_mean_ci", "plot_campaign", "run_campaign", "summarize_campaign",
            "wilson_interval", "write_summary"]
 COLUMNS = ("case", "seed", "scenario", "controller", "fault_wheel", "fault_kind", "fault_start_s", "fault_param",
            "initial_angle_deg", "duration_s", "rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s",
-           "steady_state_deg", "effort_nms", "peak_wheel_speed_rpm", "success", "error", "wall_s")
+           "steady_state_deg", "effort_nms", "torque_tv_nm_per_s", "peak_wheel_speed_rpm", "success", "error",
+           "wall_s")
 
 
 @dataclass(frozen=True)
@@ -83,14 +85,7 @@ def draw_case(spec: CampaignSpec, k: int) -> Case:
     kind = FAULT_KINDS[int(rng.integers(len(FAULT_KINDS)))]
     lo, hi = spec.fault_window
     start = float(np.round(rng.uniform(lo, hi) * duration))
-    max_torque = float(sc.wheels.per_wheel("max_torque_nm")[wheel])
-    params: dict = {}
-    if kind == "degraded":
-        params["factor"] = float(rng.uniform(0.2, 0.8))
-    elif kind == "stuck_torque":
-        params["torque_nm"] = float(rng.choice([-1.0, 1.0]) * rng.uniform(0.1, 0.5) * max_torque)
-    elif kind == "friction":
-        params["coulomb_nm"] = float(rng.uniform(0.05, 0.3) * max_torque)
+    params = fault_parameters(kind, rng, float(sc.wheels.per_wheel("max_torque_nm")[wheel]))
     fault = FaultConfig(wheel=wheel, kind=kind, start_s=start, **params)
     axis = rng.normal(size=3)
     angle = float(rng.uniform(0.0, spec.max_initial_angle_deg))
@@ -122,6 +117,7 @@ def _row(case: Case, sc: Scenario, controller: str) -> dict:
 def _metrics(s, success_window_s: float) -> dict:
     return dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
                 settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms,
+                torque_tv_nm_per_s=s.torque_tv_nm_per_s,
                 peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
                 success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
 

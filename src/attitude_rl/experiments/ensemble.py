@@ -28,7 +28,7 @@ from attitude_rl.config.scenario import Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 
 ENSEMBLE_METRICS = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "steady_state_deg",
-                    "effort_nms", "peak_wheel_speed_rpm", "detection_delay_s")
+                    "effort_nms", "torque_tv_nm_per_s", "peak_wheel_speed_rpm", "detection_delay_s")
 DEFAULT_SIZE = 32
 DEFAULT_SEED = 2026
 

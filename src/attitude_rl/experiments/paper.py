@@ -27,7 +27,7 @@ from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.resources import PAPER_SCENARIO
 
-PAPER_CONTROLLERS = ("pd", "pd-fdir", *LEARNED)
+PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *LEARNED)
 QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 
 
@@ -151,7 +151,8 @@ def ensemble_rows(results: list[ControllerResult]) -> list[dict]:
 
 
 METRIC_COLUMNS = ("rms_pre_deg", "max_pre_deg", "rms_post_deg", "max_post_deg", "t_acquire_s", "settle_post_s",
-                  "steady_state_deg", "rate_rms_deg_s", "effort_nms", "peak_wheel_speed_rpm", "saturated_fraction",
+                  "steady_state_deg", "rate_rms_deg_s", "effort_nms", "torque_tv_nm_per_s",
+                  "peak_wheel_speed_rpm", "saturated_fraction",
                   "detection_delay_s")
 
 

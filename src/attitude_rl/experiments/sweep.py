@@ -36,15 +36,21 @@ class SweepRun:
 
 def plan(algos: list[str], seeds: list[int], out: Path, steps: int | None = None,
          config: Path | None = None) -> list[SweepRun]:
-    """The runs of a sweep (``config``: for a sweep of one algorithm; default ``configs/ALGO.yaml``)."""
+    """The runs of a sweep. ``config``: a training config file (a sweep of one algorithm) or a folder holding
+    ``ALGO.yaml`` for each algorithm (e.g. ``configs/direct``); default ``configs/ALGO.yaml``."""
     from attitude_rl.config.train import load_train_config
     from attitude_rl.resources import CONFIG_DIR
 
-    if config is not None and len(algos) != 1:
-        raise ValueError("--config applies to a sweep of one algorithm; give one --algos value")
+    folder = Path(config) if config is not None and Path(config).is_dir() else None
+    if config is not None and folder is None and len(algos) != 1:
+        raise ValueError("--config FILE applies to a sweep of one algorithm; give one --algos value, or a folder "
+                         "of ALGO.yaml files")
     runs = []
     for algo in algos:
-        cfg_path = Path(config) if config is not None else CONFIG_DIR / f"{algo}.yaml"
+        cfg_path = (folder / f"{algo}.yaml" if folder is not None else Path(config) if config is not None
+                    else CONFIG_DIR / f"{algo}.yaml")
+        if not cfg_path.is_file():
+            raise ValueError(f"{cfg_path}: no such training config")
         cfg = load_train_config(cfg_path)
         if cfg.algo != algo:
             raise ValueError(f"{cfg_path}: algo is {cfg.algo!r}, not {algo!r}")

@@ -1,3 +1,6 @@
+# TD3 on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3-paper.yaml is the
+# paper-faithful single-env setting): n_envs 64, one gradient step per batched env step (update-to-data ratio
+# 1/64), batch 512, learning_starts 5000 (the probe of the training issue). Everything else as td3-paper.yaml:
 # Plain TD3 baseline (paper section 5: SB3 TD3 with an MLP policy, no redistribution). Source: the paper's
 # Table 1 values where they apply to TD3 (lr 3e-4, buffer 1e6, batch 128, policy delay 2, 256 hidden units),
 # SB3 / rl-zoo TD3 defaults otherwise (gamma 0.99, tau 0.005, train_freq 1, gradient_steps 1).
@@ -9,6 +12,7 @@
 algo: td3
 source: paper Table 1 + SB3 TD3 defaults
 scenario: scenarios/paper.yaml
+n_envs: 64
 env:
   redistribution: false
   reward: {kind: fine_pointing}
@@ -21,12 +25,12 @@ env:
 hyperparameters:
   learning_rate: 3.0e-4
   buffer_size: 1000000
-  batch_size: 128
+  batch_size: 512
   policy_delay: 2
-  learning_starts: 1000
+  learning_starts: 5000
   train_freq: 1
   gradient_steps: 1
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000, action_noise_std: 0.1}

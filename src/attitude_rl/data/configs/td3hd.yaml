@@ -1,3 +1,8 @@
+# TD3-HD on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3hd-paper.yaml is
+# the paper-faithful single-env setting). Changes from td3hd-paper.yaml: n_envs 64, one gradient step per batched env step
+# (update-to-data ratio 1/64), batch 512, learning_starts 7040 (HER needs finished 100-step episodes of every
+# env), the DWC snapshot refreshed every 100 gradient steps (a per-call refresh would make DWC a no-op with one
+# gradient step per call). Everything else as td3hd-paper.yaml:
 # TD3-HD. Source: the paper's Table 1 (learning rate 3e-4, buffer 1e6, batch 128, target update interval 2,
 # DWC threshold 0.2, 256 hidden units, alpha_IS 1, trajectory size 100, 4 actor sub-networks). Choices the
 # paper leaves open (docs/td3hd.md): one hidden layer of 256 per wheel sub-network, critics 256-256, rounds of
@@ -10,6 +15,7 @@
 algo: td3hd
 source: paper Table 1 + docs/td3hd.md choices
 scenario: scenarios/paper.yaml
+n_envs: 64
 env:
   redistribution: true
   reward: {kind: fine_pointing}
@@ -23,14 +29,14 @@ env:
 hyperparameters:
   learning_rate: 3.0e-4
   buffer_size: 1000000
-  batch_size: 128
+  batch_size: 512
   policy_delay: 2
-  learning_starts: 1000
-  train_freq: [100, step]
-  gradient_steps: 100
+  learning_starts: 7040
+  train_freq: 1
+  gradient_steps: 1
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256], critic: [256, 256]}
 her: {enabled: true, n_sampled_goal: 4, goal_selection_strategy: future}
-dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot}
-training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, eval_duration_s: 8000, action_noise_std: 0.1}
+dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot, reference_refresh: 100}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000, action_noise_std: 0.1}

@@ -1,36 +1,36 @@
-# TD3 on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3.yaml is the
-# paper-faithful single-env setting): n_envs 64, one gradient step per batched env step (update-to-data ratio
-# 1/64), batch 512, learning_starts 5000 (the probe of the training issue). Everything else as td3.yaml:
-# Plain TD3 baseline (paper section 5: SB3 TD3 with an MLP policy, no redistribution). Source: the paper's
-# Table 1 values where they apply to TD3 (lr 3e-4, buffer 1e6, batch 128, policy delay 2, 256 hidden units),
-# SB3 / rl-zoo TD3 defaults otherwise (gamma 0.99, tau 0.005, train_freq 1, gradient_steps 1).
+# TD3-HD. Source: the paper's Table 1 (learning rate 3e-4, buffer 1e6, batch 128, target update interval 2,
+# DWC threshold 0.2, 256 hidden units, alpha_IS 1, trajectory size 100, 4 actor sub-networks). Choices the
+# paper leaves open (docs/td3hd.md): one hidden layer of 256 per wheel sub-network, critics 256-256, rounds of
+# 100 environment steps followed by 100 gradient steps (Algorithm 1), gamma 0.99, tau 0.005, exploration noise 0.1.
 # Task settings shared by the four shipped policies (docs/envs.md, "Training settings of the shipped
 # policies"): residual actions over the fault-unaware PD (+- 0.25 of the torque limit), fine_pointing reward (the paper's reward has no gradient below 0.25 deg), cubic action map (torque
 # resolution near zero), Basilisk rwNullSpace damping on the action layer (a per-wheel policy leaves a null-space
 # torque that saturates the wheels over 8000 s), initial errors log-uniform in [0.01, 60] deg (the paper
 # scenario starts 37 deg off; fine pointing is trained as much as slewing).
-algo: td3
-source: paper Table 1 + SB3 TD3 defaults
+algo: td3hd
+source: paper Table 1 + docs/td3hd.md choices
 scenario: scenarios/paper.yaml
-n_envs: 64
 env:
-  redistribution: false
+  redistribution: true
   reward: {kind: fine_pointing}
   action_map: cubic
   action_mode: residual
   residual_scale: 0.25
   null_space_gain_nms: 2.0e-5
+  observation: {features: [wheel_availability]}
   episode: {fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
             initial_angle_distribution: log_uniform}
 hyperparameters:
   learning_rate: 3.0e-4
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 128
   policy_delay: 2
-  learning_starts: 5000
-  train_freq: 1
-  gradient_steps: 1
+  learning_starts: 1000
+  train_freq: [100, step]
+  gradient_steps: 100
   gamma: 0.99
   tau: 0.005
-policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 2000000, checkpoint_every: 200000, eval_every: 500000, eval_duration_s: 8000, action_noise_std: 0.1}
+policy: {actor: [256], critic: [256, 256]}
+her: {enabled: true, n_sampled_goal: 4, goal_selection_strategy: future}
+dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot}
+training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, eval_duration_s: 8000, action_noise_std: 0.1}

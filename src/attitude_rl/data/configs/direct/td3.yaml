@@ -1,0 +1,32 @@
+# The paper's own MDP (issue 10, point 4): the action is the wheel torques (`action_mode: direct`, no residual base);
+# the learner is the batched one (configs/td3.yaml). Changes from configs/td3.yaml, each a choice the paper leaves
+# open, documented in docs/policies.md ("Direct torque"): 200-step episodes (a 37 deg slew takes ~70 s under the PD,
+# and a 100-step episode started far away ends before the policy sees what settling is worth), learning_starts 13,440
+# (as TD3-HD). Everything else as configs/td3.yaml, including the cubic action map (torque resolution near zero
+# against exploration noise of 0.1), the fine_pointing reward (a gradient at every error, where the paper's r1 has
+# none below 0.25 deg), the log-uniform initial errors in [0.01, 60] deg (small and large errors in every batch: the
+# curriculum is the distribution) and rwNullSpace damping.
+algo: td3
+source: the paper's direct-torque MDP; paper Table 1 + SB3 TD3 defaults
+scenario: scenarios/paper.yaml
+n_envs: 64
+env:
+  redistribution: false
+  reward: {kind: fine_pointing}
+  action_map: cubic
+  action_mode: direct
+  null_space_gain_nms: 2.0e-5
+  episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
+            initial_angle_distribution: log_uniform}
+hyperparameters:
+  learning_rate: 3.0e-4
+  buffer_size: 1000000
+  batch_size: 512
+  policy_delay: 2
+  learning_starts: 13440
+  train_freq: 1
+  gradient_steps: 1
+  gamma: 0.99
+  tau: 0.005
+policy: {actor: [256, 256], critic: [256, 256]}
+training: {steps: 200000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1}

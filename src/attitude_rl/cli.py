@@ -13,8 +13,8 @@ from rich.table import Table
 from rich.text import Text
 
 from attitude_rl.config import ScenarioError, load_scenario
-from attitude_rl.config.train import ALGOS
 from attitude_rl.config.scenario import CONTROLLER_KINDS
+from attitude_rl.config.train import ALGOS
 from attitude_rl.resources import CONFIG_DIR
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -128,8 +128,9 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
 @app.command()
 def evaluate(
     controller: str = typer.Option(..., "--controller", "-c",
-                                   help="pd, pd-fdir, pd-oracle, pid-fdir, pid-oracle, a shipped policy (ppo, a2c, td3, td3hd) or a "
-                                        "policy file NAME.npz (with NAME.json) or a training run folder"),
+                                   help="pd, pd-fdir, pd-oracle, pid-fdir, pid-oracle, a shipped policy (ppo, a2c, "
+                                        "td3, td3hd) or a policy file NAME.npz (with NAME.json) or a training run "
+                                        "folder"),
     scenario: Path = typer.Option(..., "--scenario", "-s", help="scenario YAML file"),
     csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
     plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
@@ -244,7 +245,9 @@ def sweep(
     algos: list[str] = typer.Option(["td3hd", "td3"], "--algos", help="algorithms (comma-separated or repeated)"),
     seeds: list[str] = typer.Option(["0", "1", "2"], "--seeds", help="training seeds (comma-separated or repeated)"),
     steps: int | None = typer.Option(None, "--steps", min=1, help="env steps per run (default: the config's)"),
-    config: Path | None = typer.Option(None, "--config", help="training config file (a sweep of one algorithm) or a folder of ALGO.yaml files"),
+    config: Path | None = typer.Option(None, "--config",
+                                       help="training config file (a sweep of one algorithm) or a folder of ALGO.yaml "
+                                            "files"),
     out: Path = typer.Option(Path("runs"), "--out", help="folder of the runs (OUT/ALGO-sSEED)"),
     address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
     policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),

@@ -4,10 +4,11 @@ import csv
 import json
 
 import pytest
-from conftest import PAPER
+from conftest import PAPER, ROOT
 from typer.testing import CliRunner
 
 from attitude_rl.cli import app
+from attitude_rl.config.train import load_train_config
 
 
 def test_simulate_writes_table_csv_and_plot(tmp_path):
@@ -39,10 +40,13 @@ def test_train_command_each_algo(tmp_path, algo):
                              env={"COLUMNS": "200"})
     assert res.exit_code == 0, res.output
     manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["num_timesteps"] == 2000 and manifest["algo"] == algo and manifest["seed"] == 0
+    # batched configs (td3, td3hd: 64 episodes at once) stop at the last whole batched step within --steps
+    n_envs = load_train_config(ROOT / "configs" / f"{algo}.yaml").n_envs
+    final = 2000 - 2000 % n_envs
+    assert manifest["num_timesteps"] == final and manifest["algo"] == algo and manifest["seed"] == 0
     assert set(manifest["versions"]) >= {"torch", "stable_baselines3", "python"}
     assert any((out / "tb").rglob("events.out.tfevents.*"))
-    assert (out / "checkpoints" / "ckpt_2000_steps.zip").exists() and (out / "model.zip").exists()
+    assert (out / "checkpoints" / f"ckpt_{final}_steps.zip").exists() and (out / "model.zip").exists()
 
 
 def test_train_command_bad_config(tmp_path):

@@ -28,10 +28,17 @@ class SweepRun:
     config: str
     steps: int
     out: str
+    n_envs: int = 1
 
     @property
     def name(self) -> str:
         return Path(self.out).name
+
+    @property
+    def final_timesteps(self) -> int:
+        """Where training stops: ``steps`` rounded down to whole batched steps of ``n_envs`` episodes (each batched
+        step adds ``n_envs`` env steps; one beyond ``steps`` is not taken)."""
+        return self.steps - self.steps % self.n_envs
 
 
 def plan(algos: list[str], seeds: list[int], out: Path, steps: int | None = None,
@@ -56,7 +63,7 @@ def plan(algos: list[str], seeds: list[int], out: Path, steps: int | None = None
             raise ValueError(f"{cfg_path}: algo is {cfg.algo!r}, not {algo!r}")
         for seed in seeds:
             runs.append(SweepRun(algo, seed, str(cfg_path), steps or cfg.training.steps,
-                                 str(Path(out) / f"{algo}-s{seed}")))
+                                 str(Path(out) / f"{algo}-s{seed}"), cfg.n_envs))
     return runs
 
 
@@ -66,7 +73,7 @@ def status(run: SweepRun) -> str:
     man = out / "manifest.json"
     if man.exists() and (out / "policy.npz").exists():
         try:
-            if json.loads(man.read_text()).get("num_timesteps") == run.steps:
+            if json.loads(man.read_text()).get("num_timesteps") == run.final_timesteps:
                 return "done"
         except (json.JSONDecodeError, OSError):
             pass

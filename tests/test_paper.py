@@ -76,7 +76,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
             "peak_wheel_speed_rpm", "saturated_fraction", "seeds_rms_post_mean_deg", "n_seeds"} <= set(rows[0])
     for r in rows:
         assert math.isfinite(float(r["rms_post_deg"]))
-        assert (r["n_seeds"] == "") == (r["controller"] in ("pd", "pd-fdir"))
+        assert (r["n_seeds"] == "") == (r["controller"] in ("pd", "pd-fdir", "pid-fdir"))
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["quick"] is True and len(doc["controllers"]) == 6
     html = (out / "report.html").read_text()

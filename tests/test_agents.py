@@ -156,6 +156,13 @@ def test_interrupted_run_resumes_to_the_same_step_count(tmp_path):
     assert after.replay_buffer.size() == 1000  # every counted step is stored (see StopAtSteps)
     np.testing.assert_array_equal(after.replay_buffer.observations["achieved_goal"][:n], saved_obs)
     assert (tmp_path / "tb").is_dir() and any((tmp_path / "tb").rglob("events.out.tfevents.*"))
+    # the wall time counts both sessions (the first recorded beside its checkpoint), the command retrains it
+    from attitude_rl.experiments.checkpoints import checkpoint_wall_time_s
+
+    first = checkpoint_wall_time_s(path)
+    assert first is not None and first > 0
+    assert manifest["wall_time_s"] == pytest.approx(first + manifest["wall_time_this_session_s"])
+    assert manifest["command"] == f"attitude-rl train --algo td3hd --seed 0 --steps 1000 --out {tmp_path}"
 
 
 def _buffer_size(path, steps, cfg):

@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import io
+import json
 import os
 import re
 from pathlib import Path
@@ -25,7 +26,8 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from attitude_rl.files import write_atomic
 
-__all__ = ["CKPT_PREFIX", "CheckpointCallback", "RunLock", "RunLocked", "checkpoint_paths", "latest_checkpoint",
+__all__ = ["CKPT_PREFIX", "CheckpointCallback", "RunLock", "RunLocked", "checkpoint_paths", "checkpoint_wall_time_s",
+           "latest_checkpoint",
            "list_checkpoints", "load_latest", "save_checkpoint", "write_atomic"]
 
 CKPT_PREFIX = "ckpt"
@@ -38,11 +40,14 @@ def checkpoint_paths(ckpt_dir: Path, steps: int) -> tuple[Path, Path]:
             ckpt_dir / f"{CKPT_PREFIX}_replay_buffer_{steps}_steps.pkl")
 
 
-def save_checkpoint(model, ckpt_dir: Path) -> Path:
+def save_checkpoint(model, ckpt_dir: Path, wall_time_s: float | None = None) -> Path:
     """The model and (off-policy) its replay buffer at ``model.num_timesteps``, each written atomically, the
-    buffer first."""
+    buffer first; with ``wall_time_s`` (the run's training wall time so far, over all its resumes) a sidecar
+    ``ckpt_<n>_steps.json`` that a resumed run adds its own time to."""
     ckpt_dir.mkdir(parents=True, exist_ok=True)
     zip_path, buf_path = checkpoint_paths(ckpt_dir, model.num_timesteps)
+    if wall_time_s is not None:
+        write_atomic(zip_path.with_suffix(".json"), json.dumps({"wall_time_s": float(wall_time_s)}).encode())
     if getattr(model, "replay_buffer", None) is not None:
         buf = io.BytesIO()
         model.save_replay_buffer(buf)
@@ -51,6 +56,14 @@ def save_checkpoint(model, ckpt_dir: Path) -> Path:
     model.save(out)
     write_atomic(zip_path, out.getvalue())
     return zip_path
+
+
+def checkpoint_wall_time_s(zip_path: Path) -> float | None:
+    """The training wall time recorded beside checkpoint ``zip_path`` (None: not recorded, or unreadable)."""
+    try:
+        return float(json.loads(Path(zip_path).with_suffix(".json").read_text())["wall_time_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 def list_checkpoints(ckpt_dir: Path) -> list[tuple[Path, int]]:
@@ -87,11 +100,13 @@ def load_latest(algo_class, ckpt_dir: Path, off_policy: bool, **load_kwargs):
 
 
 class CheckpointCallback(BaseCallback):
-    """Save a checkpoint (:func:`save_checkpoint`) every ``every`` env steps, at the start of the next rollout."""
+    """Save a checkpoint (:func:`save_checkpoint`) every ``every`` env steps, at the start of the next rollout;
+    ``clock()``: the run's training wall time so far, recorded beside each checkpoint."""
 
-    def __init__(self, ckpt_dir: Path, every: int):
+    def __init__(self, ckpt_dir: Path, every: int, clock=None):
         super().__init__()
         self.ckpt_dir, self.every = Path(ckpt_dir), max(int(every), 1)
+        self.clock = clock
         self._last = None
 
     def _on_training_start(self) -> None:
@@ -99,7 +114,7 @@ class CheckpointCallback(BaseCallback):
 
     def _on_rollout_start(self) -> None:
         if self.num_timesteps // self.every > self._last // self.every:
-            save_checkpoint(self.model, self.ckpt_dir)
+            save_checkpoint(self.model, self.ckpt_dir, self.clock() if self.clock else None)
             self._last = self.num_timesteps
 
     def _on_step(self) -> bool:

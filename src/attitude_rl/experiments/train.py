@@ -22,6 +22,7 @@ from attitude_rl.experiments.checkpoints import (
     CheckpointCallback,
     RunLock,
     RunLocked,
+    checkpoint_wall_time_s,
     latest_checkpoint,
     list_checkpoints,
     load_latest,
@@ -69,6 +70,19 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
                              callback)
 
 
+def train_command(algo: str, seed: int, steps: int, out: Path, config_file: str | None,
+                  ablations: Ablations) -> str:
+    """The ``attitude-rl train`` command that makes this run (also when a sweep ran it), resumed or not."""
+    parts = ["attitude-rl", "train", "--algo", algo, "--seed", str(seed), "--steps", str(steps)]
+    if config_file is not None:
+        parts += ["--config", str(config_file)]
+    parts += ["--out", str(out)]
+    flags = {"no_her": "--no-her", "no_dwc": "--no-dwc", "shared_actor": "--shared-actor",
+             "no_redistribution": "--no-redistribution"}
+    parts += [flag for key, flag in flags.items() if getattr(ablations, key)]
+    return " ".join(parts)
+
+
 def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations: Ablations,
                   config_file: str | None, progress: bool, callback) -> dict:
     import io
@@ -90,33 +104,40 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
     # every checkpoint_every steps, but at least four times per run so that a short run can be resumed too
     every = min(cfg.training.checkpoint_every, max(steps // 4, 100))
     stop = StopAtSteps(steps, store_last=off_policy)
-    callbacks = [CheckpointCallback(ckpt_dir, every), evaluator, stop]
+    # training wall time over all of the run's sessions: what the checkpoint resumed from had recorded, plus this one
+    prior = checkpoint_wall_time_s(start[0]) if start else 0.0
+    t0 = time.perf_counter()
+    clock = (lambda: prior + time.perf_counter() - t0) if prior is not None else None  # noqa: E731
+    callbacks = [CheckpointCallback(ckpt_dir, every, clock), evaluator, stop]
     if progress:
         callbacks.append(RichProgressCallback(steps, evaluator))
     if callback is not None:
         callbacks.append(callback)
     remaining = steps - model.num_timesteps
-    t0 = time.perf_counter()
     try:
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=CallbackList(callbacks),
                         reset_num_timesteps=start is None, tb_log_name=cfg.algo)
     except KeyboardInterrupt:
         _drop_unstored_step(model)
-        raise TrainingInterrupted(save_checkpoint(model, ckpt_dir), model.num_timesteps) from None
+        raise TrainingInterrupted(save_checkpoint(model, ckpt_dir, clock() if clock else None),
+                                  model.num_timesteps) from None
     model.num_timesteps -= stop.refused  # the step beyond ``steps`` was counted, not stored
     wall = time.perf_counter() - t0
-    save_checkpoint(model, ckpt_dir)
+    save_checkpoint(model, ckpt_dir, clock() if clock else None)
     buf = io.BytesIO()
     model.save(buf)
     write_atomic(out / "model.zip", buf.getvalue())
     final_eval = evaluate_pointing(model, eval_env, t_fault)
     manifest = {
-        "command": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
+        "command": train_command(cfg.algo, seed, steps, out, config_file, ablations),
+        "invoked_as": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
         "skipped_checkpoints": [{"file": str(p), "reason": r} for p, r in skipped],
-        "wall_time_s": wall, "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
+        # over every session of the run (None when a checkpoint it resumed from recorded none)
+        "wall_time_s": prior + wall if prior is not None else None, "wall_time_this_session_s": wall,
+        "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
     }
     write_atomic(out / "manifest.json", json.dumps(manifest, indent=2, default=str).encode())
     from attitude_rl.agents.export import export_policy

@@ -1,11 +1,11 @@
 # The paper's own MDP (issue 10, point 4): the action is the wheel torques (`action_mode: direct`, no residual base);
 # the learner is the batched one (configs/a2c.yaml). Changes from configs/a2c.yaml, each a choice the paper leaves
 # open, documented in docs/policies.md ("Direct torque"): 200-step episodes (a 37 deg slew takes ~70 s under the PD,
-# and a 100-step episode started far away ends before the policy sees what settling is worth).
-# Everything else as configs/a2c.yaml, including the cubic action map (torque resolution near zero against exploration
-# noise of 0.1), the fine_pointing reward (a gradient at every error, where the paper's r1 has none below 0.25 deg),
-# the log-uniform initial errors in [0.01, 60] deg (small and large errors in every batch: the curriculum is the
-# distribution) and rwNullSpace damping.
+# and a 100-step episode started far away ends before the policy sees what settling is worth). Everything else as
+# configs/a2c.yaml, including the cubic action map (torque resolution near zero against exploration noise of 0.1), the
+# fine_pointing reward (a gradient at every error, where the paper's r1 has none below 0.25 deg), the log-uniform
+# initial errors in [0.01, 60] deg (small and large errors in every batch: the curriculum is the distribution) and
+# rwNullSpace damping.
 algo: a2c
 source: the paper's direct-torque MDP; SB3 / rl-zoo3 A2C defaults
 scenario: scenarios/paper.yaml

@@ -13,8 +13,8 @@ from pathlib import Path
 
 NAMES = {"pd": "pd (paper's, fault-unaware)", "pd-fdir": "pd-fdir", "pid-fdir": "pid-fdir", "ppo": "PPO",
          "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD"}
-ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms")
-SINGLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms")
+ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms", "torque_tv_nm_per_s")
+SINGLE = ENSEMBLE
 
 
 def _g(x: float, digits: int) -> str:
@@ -26,8 +26,8 @@ def ensemble_table(path: Path) -> str:
     with path.open() as f:
         for r in csv.DictReader(f):
             rows.setdefault(r["controller"], {})[r["metric"]] = r
-    out = ["| controller | RMS pre (deg) | RMS post (deg) | max post (deg) | settle post (s) | effort (N m s) |",
-           "|---|---|---|---|---|---|"]
+    out = ["| controller | RMS pre (deg) | RMS post (deg) | max post (deg) | settle post (s) | effort (N m s) | "
+           "torque TV (N m/s) |", "|---|---|---|---|---|---|---|"]
     for c, m in rows.items():
         cells = []
         for k in ENSEMBLE:
@@ -42,7 +42,7 @@ def ensemble_table(path: Path) -> str:
 
 def single_table(path: Path) -> str:
     out = ["| controller | RMS pre (deg) | RMS post (deg) | max post (deg) | settle post (s) | effort (N m s) | "
-           "RMS post over seeds (deg) |", "|---|---|---|---|---|---|---|"]
+           "torque TV (N m/s) | RMS post over seeds (deg) |", "|---|---|---|---|---|---|---|---|"]
     with path.open() as f:
         for r in csv.DictReader(f):
             cells = []

@@ -21,7 +21,7 @@ app = typer.Typer(add_completion=False, no_args_is_help=True,
                   help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
 # the same output whatever the terminal: tables laid out for a fixed width (not COLUMNS, not tty or pipe),
 # messages never wrapped
-WIDTH = 220
+WIDTH = 260
 console = Console(width=WIDTH, soft_wrap=True)
 err_console = Console(stderr=True, width=WIDTH, soft_wrap=True)
 

@@ -55,6 +55,22 @@ def test_reward_terms_sum_exactly_to_reward(kind):
     assert kind != "paper" or seen_penalty
 
 
+def test_action_rate_cost_penalises_changes_of_the_action_only():
+    base = {"kind": "fine_pointing", "effort_weight": 0.0}
+    a = np.full(4, 0.5, np.float32)
+    b = np.array([-0.5, 0.5, 0.25, 0.5], np.float32)
+    efforts = {}
+    for w in (0.0, 0.2):
+        env = AttitudeEnv(env={"reward": {**base, "action_rate_weight": w}, "episode": {"fault_probability": 0.0}})
+        env.reset(seed=5)
+        efforts[w] = [env.step(x)[4]["r_effort"] for x in (a, a, b)]
+    assert efforts[0.0] == [0.0, 0.0, 0.0]
+    first, held, changed = efforts[0.2]
+    assert first == pytest.approx(-0.2 * np.mean(a.astype(float) ** 2))  # from a_(-1) = 0 at the first step
+    assert held == 0.0  # the same action again costs nothing
+    assert changed == pytest.approx(-0.2 * np.mean((b.astype(float) - a) ** 2))
+
+
 def test_paper_reward_units():
     env = AttitudeEnv(env={"episode": {"fault_probability": 0.0}})
     _, info0 = env.reset(seed=0)

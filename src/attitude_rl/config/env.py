@@ -33,6 +33,10 @@ class RewardConfig(StrictModel):
     accuracy_deg: Annotated[float, Field(gt=0)] = 0.25
     accuracy_bonus: Annotated[float, Field(ge=0)] = 0.01
     effort_weight: Annotated[float, Field(ge=0)] = 0.01  # fine_pointing only
+    # fine_pointing only: a temporal smoothness cost (the action-rate penalty of CAPS, Mysore et al. 2021),
+    # -action_rate_weight mean((a_t - a_(t-1))^2), added to r_effort (both depend on the actions only, not on the
+    # goal, so HER relabelling keeps them); a_(-1) = 0 at an episode's first step
+    action_rate_weight: Annotated[float, Field(ge=0)] = 0.0
 
 
 class EpisodeConfig(StrictModel):

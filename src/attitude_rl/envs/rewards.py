@@ -7,7 +7,8 @@ no unit; in deg/s it separates settled pointing and moderate slews from tumbling
 ``r3 = +bonus`` (0.01) if ``e < accuracy_deg`` (0.25) else ``-bonus``.
 
 ``fine_pointing``: ``r_point = -log10(1 + e / 0.01 deg) / 4`` (keeps a gradient down to 0.01 deg where the
-paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effort_weight mean(a^2)``.
+paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effort_weight mean(a^2)
+- action_rate_weight mean((a - a_prev)^2)`` (the action's cost: its size and its rate of change).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ def reward_terms(kind: str) -> tuple[str, ...]:
 
 
 @njit(cache=True)
-def terms_kernel(e_prev, e, rate, action, kind, rate_limit, penalty, accuracy, bonus, effort_weight, out):
+def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
+                 rate_weight, out):
     """``out[i] = (term_1, term_2, term_3)`` of transition ``i``; the one implementation of both rewards."""
     for i in range(e.shape[0]):
         if kind == 0:
@@ -39,17 +41,22 @@ def terms_kernel(e_prev, e, rate, action, kind, rate_limit, penalty, accuracy, b
             out[i, 0] = -np.log10(1.0 + e[i] / 0.01) / 4.0
             out[i, 1] = -0.1 * rate[i] / rate_limit
             a2 = 0.0
+            d2 = 0.0
             for j in range(action.shape[1]):
                 a2 += float(action[i, j]) * float(action[i, j])
+                d = float(action[i, j]) - float(prev_action[i, j])
+                d2 += d * d
             out[i, 2] = -effort_weight * (a2 / action.shape[1])
+            if rate_weight > 0.0:
+                out[i, 2] -= rate_weight * (d2 / action.shape[1])
 
 
 def kernel_args(cfg: RewardConfig) -> tuple:
     return (REWARD_TERMS.index(cfg.kind), cfg.rate_limit_deg_s, cfg.rate_penalty, cfg.accuracy_deg,
-            cfg.accuracy_bonus, cfg.effort_weight)
+            cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight)
 
 
-def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
+def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig, prev_action=None):
     """``(reward, terms)`` for arrays of transitions (any leading shape); ``reward`` is the sum of the terms in
     order, exactly."""
     e = np.asarray(e_deg, float)
@@ -57,7 +64,9 @@ def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
     flat = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape).reshape(-1))  # noqa: E731
     n = int(np.prod(shape))
     a = np.zeros((n, 1)) if action is None else np.asarray(action, float).reshape(n, -1)
+    prev = np.zeros_like(a) if prev_action is None else np.asarray(prev_action, float).reshape(a.shape)
     out = np.empty((n, 3))
-    terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, *kernel_args(cfg), out)
+    kind, *rest = kernel_args(cfg)
+    terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, prev, kind, *rest, out)
     reward = (out[:, 0] + out[:, 1] + out[:, 2]).reshape(shape)
     return reward, {k: out[:, m].reshape(shape) for m, k in enumerate(reward_terms(cfg.kind))}

@@ -135,7 +135,8 @@ class AttitudeTask:
         e = np.empty(self.n)
         terms = np.empty((self.n, 3))
         terminated = np.empty(self.n, np.bool_)
-        _evaluate(self._sigma_BN, self._omega, self._Omega, self.sigma_RN, self.e_prev_deg, a, *kernel_args(r),
+        _evaluate(self._sigma_BN, self._omega, self._Omega, self.sigma_RN, self.e_prev_deg, a, self.prev_action,
+                  *kernel_args(r),
                   term.max_rate_deg_s, term.wheel_speed_fraction * self.max_speed_rads, self._sigma_BR, e, terms,
                   terminated)
         reward = terms[:, 0] + terms[:, 1] + terms[:, 2]
@@ -190,8 +191,8 @@ def _scaled(x, resolution, full_scale, out, col):
 
 
 @njit(cache=True)
-def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, kind, rate_limit, penalty, accuracy, bonus,
-              effort_weight, max_rate, wheel_limit, sigma_BR, e, terms, terminated):
+def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, prev_action, kind, rate_limit, penalty, accuracy,
+              bonus, effort_weight, rate_weight, max_rate, wheel_limit, sigma_BR, e, terms, terminated):
     """One compiled pass after a step: attitude error, reward terms and the loss-of-control test."""
     mrp_sub_rows(sigma_BN, sigma_RN, sigma_BR)
     rate = np.empty(sigma_BN.shape[0])
@@ -202,4 +203,5 @@ def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, kind, rate_limit
         for j in range(Omega.shape[1]):
             lost |= abs(Omega[i, j]) >= wheel_limit[j]
         terminated[i] = lost
-    terms_kernel(e_prev, e, rate, action, kind, rate_limit, penalty, accuracy, bonus, effort_weight, terms)
+    terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
+                 rate_weight, terms)

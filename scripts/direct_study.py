@@ -1,7 +1,9 @@
 """The paper's direct-torque MDP, reproduced (issue 10, point 4): every seed of every algorithm trained with
 ``configs/direct/`` flown on the paper case with the deterministic path, beside the classical controllers.
 
-    .venv/bin/python scripts/direct_study.py [runs/direct] [--out docs/results/direct]
+    .venv/bin/python scripts/direct_study.py [runs/direct] [--out docs/results/direct] [--label direct]
+
+(``--label residual --out docs/results/retrain`` reports a sweep of the residual configs the same way.)
 
 Writes ``direct.csv`` (one row per run and per classical controller) and prints, per algorithm, every seed's
 post-fault RMS, their mean and standard deviation, and whether TD3-HD beats the PD after the fault on every
@@ -36,6 +38,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("runs", nargs="?", type=Path, default=Path("runs/direct"))
     ap.add_argument("--out", type=Path, default=Path("docs/results/direct"))
+    ap.add_argument("--label", default="direct", help="what the runs are, in the controller column")
     args = ap.parse_args()
     sc = paper_scenario()
     rows = []
@@ -48,7 +51,7 @@ def main() -> None:
                 print(f"{run}: not finished, skipped")
                 continue
             e = evaluate_run(run, sc)
-            rows.append({"controller": f"{algo} (direct)", "seed": e["seed"], "steps": e["steps"],
+            rows.append({"controller": f"{algo} ({args.label})", "seed": e["seed"], "steps": e["steps"],
                          "wall_time_s": e["wall_time_s"], **{k: _num(e["metrics"][k]) for k in KEYS}})
     args.out.mkdir(parents=True, exist_ok=True)
     with (args.out / "direct.csv").open("w", newline="") as f:
@@ -58,10 +61,10 @@ def main() -> None:
     pd_post = next(r["rms_post_deg"] for r in rows if r["controller"] == "pd")
     stats = {}
     for algo in ALGOS:
-        post = [r["rms_post_deg"] for r in rows if r["controller"] == f"{algo} (direct)"]
+        post = [r["rms_post_deg"] for r in rows if r["controller"] == f"{algo} ({args.label})"]
         if post:
             stats[algo] = post
-            print(f"{algo:6s} direct: RMS post per seed {', '.join(f'{p:.4g}' for p in post)} deg; mean "
+            print(f"{algo:6s} {args.label}: RMS post per seed {', '.join(f'{p:.4g}' for p in post)} deg; mean "
                   f"{np.mean(post):.4g} +- {np.std(post, ddof=1) if len(post) > 1 else float('nan'):.3g}")
     for kind in CLASSICAL:
         print(f"{kind:8s}: RMS post {next(r['rms_post_deg'] for r in rows if r['controller'] == kind):.4g} deg")

@@ -2,7 +2,10 @@
 in one run, and TD3-HD's overhead over plain TD3 (target: at most 25 %). Timing starts after a warm-up that
 fills ``learning_starts`` so that every timed step includes its gradient update.
 
-    .venv/bin/python benchmarks/bench_train.py [--steps 3000] [--repeats 3]
+    .venv/bin/python benchmarks/bench_train.py [--steps 3000] [--repeats 3] [--paper]
+
+``--paper``: TD3 and TD3-HD with the paper-faithful single-env configs (``configs/td3-paper.yaml``,
+``configs/td3hd-paper.yaml``) instead of the committed batched ones (64 episodes at once).
 """
 
 from __future__ import annotations
@@ -18,14 +21,18 @@ from attitude_rl.config.train import load_train_config
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 
-def bench(algo: str, steps: int, repeats: int) -> float:
-    cfg = load_train_config(CONFIGS / f"{algo}.yaml")
+def bench(algo: str, steps: int, repeats: int, paper: bool = False) -> float:
+    name = f"{algo}-paper" if paper and algo in ("td3", "td3hd") else algo
+    cfg = load_train_config(CONFIGS / f"{name}.yaml")
     hp = dict(cfg.hyperparameters)
-    if "learning_starts" in hp:
+    warmup = 1000
+    if "learning_starts" in hp and cfg.n_envs == 1:
         hp["learning_starts"] = 500
+    elif "learning_starts" in hp:  # batched: HER needs finished episodes of every env before it samples
+        warmup = int(hp["learning_starts"]) + 16 * cfg.n_envs
     cfg = cfg.model_copy(update={"hyperparameters": hp})
-    model = make_model(cfg, make_env(cfg, seed=0), seed=0, steps=steps * (repeats + 1) + 1000)
-    model.learn(1000)  # warm-up: buffer above learning_starts, compilation, allocation
+    model = make_model(cfg, make_env(cfg, seed=0), seed=0, steps=steps * (repeats + 1) + warmup)
+    model.learn(warmup)  # warm-up: buffer above learning_starts, compilation, allocation
     rates = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -39,12 +46,13 @@ def main() -> None:
     ap.add_argument("--steps", type=int, default=3000)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--torch-threads", type=int, default=None, help="torch.set_num_threads (default: torch's)")
+    ap.add_argument("--paper", action="store_true", help="TD3 / TD3-HD with the single-env *-paper configs")
     args = ap.parse_args()
     if args.torch_threads:
         import torch
 
         torch.set_num_threads(args.torch_threads)
-    rates = {a: bench(a, args.steps, args.repeats) for a in ("td3", "td3hd", "ppo", "a2c")}
+    rates = {a: bench(a, args.steps, args.repeats, args.paper) for a in ("td3", "td3hd", "ppo", "a2c")}
     print(f"\n{'algorithm':10s} {'train env-steps/s':>18s}")
     for a, r in rates.items():
         print(f"{a:10s} {r:18,.0f}")

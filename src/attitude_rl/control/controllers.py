@@ -223,7 +223,7 @@ class PIDController(PDController):
         acc = self.accommodation
         blocked = acc.blocked(Omega, self.fdir.max_speed_rads)
         declared = self.fdir.update(obs.t_s, obs.omega_BN_B, obs.Omega)  # the estimates, in both modes
-        if self.fdir._have_prev.any():
+        if self.fdir.has_estimates:
             acc.record(self.fdir.expected_nm, self.fdir.delivered_nm, blocked)
         if self.mode == "fdir":
             acc.refine(self.available)

@@ -86,6 +86,11 @@ class WheelFaultDetector:
         self.expected_nm[index] = 0.0
         self._have_prev[index] = False
 
+    @property
+    def has_estimates(self) -> bool:
+        """Whether :meth:`update` has estimated delivered torques yet (``delivered_nm``, ``expected_nm``)."""
+        return bool(self._have_prev.any())
+
     def expected_torque(self, u_cmd: np.ndarray, Omega: np.ndarray) -> np.ndarray:
         """Torque the wheel should deliver for ``u_cmd`` (n, n_wheels) given its deadband and speed limit."""
         out = np.empty(np.shape(Omega))

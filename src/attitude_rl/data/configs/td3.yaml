@@ -1,6 +1,8 @@
 # TD3 on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3-paper.yaml is the
-# paper-faithful single-env setting): n_envs 64, one gradient step per batched env step (update-to-data ratio
-# 1/64), batch 512, learning_starts 5000 (the probe of the training issue). Everything else as td3-paper.yaml:
+# paper-faithful single-env setting). Changes from td3-paper.yaml: n_envs 64, the paper's batch of 128 with 4 gradient
+# steps per batched env step (update-to-data ratio 1/16; a first setting, UTD 1/64 at batch 512, gave 0.14 and 1.2 deg
+# post-fault RMS on the paper case after 500,000 steps for TD3-HD seeds 1 and 0: training here is update-bound, so
+# more, cheaper updates), learning_starts 5000. Everything else as td3-paper.yaml:
 # Plain TD3 baseline (paper section 5: SB3 TD3 with an MLP policy, no redistribution). Source: the paper's
 # Table 1 values where they apply to TD3 (lr 3e-4, buffer 1e6, batch 128, policy delay 2, 256 hidden units),
 # SB3 / rl-zoo TD3 defaults otherwise (gamma 0.99, tau 0.005, train_freq 1, gradient_steps 1).
@@ -25,12 +27,12 @@ env:
 hyperparameters:
   learning_rate: 3.0e-4
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 128
   policy_delay: 2
   learning_starts: 5000
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 4
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 200000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000, action_noise_std: 0.1}

@@ -1,8 +1,10 @@
-# TD3-HD on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3hd-paper.yaml is
-# the paper-faithful single-env setting). Changes from td3hd-paper.yaml: n_envs 64, one gradient step per batched env step
-# (update-to-data ratio 1/64), batch 512, learning_starts 7040 (HER needs finished 100-step episodes of every
-# env), the DWC snapshot refreshed every 100 gradient steps (a per-call refresh would make DWC a no-op with one
-# gradient step per call). Everything else as td3hd-paper.yaml:
+# TD3-HD on 64 parallel episodes of the batched simulator (the training-at-scale path; configs/td3hd-paper.yaml is the
+# paper-faithful single-env setting). Changes from td3hd-paper.yaml: n_envs 64, the paper's batch of 128 with 4
+# gradient steps per batched env step (update-to-data ratio 1/16; a first setting, UTD 1/64 at batch 512, gave 0.14
+# and 1.2 deg post-fault RMS on the paper case after 500,000 steps for TD3-HD seeds 1 and 0: training here is update-
+# bound, so more, cheaper updates), learning_starts 7040 (HER needs finished 100-step episodes of every env), the DWC
+# snapshot refreshed every 100 gradient steps (a per-call refresh would make DWC a no-op with one gradient step per
+# call). Everything else as td3hd-paper.yaml:
 # TD3-HD. Source: the paper's Table 1 (learning rate 3e-4, buffer 1e6, batch 128, target update interval 2,
 # DWC threshold 0.2, 256 hidden units, alpha_IS 1, trajectory size 100, 4 actor sub-networks). Choices the
 # paper leaves open (docs/td3hd.md): one hidden layer of 256 per wheel sub-network, critics 256-256, rounds of
@@ -29,11 +31,11 @@ env:
 hyperparameters:
   learning_rate: 3.0e-4
   buffer_size: 1000000
-  batch_size: 512
+  batch_size: 128
   policy_delay: 2
   learning_starts: 7040
   train_freq: 1
-  gradient_steps: 1
+  gradient_steps: 4
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256], critic: [256, 256]}

@@ -127,13 +127,12 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
     a Ray task of the campaign. If a simulation diverges, each case of a batch is flown alone so the others keep
     their results; a diverged case alone is a failed run with its message. ``wall_s`` is the batch's wall time
     shared out over its cases."""
-    import torch
-
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
     from attitude_rl.experiments.simulate import run_closed_loop_batch
+    from attitude_rl.experiments.workers import use_one_core
 
-    torch.set_num_threads(1)
+    use_one_core()
     t0 = time.perf_counter()
     scs = [case_scenario(c) for c in cases]
     rows = [_row(c, sc, controller) for c, sc in zip(cases, scs, strict=True)]

@@ -62,9 +62,9 @@ def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, MetricSt
     returned (the ensemble's are summarised here); with ``figures_dir``, its two figures are drawn here too
     (in the worker process, beside the other controllers')."""
     name, scs, figures_dir = args
-    import torch
+    from attitude_rl.experiments.workers import use_one_core
 
-    torch.set_num_threads(1)
+    use_one_core()
     trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
     stats = ensemble_stats([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) if len(scs) > 1 \
         else {}

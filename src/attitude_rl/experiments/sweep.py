@@ -13,7 +13,6 @@ table with each finished run's final evaluation. At the end every algorithm's ru
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -108,13 +107,11 @@ def _progress_callback(run: SweepRun):
 
 def train_run(run: SweepRun) -> dict:
     """One run, in a Ray task (or in-process): trains or resumes to ``run.steps``; returns its manifest."""
-    os.environ["OMP_NUM_THREADS"] = "1"
-    import torch
-
     from attitude_rl.config.train import load_train_config
     from attitude_rl.experiments.train import TrainingInterrupted, run_training
+    from attitude_rl.experiments.workers import use_one_core
 
-    torch.set_num_threads(1)
+    use_one_core()  # torch and numba: one thread each (one core per task)
     cfg = load_train_config(run.config)
     try:
         return run_training(cfg, Path(run.out), seed=run.seed, steps=run.steps, resume=status(run) == "resume",

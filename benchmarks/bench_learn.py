@@ -27,7 +27,6 @@ from _timing import cpu_name  # noqa: E402
 
 
 def run_one(job) -> dict:
-    import torch
     from stable_baselines3.common.callbacks import BaseCallback
 
     from attitude_rl.agents.factory import make_env, make_model
@@ -35,8 +34,10 @@ def run_one(job) -> dict:
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.validation import validate, validation_scenarios
 
+    from attitude_rl.experiments.workers import use_one_core
+
     config, seed, max_minutes, every_s, bar = job
-    torch.set_num_threads(1)
+    use_one_core()  # torch and numba (the batched plant's threads): one core per run
     cfg = load_train_config(config)
     scs = validation_scenarios(paper_scenario())
     model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=cfg.training.steps)

@@ -33,7 +33,6 @@ def run_one(job) -> dict:
     from attitude_rl.config.train import load_train_config
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.validation import validate, validation_scenarios
-
     from attitude_rl.experiments.workers import use_one_core
 
     config, seed, max_minutes, every_s, bar = job

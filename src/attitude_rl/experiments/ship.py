@@ -34,8 +34,19 @@ def evaluate_run(run: Path, sc) -> dict:
     actor, manifest = load_actor(run)
     tr = run_closed_loop(sc, PolicyController(actor, manifest, sc, name=manifest["algo"]))
     s = summarize_run(tr, sc)
-    return {"run": str(run), "seed": manifest["seed"], "command": manifest["command"], "steps": manifest["steps"],
+    return {"run": str(run), "seed": manifest["seed"], "command": retrain_command(manifest, run),
+            "steps": manifest["steps"],
             "wall_time_s": manifest["wall_time_s"], "metrics": {k: json_safe(v) for k, v in s.as_dict().items()}}
+
+
+def retrain_command(manifest: dict, run: Path) -> str:
+    """The ``attitude-rl train`` command that retrains run ``run`` (from its manifest's algorithm, seed, steps,
+    config file and ablations; a shipped config named as ``configs/...``, not by a machine's path)."""
+    from attitude_rl.agents.factory import Ablations
+    from attitude_rl.experiments.train import train_command
+
+    return train_command(manifest["algo"], manifest["seed"], manifest["steps"], Path(run),
+                         manifest.get("config_file"), Ablations(**manifest.get("ablations", {})))
 
 
 def _key(m: dict) -> float:
@@ -52,6 +63,7 @@ def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
     best_i = int(np.argmin([_key(e) for e in evals]))
     best = Path(runs[best_i])
     manifest = json.loads((best / "policy.json").read_text())
+    manifest["command"] = evals[best_i]["command"]
     manifest.update({"name": algo, "selection": SELECTION, "paper_metrics": evals[best_i]["metrics"],
                      "seeds": evals, "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)

@@ -73,9 +73,17 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
 def train_command(algo: str, seed: int, steps: int, out: Path, config_file: str | None,
                   ablations: Ablations) -> str:
     """The ``attitude-rl train`` command that makes this run (also when a sweep ran it), resumed or not."""
+    from attitude_rl.resources import CONFIG_DIR
+
     parts = ["attitude-rl", "train", "--algo", algo, "--seed", str(seed), "--steps", str(steps)]
-    if config_file is not None:
-        parts += ["--config", str(config_file)]
+    if config_file is not None and Path(config_file).resolve() != (CONFIG_DIR / f"{algo}.yaml").resolve():
+        cfg_path = Path(config_file).resolve()
+        # a shipped config as configs/..., as the README's commands name it; otherwise relative to here if inside
+        for base in (CONFIG_DIR.parent.resolve(), Path.cwd().resolve()):
+            if cfg_path.is_relative_to(base):
+                cfg_path = cfg_path.relative_to(base)
+                break
+        parts += ["--config", str(cfg_path)]
     parts += ["--out", str(out)]
     flags = {"no_her": "--no-her", "no_dwc": "--no-dwc", "shared_actor": "--shared-actor",
              "no_redistribution": "--no-redistribution"}

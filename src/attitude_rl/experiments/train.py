@@ -70,20 +70,25 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
                              callback)
 
 
+def _shipped_config_name(path: Path) -> str:
+    """``configs/...`` for a config of the package (wherever it is installed or checked out), else the path as
+    given (relative to here when inside)."""
+    parts = path.resolve().parts
+    for i in range(len(parts) - 2):
+        if parts[i:i + 3] == ("attitude_rl", "data", "configs"):
+            return str(Path("configs", *parts[i + 3:]))
+    p = path.resolve()
+    return str(p.relative_to(Path.cwd().resolve())) if p.is_relative_to(Path.cwd().resolve()) else str(path)
+
+
 def train_command(algo: str, seed: int, steps: int, out: Path, config_file: str | None,
                   ablations: Ablations) -> str:
     """The ``attitude-rl train`` command that makes this run (also when a sweep ran it), resumed or not."""
-    from attitude_rl.resources import CONFIG_DIR
-
     parts = ["attitude-rl", "train", "--algo", algo, "--seed", str(seed), "--steps", str(steps)]
-    if config_file is not None and Path(config_file).resolve() != (CONFIG_DIR / f"{algo}.yaml").resolve():
-        cfg_path = Path(config_file).resolve()
-        # a shipped config as configs/..., as the README's commands name it; otherwise relative to here if inside
-        for base in (CONFIG_DIR.parent.resolve(), Path.cwd().resolve()):
-            if cfg_path.is_relative_to(base):
-                cfg_path = cfg_path.relative_to(base)
-                break
-        parts += ["--config", str(cfg_path)]
+    if config_file is not None:
+        cfg = _shipped_config_name(Path(config_file))
+        if cfg != f"configs/{algo}.yaml":  # the default
+            parts += ["--config", cfg]
     parts += ["--out", str(out)]
     flags = {"no_her": "--no-her", "no_dwc": "--no-dwc", "shared_actor": "--shared-actor",
              "no_redistribution": "--no-redistribution"}

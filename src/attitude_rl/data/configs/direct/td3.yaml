@@ -2,11 +2,10 @@
 # the learner is the batched one (configs/td3.yaml). Changes from configs/td3.yaml, each a choice the paper leaves
 # open, documented in docs/policies.md ("Direct torque"): 200-step episodes (a 37 deg slew takes ~70 s under the PD,
 # and a 100-step episode started far away ends before the policy sees what settling is worth), learning_starts 13,440
-# (as TD3-HD), the paper's batch of 128 with 4 gradient steps per batched step (update-to-data 1/16: training here is
-# update-bound, so more, cheaper updates per wall second). Everything else as configs/td3.yaml, including the cubic
-# action map (torque resolution near zero against exploration noise of 0.1), the fine_pointing reward (a gradient at
-# every error, where the paper's r1 has none below 0.25 deg), the log-uniform initial errors in [0.01, 60] deg (small
-# and large errors in every batch: the curriculum is the distribution) and rwNullSpace damping.
+# (as TD3-HD). Everything else as configs/td3.yaml, including the cubic action map (torque resolution near zero
+# against exploration noise of 0.1), the fine_pointing reward (a gradient at every error, where the paper's r1 has
+# none below 0.25 deg), the log-uniform initial errors in [0.01, 60] deg (small and large errors in every batch: the
+# curriculum is the distribution) and rwNullSpace damping.
 algo: td3
 source: the paper's direct-torque MDP; paper Table 1 + SB3 TD3 defaults
 scenario: scenarios/paper.yaml

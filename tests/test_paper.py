@@ -37,7 +37,9 @@ def test_shipped_policy_and_manifest(algo):
     committed = load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
     assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
     assert cfg == committed
-    assert man["num_timesteps"] == man["steps"] == man["config"]["training"]["steps"]
+    # a batched run (n_envs episodes per step) stops at the last whole batched step within its step count
+    steps, n_envs = man["config"]["training"]["steps"], man["config"].get("n_envs", 1)
+    assert man["steps"] == steps and man["num_timesteps"] == steps - steps % n_envs
     assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
     seeds = man["seeds"]
     assert len({s["seed"] for s in seeds}) >= 3 and man["seed"] in {s["seed"] for s in seeds}
@@ -63,7 +65,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     res = CliRunner().invoke(app, ["paper", "--quick", "--ensemble", "3", "--out", str(out)], env={"COLUMNS": "40"})
     assert res.exit_code == 0, res.output
     assert "ensemble of 3 variations" in res.output
-    names = ["pd", "pd-fdir", *LEARNED]
+    names = ["pd", "pd-fdir", "pid-fdir", *LEARNED]
     for n in names:
         assert n in res.output
         for fig in ("error_metrics", "torque_history"):
@@ -78,7 +80,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
         assert math.isfinite(float(r["rms_post_deg"]))
         assert (r["n_seeds"] == "") == (r["controller"] in ("pd", "pd-fdir", "pid-fdir"))
     doc = json.loads((out / "metrics.json").read_text())
-    assert doc["quick"] is True and len(doc["controllers"]) == 6
+    assert doc["quick"] is True and len(doc["controllers"]) == 7
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 2 * len(names) + 1
     assert "Ensemble: 3 variations of the paper case" in html

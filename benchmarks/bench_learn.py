@@ -19,11 +19,13 @@ import argparse
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _timing import cpu_name  # noqa: E402
+
+from attitude_rl.files import write_atomic  # noqa: E402
 
 
 def run_one(job) -> dict:
@@ -93,8 +95,20 @@ def main() -> None:
     jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar) for s in seeds for c in configs]
     print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
+    out = Path(args.out) if args.out else None
+    results: list[dict] = []
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        results = list(pool.map(run_one, jobs))
+        futures = [pool.submit(run_one, j) for j in jobs]
+        for fut in as_completed(futures):  # each finished run printed and saved at once (a long run can be cut)
+            r = fut.result()
+            results.append(r)
+            print(f"finished: {Path(r['config']).name} seed {r['seed']}: {r['env_steps_per_s']:,.0f} env-steps/s, "
+                  f"to the bar {r['reached_bar_s']} s", flush=True)
+            if out is not None:
+                out.mkdir(parents=True, exist_ok=True)
+                write_atomic(out / "results.json", json.dumps(
+                    {"cpu": cpu_name(), "args": vars(args), "runs": results}, indent=1, default=str).encode())
+    results.sort(key=lambda r: (r["seed"], configs.index(r["config"])))
     print(f"\n{'config':28s} {'seed':>4s} {'env-steps/s':>12s} {'steps':>10s} {'to bar (min)':>13s} "
           f"{'best paper / val mean (deg)':>28s} {'validation (s)':>15s}")
     for r in results:
@@ -110,11 +124,7 @@ def main() -> None:
         rate = sorted(r["env_steps_per_s"] for r in rs)[len(rs) // 2]
         reached = sum(r["reached_bar_s"] is not None for r in rs)
         print(f"{Path(c).name}: median {rate:,.0f} env-steps/s; reached the bar in {reached}/{len(rs)} runs")
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "results.json").write_text(json.dumps({"cpu": cpu_name(), "args": vars(args), "runs": results},
-                                                     indent=1, default=str))
+    if out is not None:
         print(f"written: {out / 'results.json'}")
 
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.experiments.campaign import CampaignSpec, case_scenario, draw_case
+from attitude_rl.experiments.campaign import CampaignSpec, case_scenario, draw_case, succeeded
 from attitude_rl.experiments.evaluate import summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 
@@ -52,7 +52,7 @@ def main() -> None:
             scs = [case_scenario(c) for c in group]
             for sc, tr in zip(scs, run_closed_loop_batch(scs, ref), strict=True):
                 s = summarize_run(tr, sc)
-                ok.append(bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= 300.0))
+                ok.append(succeeded(s, spec.success_window_s))
         print(f"reference {ref}: success {np.mean(ok):.3f}", flush=True)
     for K, P in GAINS:
         for Ki in KI:
@@ -68,7 +68,7 @@ def main() -> None:
                 trs = run_closed_loop_batch(scs, "pid-fdir")
                 for c, sc, tr in zip(group, scs, trs, strict=True):
                     s = summarize_run(tr, sc)
-                    success = bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= 300.0)
+                    success = succeeded(s, spec.success_window_s)
                     ok.append(success)
                     rms.append(s.rms_post_deg)
                     rows.append({"K_nm": K, "P_nms": P, "Ki": Ki, "case": c.case, "seed": c.seed,

@@ -25,7 +25,8 @@ NonNegFloat = Annotated[float, Field(ge=0.0)]
 MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
 FaultKind = Literal["unresponsive", "degraded", "stuck_torque", "friction"]
 FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)  # the one list of fault kinds
-CONTROLLER_KINDS = ("pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle")
+ControllerKind = Literal["pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle"]
+CONTROLLER_KINDS: tuple[str, ...] = typing.get_args(ControllerKind)  # the one list of classical controllers
 PYRAMID_AXES = np.array([[1, 1, 1], [-1, 1, 1], [-1, -1, 1], [1, -1, 1]], dtype=float) / math.sqrt(3.0)
 
 
@@ -309,7 +310,7 @@ class ControllerConfig(StrictModel):
     """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant (``pid``: the settings
     of the ``pid-*`` kinds)."""
 
-    kind: Literal["pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle"] = "pd"
+    kind: ControllerKind = "pd"
     K_nm: PositiveFloat = 0.01
     P_nms: PositiveFloat = 0.045
     Ki: PositiveFloat | None = None

@@ -70,6 +70,12 @@ def active_wheels(failed: np.ndarray, backup: list[int]) -> np.ndarray:
     return active & ~f
 
 
+def fault_active(start_s: float, end_s: float | None, t_s: float) -> bool:
+    """Whether a fault on ``[start_s, end_s)`` (``end_s`` None: permanent) is active at ``t_s`` (to 1e-9 s): what
+    the oracles are told."""
+    return start_s <= t_s + 1e-9 and (end_s is None or t_s < end_s - 1e-9)
+
+
 def as_scenarios(sc: Scenario | Sequence[Scenario]) -> list[Scenario]:
     """One scenario, or a batch that shares the plant, timing and controller settings (spacecraft differ in
     initial state, target schedule, faults and sensor seeds only)."""
@@ -146,8 +152,7 @@ class PDController:
         elif self.mode == "oracle":
             for k, faults in enumerate(self._oracle_faults):
                 for wheel, start, end in faults:
-                    active = start <= obs.t_s + 1e-9 and (end is None or obs.t_s < end - 1e-9)
-                    if active and (self.available[k, wheel] or wheel in self.spares[k]):
+                    if fault_active(start, end, obs.t_s) and (self.available[k, wheel] or wheel in self.spares[k]):
                         self._declare_failed(k, wheel, obs.t_s)
         sigma = np.atleast_2d(obs.sigma_BN)
         omega = np.atleast_2d(obs.omega_BN_B)
@@ -177,7 +182,7 @@ class PIDController(PDController):
         self.accommodation = FaultAccommodation(self.n, len(self.gs_B), round(pid.estimation_window_s / T),
                                                 min(1.0, T / pid.bias_time_s))
         self.fdir.persistence_s = pid.persistence_s
-        self._oracle_truth = [[f for f in s.faults] if mode == "oracle" else [] for s in scs]
+        self._oracle_truth = [list(s.faults) if mode == "oracle" else [] for s in scs]
         self._allocators: dict[bytes, Allocator] = {}
         self.reset()
 
@@ -199,8 +204,7 @@ class PIDController(PDController):
         from telemetry as in ``pid-fdir``."""
         for k, faults in enumerate(self._oracle_truth):
             for i, f in enumerate(faults):
-                active = f.start_s <= t_s + 1e-9 and (f.end_s is None or t_s < f.end_s - 1e-9)
-                if not active or i in self._oracle_done[k]:
+                if not fault_active(f.start_s, f.end_s, t_s) or i in self._oracle_done[k]:
                     continue
                 # a wheel with extra Coulomb friction (>= 5 % of its torque limit in the campaign) cannot deliver the
                 # micro-N m torques of fine pointing near zero speed (stick-slip): retired like the FDIR does

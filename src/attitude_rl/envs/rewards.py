@@ -41,13 +41,14 @@ def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty
             out[i, 0] = -np.log10(1.0 + e[i] / 0.01) / 4.0
             out[i, 1] = -0.1 * rate[i] / rate_limit
             a2 = 0.0
-            d2 = 0.0
             for j in range(action.shape[1]):
                 a2 += float(action[i, j]) * float(action[i, j])
-                d = float(action[i, j]) - float(prev_action[i, j])
-                d2 += d * d
             out[i, 2] = -effort_weight * (a2 / action.shape[1])
             if rate_weight > 0.0:
+                d2 = 0.0
+                for j in range(action.shape[1]):
+                    d = float(action[i, j]) - float(prev_action[i, j])
+                    d2 += d * d
                 out[i, 2] -= rate_weight * (d2 / action.shape[1])
 
 
@@ -56,7 +57,7 @@ def kernel_args(cfg: RewardConfig) -> tuple:
             cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight)
 
 
-def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig, prev_action=None):
+def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
     """``(reward, terms)`` for arrays of transitions (any leading shape); ``reward`` is the sum of the terms in
     order, exactly."""
     e = np.asarray(e_deg, float)
@@ -64,9 +65,8 @@ def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig, pre
     flat = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape).reshape(-1))  # noqa: E731
     n = int(np.prod(shape))
     a = np.zeros((n, 1)) if action is None else np.asarray(action, float).reshape(n, -1)
-    prev = np.zeros_like(a) if prev_action is None else np.asarray(prev_action, float).reshape(a.shape)
     out = np.empty((n, 3))
-    kind, *rest = kernel_args(cfg)
-    terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, prev, kind, *rest, out)
+    kind, *rest = kernel_args(cfg)  # no previous action here: the action-only terms come from the step's info
+    terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, np.zeros_like(a), kind, *rest, out)
     reward = (out[:, 0] + out[:, 1] + out[:, 2]).reshape(shape)
     return reward, {k: out[:, m].reshape(shape) for m, k in enumerate(reward_terms(cfg.kind))}

@@ -114,12 +114,17 @@ def _row(case: Case, sc: Scenario, controller: str) -> dict:
             "duration_s": case.duration_s}
 
 
+def succeeded(s, success_window_s: float) -> bool:
+    """The campaign's success: below 0.25 deg within ``success_window_s`` after the fault, held to the end."""
+    return bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s)
+
+
 def _metrics(s, success_window_s: float) -> dict:
     return dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
                 settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms,
                 torque_tv_nm_per_s=s.torque_tv_nm_per_s,
                 peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
-                success=bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s), error="")
+                success=succeeded(s, success_window_s), error="")
 
 
 def run_cases(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:

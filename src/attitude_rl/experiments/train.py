@@ -73,12 +73,11 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
 def _shipped_config_name(path: Path) -> str:
     """``configs/...`` for a config of the package (wherever it is installed or checked out), else the path as
     given (relative to here when inside)."""
-    parts = path.resolve().parts
-    for i in range(len(parts) - 2):
-        if parts[i:i + 3] == ("attitude_rl", "data", "configs"):
-            return str(Path("configs", *parts[i + 3:]))
-    p = path.resolve()
-    return str(p.relative_to(Path.cwd().resolve())) if p.is_relative_to(Path.cwd().resolve()) else str(path)
+    p, here = path.resolve(), Path.cwd().resolve()
+    for i in range(len(p.parts) - 2):
+        if p.parts[i:i + 3] == ("attitude_rl", "data", "configs"):
+            return str(Path("configs", *p.parts[i + 3:]))
+    return str(p.relative_to(here)) if p.is_relative_to(here) else str(path)
 
 
 def train_command(algo: str, seed: int, steps: int, out: Path, config_file: str | None,

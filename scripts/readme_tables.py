@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 NAMES = {"pd": "pd (paper's, fault-unaware)", "pd-fdir": "pd-fdir", "pid-fdir": "pid-fdir", "ppo": "PPO",
-         "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD"}
+         "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD", "td3hd-flight": "TD3-HD flight (residual over pid-fdir)"}
 ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms", "torque_tv_nm_per_s")
 SINGLE = ENSEMBLE
 

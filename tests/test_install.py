@@ -8,7 +8,7 @@ from pathlib import Path
 
 from conftest import ROOT
 
-from attitude_rl.experiments.evaluate import LEARNED
+from attitude_rl.experiments.evaluate import FLIGHT, LEARNED
 from attitude_rl.resources import CONFIG_DIR, PAPER_SCENARIO, POLICY_DIR, SCENARIO_DIR
 
 CLI = [str(Path(sys.executable).with_name("attitude-rl"))]
@@ -23,6 +23,8 @@ def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
     want = {f"attitude_rl/data/scenarios/{p.name}" for p in SCENARIO_DIR.glob("*.yaml")}
     want |= {f"attitude_rl/data/configs/{a}.yaml" for a in LEARNED}
     want |= {f"attitude_rl/data/policies/{a}.{ext}" for a in LEARNED for ext in ("npz", "json")}
+    want |= {f"attitude_rl/data/configs/{f}.yaml" for f in FLIGHT.values()}
+    want |= {f"attitude_rl/data/policies/{f}.{ext}" for f in FLIGHT.values() for ext in ("npz", "json")}
     assert len(want) > 20 and want <= names, sorted(want - names)
     assert not any(n.endswith(".zip") for n in names)  # the SB3 zips (pickles) stay in the repository
     # installed from the wheel (not the checkout) into another folder, the package finds its data and flies

@@ -14,19 +14,20 @@ from attitude_rl.agents.inference import file_sha256
 from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import load_train_config
-from attitude_rl.experiments.evaluate import LEARNED, evaluate, policy_file, summarize_run
+from attitude_rl.experiments.evaluate import FLIGHT, LEARNED, SHIPPED, evaluate, policy_file, summarize_run
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
 SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]
                + [f"{p}_{i}" for p in ("u_cmd", "u_app", "Omega") for i in range(4)])
 
 
-@pytest.mark.parametrize("algo", LEARNED)
-def test_shipped_policy_and_manifest(algo):
-    path = policy_file(algo)
+@pytest.mark.parametrize("name", SHIPPED)
+def test_shipped_policy_and_manifest(name):
+    path = policy_file(name)
     assert path.exists() and path.suffix == ".npz", f"{path} is not shipped"
     assert path.stat().st_size < 5_000_000
     man = json.loads(path.with_suffix(".json").read_text())
+    algo = man["algo"]
     assert man["policy_file"]["sha256"] == file_sha256(path)
     assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
     # the listed command used the committed config, unchanged since (the scenario path was resolved on the
@@ -34,7 +35,7 @@ def test_shipped_policy_and_manifest(algo):
     from attitude_rl.config.train import TrainConfig
 
     cfg = TrainConfig.model_validate(man["config"]).model_dump()  # keys added since take their defaults
-    committed = load_train_config(ROOT / "configs" / f"{algo}.yaml").model_dump()
+    committed = load_train_config(ROOT / "configs" / f"{FLIGHT.get(name, name)}.yaml").model_dump()
     assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
     assert cfg == committed
     # a batched run (n_envs episodes per step) stops at the last whole batched step within its step count
@@ -51,11 +52,12 @@ def test_shipped_policy_and_manifest(algo):
     assert shipped["metrics"] == man["paper_metrics"]
 
 
-def test_shipped_td3hd_reproduces_its_manifest_metrics():
+@pytest.mark.parametrize("name", ["td3hd", "td3hd-flight"])
+def test_shipped_td3hd_reproduces_its_manifest_metrics(name):
     """Flying the shipped file on the paper scenario gives exactly the metrics its manifest lists."""
-    man = json.loads(policy_file("td3hd").with_suffix(".json").read_text())
+    man = json.loads(policy_file(name).with_suffix(".json").read_text())
     sc = load_scenario(PAPER)
-    got = summarize_run(evaluate("td3hd", sc), sc).as_dict()
+    got = summarize_run(evaluate(name, sc), sc).as_dict()
     for k in ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms"):
         assert got[k] == man["paper_metrics"][k], k  # exactly: the deterministic path, on any x86-64 CPU
 
@@ -65,7 +67,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     res = CliRunner().invoke(app, ["paper", "--quick", "--ensemble", "3", "--out", str(out)], env={"COLUMNS": "40"})
     assert res.exit_code == 0, res.output
     assert "ensemble of 3 variations" in res.output
-    names = ["pd", "pd-fdir", "pid-fdir", *LEARNED]
+    names = ["pd", "pd-fdir", "pid-fdir", *SHIPPED]
     for n in names:
         assert n in res.output
         for fig in ("error_metrics", "torque_history"):

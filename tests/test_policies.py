@@ -14,11 +14,11 @@ from attitude_rl.agents.factory import Ablations, make_env, make_model
 from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import TrainConfig
+from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.null_space import NullSpaceDamping, null_space_projector
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.episodes import sample_episode
-from attitude_rl.envs.redistribution import ActionLayer
 from attitude_rl.experiments.simulate import run_closed_loop
 
 PAPER = ROOT / "scenarios" / "paper.yaml"

@@ -313,14 +313,14 @@ def campaign(
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
     from attitude_rl.analysis.campaign_summary import plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
-    from attitude_rl.experiments.evaluate import LEARNED, controller_names, policy_file
+    from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
 
     ctrls = _split(controllers)
     files = [str(p) for p in _split([str(s) for s in scenarios])]
     for c in ctrls:
         if c not in controller_names() and not c.endswith(".npz"):
             _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
-        if (c in LEARNED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
+        if (c in SHIPPED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
             _fail(f"--controllers: no policy file for {c!r}")
     scs = [_load(f) for f in files]
     if duration_s is not None:

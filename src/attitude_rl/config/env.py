@@ -58,6 +58,19 @@ class EpisodeConfig(StrictModel):
     fault_time_fraction: Annotated[list[Annotated[float, Field(ge=0, le=1)]], Field(min_length=2, max_length=2)] = [
         0.0, 1.0]
     random_orbit_phase: bool = True
+    # sensor noise (domain randomisation; 0: ideal sensors, the default): each episode draws its own star-tracker
+    # noise U(0, max) arcsec (1 sigma per axis), gyro white noise U(0, max) rad/s and a constant gyro bias U(-max,
+    # max) rad/s per axis; the policy, its base controller and the FDIR see the measurement, the reward the truth
+    max_star_tracker_noise_arcsec: Annotated[float, Field(ge=0)] = 0.0
+    max_gyro_noise_rad_s: Annotated[float, Field(ge=0)] = 0.0
+    max_gyro_bias_rad_s: Annotated[float, Field(ge=0)] = 0.0
+    # the truth's physical parameters (domain randomisation; the flight software keeps the data sheet): principal
+    # moments of inertia x U(1 - v, 1 + v), principal axes turned by a random rotation of U(0, max) deg (products
+    # of inertia), each wheel's torque limit x U(1 - v, 1 + v), the constant disturbance torque x U(lo, hi)
+    inertia_variation: Annotated[float, Field(ge=0, le=0.5)] = 0.0
+    inertia_axis_deg: Annotated[float, Field(ge=0, le=45)] = 0.0
+    torque_limit_variation: Annotated[float, Field(ge=0, le=0.5)] = 0.0
+    disturbance_scale: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2, max_length=2)] = [1.0, 1.0]
 
 
 class TerminationConfig(StrictModel):
@@ -81,11 +94,32 @@ class EnvConfig(StrictModel):
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
     # mapped action (residual RL, docs/envs.md)
     action_mode: Literal["direct", "residual"] = "direct"
+    # the controller under the residual (control/action_layer.py): ``pd``, the fault-unaware PD (the scenario's K, P;
+    # the residual in fractions of the torque limit, added before eq. 7), or ``pid-fdir`` (flight mode: the
+    # strongest classical controller, the scenario's ``controller.pid``; the residual on the wheels it uses)
+    residual_base: Literal["pd", "pid-fdir"] = "pd"
     residual_scale: Annotated[float, Field(gt=0, le=2)] = 0.25
+    # pid-fdir base only: the residual's authority scheduled on the measured pointing error, 0 below the first angle
+    # (deg; pid-fdir alone, to the last bit), full above the second, linear between (null: always full)
+    residual_gate_deg: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2, max_length=2)] | None = None
 
     @model_validator(mode="after")
     def _fault_window(self):
         lo, hi = self.episode.fault_time_fraction
         if lo > hi:
             raise ValueError("episode.fault_time_fraction must be [earliest, latest] with earliest <= latest")
+        lo, hi = self.episode.disturbance_scale
+        if lo > hi:
+            raise ValueError("episode.disturbance_scale must be [lowest, highest] with lowest <= highest")
+        if self.residual_gate_deg is not None:
+            if self.residual_base != "pid-fdir":
+                raise ValueError("residual_gate_deg needs residual_base: pid-fdir")
+            if not self.residual_gate_deg[0] < self.residual_gate_deg[1]:
+                raise ValueError("residual_gate_deg must be [zero below, full above] with zero below < full above")
+        if self.residual_base == "pid-fdir":
+            if self.action_mode != "residual":
+                raise ValueError("residual_base pid-fdir needs action_mode: residual")
+            if self.redistribution:
+                raise ValueError("residual_base pid-fdir allocates over the wheels its own FDIR keeps: set "
+                                 "redistribution: false (eq. 7 is for policies without a fault-aware base)")
         return self

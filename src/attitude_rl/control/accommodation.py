@@ -64,6 +64,15 @@ class FaultAccommodation:
         self._count = 0
         self._first = np.zeros((self.n, self.n_wheels), np.int64)  # sample index of the first suspect sample
 
+    def reset_rows(self, index) -> None:
+        """Forget the spacecraft in ``index`` (new episodes)."""
+        self.gain[index] = 1.0
+        self.bias_nm[index] = 0.0
+        self.faulty[index] = False
+        self._exp[index] = 0.0
+        self._del[index] = 0.0
+        self._first[index] = self._count
+
     def record(self, expected: np.ndarray, delivered: np.ndarray, blocked: np.ndarray) -> None:
         """One control period's samples (n, n_wheels); the bias of each faulty wheel follows them, except while
         ``blocked`` (the wheel at its speed limit: its torque is then stopped by the limit, not by the fault)."""

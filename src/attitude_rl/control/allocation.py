@@ -39,6 +39,15 @@ class Allocator:
             self._cache[key] = (GT, Minv)
         return self._cache[key]
 
+    def minimum_norm_matrix(self, available: np.ndarray) -> np.ndarray:
+        """``-G_a^T (G_a G_a^T)^-1`` as one (n_wheels, 3) matrix (zero rows for the unavailable wheels): ``u =
+        M Lr`` before saturation, the product formed once (a different rounding from :meth:`__call__`'s)."""
+        a = np.asarray(available, bool)
+        G = self.gs_B[a].T
+        M = np.zeros((len(self.gs_B), 3))
+        M[a] = -matmul(G.T, inv3(matmul(G, G.T)))
+        return M
+
     def __call__(self, Lr_B: np.ndarray, available: np.ndarray) -> np.ndarray:
         """Torques (n, n_wheels) for ``Lr_B`` (n, 3) and ``available`` (n, n_wheels)."""
         mats = [self.matrices(a) for a in np.asarray(available, bool)]

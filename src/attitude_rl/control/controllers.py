@@ -125,6 +125,16 @@ class PDController:
         self.law.reset(self.n)
         self.fdir.reset()
 
+    def reset_rows(self, index) -> None:
+        """Start over for the spacecraft in ``index`` only (new training episodes; the caller restarts the
+        FDIR rows with their first measurement, :meth:`WheelFaultDetector.restart`)."""
+        for k in np.atleast_1d(np.arange(self.n)[index]):
+            self.available[k] = True
+            self.available[k, self.backup_initial] = False
+            self.spares[k] = list(self.backup_initial)
+            self.detections[k] = []
+        self.law.int_sigma[index] = 0.0
+
     def _declare_failed(self, k: int, wheel: int, t_s: float) -> None:
         available, spares = self.available[k], self.spares[k]
         if not available[wheel] and wheel not in spares:
@@ -221,8 +231,13 @@ class PIDController(PDController):
             self._allocators[key] = Allocator(self.gs_B * gains[:, None], self.max_torque_nm)
         return self._allocators[key]
 
-    def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
-        one = np.ndim(obs.omega_BN_B) == 1
+    def reset_rows(self, index) -> None:
+        super().reset_rows(index)
+        self.accommodation.reset_rows(index)
+
+    def observe(self, obs: Measurement) -> None:
+        """The fault handling of a new measurement: FDIR update, accommodation samples, declarations (``fdir``)
+        or the truth (``oracle``)."""
         Omega = np.atleast_2d(obs.Omega)
         acc = self.accommodation
         blocked = acc.blocked(Omega, self.fdir.max_speed_rads)
@@ -238,14 +253,29 @@ class PIDController(PDController):
                 self._accommodate(k, wheel, gain, bias, obs.t_s)
         else:
             self._oracle(obs.t_s, Omega)
+
+    def command(self, obs: Measurement) -> np.ndarray:
+        """Wheel torques (n, n_wheels) for measurement ``obs`` after :meth:`observe` (a second call at the same
+        time gives the same torques: the integral advances by the time since the last call)."""
+        Omega = np.atleast_2d(obs.Omega)
+        acc = self.accommodation
         sigma = np.atleast_2d(obs.sigma_BN)
         omega = np.atleast_2d(obs.omega_BN_B)
         err = self.guidance.error(obs.t_s, sigma, omega)
         Lr = self.law.torque(obs.t_s, err, omega, Omega, self.available)
         Lr = Lr + acc.feed_forward_B(self.gs_B, acc.blocked(Omega, self.fdir.max_speed_rads))
         u = np.empty((self.n, len(self.gs_B)))
-        for k in range(self.n):
-            u[k] = self._allocator(acc.gain[k])(Lr[k:k + 1], self.available[k:k + 1])[0]
+        groups: dict[bytes, list[int]] = {}
+        for k in range(self.n):  # one allocation per set of wheel gains (row by row: the same numbers)
+            groups.setdefault(acc.gain[k].tobytes(), []).append(k)
+        for rows in groups.values():
+            u[rows] = self._allocator(acc.gain[rows[0]])(Lr[rows], self.available[rows])
+        return u
+
+    def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
+        one = np.ndim(obs.omega_BN_B) == 1
+        self.observe(obs)
+        u = self.command(obs)
         self.fdir.commanded(u)
         return (u[0] if one else u), None
 

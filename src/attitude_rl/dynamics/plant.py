@@ -125,7 +125,8 @@ def pack_faults(faults: list[FaultConfig], n: int, dt_s: float) -> np.ndarray:
 
 
 class SpacecraftPlant:
-    """N spacecraft sharing one set of physical parameters, each with its own state, commands and faults.
+    """N spacecraft, each with its own state, commands and faults, and one set of physical parameters that
+    :meth:`set_params` can vary per spacecraft.
 
     :param params: physical parameters
     :param n: number of spacecraft in the batch
@@ -138,7 +139,8 @@ class SpacecraftPlant:
         self.n = int(n)
         self.dt_s = float(dt_s)
         self.n_sub = int(round(control_period_s / dt_s))
-        self.P = pack_params(params)
+        # one column of parameters per spacecraft (the same for all unless :meth:`set_params` changes some)
+        self.P = np.ascontiguousarray(np.repeat(pack_params(params)[:, None], self.n, axis=1))
         self.X = np.zeros((kn.NX, self.n))
         self._work = kn.workspace(self.n)  # kernel scratch, allocated once
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
@@ -211,6 +213,14 @@ class SpacecraftPlant:
         self.X[kn.WHEEL : kn.WHEEL + nw, index] = np.asarray(Omega, float).T.reshape(nw, -1)
         self.X[kn.R : kn.R + 3, index] = np.asarray(r_N, float).T.reshape(3, -1)
         self.X[kn.V : kn.V + 3, index] = np.asarray(v_N, float).T.reshape(3, -1)
+
+    def set_params(self, params: PlantParams, index=slice(None)) -> None:
+        """Give the spacecraft in ``index`` their own physical parameters (domain randomisation of the truth; the
+        flight software keeps the data sheet). ``self.params`` stays the nominal set; the wheel count and axes
+        must not change."""
+        if params.n_wheels != self.params.n_wheels:
+            raise ValueError(f"{params.n_wheels} wheels given, the plant has {self.params.n_wheels}")
+        self.P[:, index] = pack_params(params)[:, None]
 
     def set_faults(self, faults: list[FaultConfig], index=slice(None)) -> None:
         n = len(range(self.n)[index]) if isinstance(index, slice) else np.size(index)

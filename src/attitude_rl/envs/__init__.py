@@ -5,9 +5,9 @@ Registered ids (on ``import attitude_rl``, :data:`attitude_rl.ENV_IDS`): ``attit
 100-step training trajectories.
 """
 
+from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
 from attitude_rl.envs.attitude_env import AttitudeEnv
 from attitude_rl.envs.goal_env import AttitudeGoalEnv
-from attitude_rl.envs.redistribution import apply_redistribution, redistribution_weights
 from attitude_rl.envs.vec_env import AttitudeVecEnv, make_vec
 
 __all__ = ["AttitudeEnv", "AttitudeGoalEnv", "AttitudeVecEnv", "apply_redistribution", "make_vec",

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from attitude_rl.config.scenario import FaultConfig, Scenario
-from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
+from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle, mrp_to_dcm
 from attitude_rl.dynamics.orbit import elements_to_rv
+from attitude_rl.dynamics.plant import PlantParams
 from attitude_rl.units import RPM
 
 
@@ -25,6 +26,10 @@ class Episode:
     sigma_RN: np.ndarray
     faults: list[FaultConfig]
     steps: int
+    star_tracker_noise_arcsec: float = 0.0  # the episode's sensors (env.episode.max_*; 0: ideal)
+    gyro_noise_rad_s: float = 0.0
+    gyro_bias_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    plant: PlantParams | None = None  # the truth's parameters when randomised (None: the scenario's)
 
 
 def scenario_episode(sc: Scenario) -> Episode:
@@ -33,8 +38,10 @@ def scenario_episode(sc: Scenario) -> Episode:
     w0 = sc.wheels.initial_speed_rpm
     Omega = np.zeros(sc.wheels.n_wheels) if w0 is None else np.asarray(w0, float) * RPM
     steps = int(round(sc.simulation.duration_s / sc.simulation.control_period_s))
+    s = sc.sensors
     return Episode(np.asarray(sc.initial.sigma_BN, float), np.asarray(sc.initial.omega_BN_B_rads, float), Omega,
-                   r, v, np.asarray(sc.target.sigma_RN, float), list(sc.faults), steps)
+                   r, v, np.asarray(sc.target.sigma_RN, float), list(sc.faults), steps,
+                   s.star_tracker_noise_arcsec, s.gyro_noise_rad_s, np.asarray(s.gyro_bias_rad_s, float))
 
 
 def fault_parameters(kind: str, rng: np.random.Generator, max_torque_nm: float) -> dict:
@@ -84,4 +91,43 @@ def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
         orbit = orbit.model_copy(update={"true_anomaly_deg": float(rng.uniform(0.0, 360.0))})
     r, v = elements_to_rv(orbit)
     faults = [_random_fault(sc, rng, ep.steps)] if rng.uniform() < ep.fault_probability else []
-    return Episode(sigma_BN, omega, Omega, r, v, sigma_RN, faults, ep.steps)
+    out = Episode(sigma_BN, omega, Omega, r, v, sigma_RN, faults, ep.steps)
+    if ep.max_star_tracker_noise_arcsec > 0 or ep.max_gyro_noise_rad_s > 0 or ep.max_gyro_bias_rad_s > 0:
+        # drawn only when asked for, so the ideal-sensor episodes keep their random stream
+        out.star_tracker_noise_arcsec = float(rng.uniform(0.0, ep.max_star_tracker_noise_arcsec))
+        out.gyro_noise_rad_s = float(rng.uniform(0.0, ep.max_gyro_noise_rad_s))
+        out.gyro_bias_rad_s = rng.uniform(-1.0, 1.0, 3) * ep.max_gyro_bias_rad_s
+    if randomises_plant(ep):
+        out.plant = random_plant(sc, rng)
+    return out
+
+
+def randomises_plant(ep) -> bool:
+    """Whether the ``env.episode`` settings ``ep`` randomise the truth's physical parameters."""
+    return (ep.inertia_variation > 0 or ep.inertia_axis_deg > 0 or ep.torque_limit_variation > 0
+            or ep.disturbance_scale != [1.0, 1.0])
+
+
+def random_plant(sc: Scenario, rng: np.random.Generator) -> PlantParams:
+    """The scenario's plant with the randomised inertia, torque limits and disturbance of ``env.episode``: the
+    principal moments scaled (redrawn until they satisfy the triangle inequality of a rigid body), the principal
+    axes turned by a random rotation (products of inertia), the torque limits and the disturbance scaled."""
+    ep = sc.env.episode
+    p = PlantParams.from_scenario(sc)
+    moments, axes = np.linalg.eigh(p.inertia_kgm2)
+    for _ in range(100):
+        m = moments * rng.uniform(1.0 - ep.inertia_variation, 1.0 + ep.inertia_variation, 3)
+        if np.all(2.0 * m <= m.sum()):
+            break
+    else:
+        m = moments
+    axis = rng.normal(size=3)
+    angle = np.radians(rng.uniform(0.0, ep.inertia_axis_deg))
+    turn = mrp_to_dcm(mrp_from_axis_angle(axis / np.linalg.norm(axis), angle))
+    R = turn @ axes
+    inertia = R @ np.diag(m) @ R.T
+    lo, hi = ep.disturbance_scale
+    return replace(p, inertia_kgm2=0.5 * (inertia + inertia.T),
+                   max_torque_nm=p.max_torque_nm * rng.uniform(1.0 - ep.torque_limit_variation,
+                                                               1.0 + ep.torque_limit_variation, p.n_wheels),
+                   constant_torque_nm=p.constant_torque_nm * rng.uniform(lo, hi))

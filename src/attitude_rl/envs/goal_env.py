@@ -28,7 +28,8 @@ def goal_spaces(task: AttitudeTask) -> tuple[spaces.Dict, spaces.Box]:
 def goal_observation(task: AttitudeTask, sigma_prev: np.ndarray) -> dict:
     """Rows ``{observation, achieved_goal, desired_goal}`` (n, ...) of every spacecraft of ``task``."""
     n = task.n
-    achieved = np.concatenate([sigma_prev, task._sigma_BN, np.clip(task._omega, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
+    m = task.measurement  # what flight software sees (the policy's goal, as in flight)
+    achieved = np.concatenate([sigma_prev, m.sigma_BN, np.clip(m.omega_BN_B, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
     desired = np.concatenate([task.sigma_RN, task.sigma_RN, np.zeros((n, 3))], axis=1)
     return {"observation": task.observation()[:, 3:], "achieved_goal": achieved.astype(np.float32),
             "desired_goal": desired.astype(np.float32)}
@@ -111,13 +112,13 @@ class AttitudeGoalEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.task.reset(np.array([0]), [self.np_random])
-        self._sigma_prev = self.task._sigma_BN[0].copy()
+        self._sigma_prev = self.task.measurement.sigma_BN[0].copy()
         return self._obs(), {"error_deg": float(self.task.e_prev_deg[0])}
 
     def step(self, action):
         _, step_terms, terminated, truncated, _ = self.task.step(action)
         obs = self._obs()
-        self._sigma_prev = self.task._sigma_BN[0].copy()
+        self._sigma_prev = self.task.measurement.sigma_BN[0].copy()
         effort = step_terms["r_effort"][0] if "r_effort" in step_terms else None
         reward, terms = self.reward.terms(obs["achieved_goal"], obs["desired_goal"], effort)
         info = {k: float(v) for k, v in terms.items()}

@@ -9,19 +9,32 @@ import numpy as np
 from numba import njit
 
 from attitude_rl.config.scenario import Scenario
+from attitude_rl.control.action_layer import ActionLayer, FaultUnawarePd
 from attitude_rl.control.fdir import WheelFaultDetector
-from attitude_rl.dynamics.mrp import mrp_sub_rows
+from attitude_rl.control.sensors import ARCSEC, Measurement
+from attitude_rl.dynamics.mrp import mrp_add, mrp_sub_rows
 from attitude_rl.dynamics.plant import SpacecraftPlant
-from attitude_rl.envs.episodes import Episode, sample_episode
-from attitude_rl.envs.redistribution import ActionLayer
+from attitude_rl.envs.episodes import Episode, randomises_plant, sample_episode
 from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
 from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 from attitude_rl.units import RPM
 
 
-def residual_gains(sc: Scenario) -> tuple[float, float] | None:
-    """``(K, P)`` of the residual-mode base PD (the scenario's controller gains), None in direct mode."""
-    return (sc.controller.K_nm, sc.controller.P_nms) if sc.env.action_mode == "residual" else None
+def residual_base(sc: Scenario) -> str | None:
+    """The controller under the policy's residual (``env.residual_base``), None in direct mode."""
+    return sc.env.residual_base if sc.env.action_mode == "residual" else None
+
+
+def make_base(sc: Scenario, n: int):
+    """The residual base of ``sc``'s env settings for ``n`` spacecraft: None (direct),
+    :class:`~attitude_rl.control.action_layer.FaultUnawarePd` or a ``pid-fdir``
+    :class:`~attitude_rl.control.controllers.PIDController`."""
+    kind = residual_base(sc)
+    if kind == "pid-fdir":
+        from attitude_rl.control.controllers import PIDController
+
+        return PIDController([sc] * n, "fdir")
+    return FaultUnawarePd(sc) if kind == "pd" else None
 
 
 class AttitudeTask:
@@ -44,10 +57,21 @@ class AttitudeTask:
         self.backup = list(w.backup)
         self.plant = SpacecraftPlant.from_scenario(sc, n=n) if backend == "numba" else None
         self._bsk = None
-        self.fdir = WheelFaultDetector.from_scenario(sc, n=n)
+        self.base = make_base(sc, n)
+        self.pid_base = residual_base(sc) == "pid-fdir"
+        # the flight software's one wheel FDIR: the pid-fdir base's own, else the env's
+        self.fdir = self.base.fdir if self.pid_base else WheelFaultDetector.from_scenario(sc, n=n)
         self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.cfg.redistribution,
                                         self.cfg.null_space_gain_nms, self.cfg.action_map,
-                                        residual_pd=residual_gains(sc), residual_scale=self.cfg.residual_scale)
+                                        residual_base=residual_base(sc), residual_scale=self.cfg.residual_scale,
+                                        residual_gate_deg=self.cfg.residual_gate_deg)
+        self._u_base = np.zeros((n, self.n_wheels))
+        # sensors of each episode (star tracker arcsec, gyro noise rad/s, gyro bias rad/s); ideal: no draws at all
+        self._st_arcsec = np.zeros(n)
+        self._gyro_sigma = np.zeros(n)
+        self._gyro_bias = np.zeros((n, 3))
+        self._noise_rng: np.random.Generator | None = None
+        self._randomised = randomises_plant(self.cfg.episode) and self.plant is not None
         self.period_s = sc.simulation.control_period_s
         self.sigma_RN = np.zeros((n, 3))
         self.steps = np.zeros(n, np.int64)
@@ -59,7 +83,9 @@ class AttitudeTask:
         self._sigma_BN = np.zeros((n, 3))
         self._omega = np.zeros((n, 3))
         self._Omega = np.zeros((n, self.n_wheels))
-        self._sigma_BR = np.zeros((n, 3))
+        self._sigma_BR = np.zeros((n, 3))  # of the truth (the reward's)
+        self._meas = Measurement(0.0, self._sigma_BN, self._omega, self._Omega)  # what flight software sees
+        self._meas_sigma_BR = self._sigma_BR
 
     # --- state ---------------------------------------------------------------------------------------
     @property
@@ -77,6 +103,31 @@ class AttitudeTask:
         else:
             s, w, O = self._bsk.state
             self._sigma_BN, self._omega, self._Omega = s[None], w[None], O[None]
+        self._measure()
+
+    def _measure(self) -> None:
+        """The sensors' view of the state just read (the truth itself when every episode's sensors are ideal)."""
+        sigma, omega = self._sigma_BN, self._omega
+        if self._noise_rng is not None and (self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any()):
+            rng = self._noise_rng
+            theta = rng.normal(size=(self.n, 3)) * (self._st_arcsec * ARCSEC)[:, None]
+            omega = omega + self._gyro_bias + rng.normal(size=(self.n, 3)) * self._gyro_sigma[:, None]
+            sigma = np.empty_like(sigma)
+            _star_tracker(self._sigma_BN, theta, sigma)
+        self._meas = Measurement(self.t_s, sigma, omega, self._Omega)
+
+    def _after_measurement(self) -> None:
+        """The measured attitude error, and the pid-fdir base's torques for the next step."""
+        self._meas_sigma_BR = (self._sigma_BR if self._meas.sigma_BN is self._sigma_BN
+                               else mrp_sub_batch(self._meas.sigma_BN, self.sigma_RN))
+        if self.pid_base:
+            self._u_base = self.base.command(self._meas)
+
+    @property
+    def measurement(self) -> Measurement:
+        """What the flight software (policy, base controller, FDIR) sees now: the truth through the episode's
+        sensors."""
+        return self._meas
 
     @property
     def fsw_failed(self) -> np.ndarray:
@@ -88,10 +139,16 @@ class AttitudeTask:
         """Start new episodes for the spacecraft in ``index`` (one generator each)."""
         for k, rng in zip(index, rngs, strict=True):
             self._start(int(k), sample_episode(self.scenario, rng))
+        if self._noise_rng is None and (self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any()):
+            self._noise_rng = np.random.default_rng(rngs[0].integers(2**63))  # seeded by the first env's stream
         self._read_state()
         self._sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
         self.e_prev_deg[index] = error_angle_deg(self._sigma_BR[index])
-        self.fdir.restart(index, self.t_s, self._omega[index], self._Omega[index])
+        m = self._meas
+        self.fdir.restart(index, self.t_s, m.omega_BN_B[index], m.Omega[index])
+        if self.pid_base:
+            self.base.reset_rows(index)
+        self._after_measurement()
 
     def _start(self, k: int, ep: Episode) -> None:
         t0 = self.t_s
@@ -109,6 +166,8 @@ class AttitudeTask:
             t0 = 0.0
         else:
             self.plant.set_state(ep.sigma_BN, ep.omega_BN_B, ep.Omega, ep.r_N, ep.v_N, index=slice(k, k + 1))
+            if self._randomised:
+                self.plant.set_params(ep.plant or self.plant.params, index=slice(k, k + 1))
             shifted = [f.model_copy(update={"start_s": f.start_s + t0,
                                             "end_s": None if f.end_s is None else f.end_s + t0}) for f in ep.faults]
             self.plant.set_faults(shifted, index=slice(k, k + 1))
@@ -117,19 +176,33 @@ class AttitudeTask:
         self.max_steps[k] = ep.steps
         self.t_reset[k] = t0
         self.prev_action[k] = 0.0
+        self._st_arcsec[k], self._gyro_sigma[k] = ep.star_tracker_noise_arcsec, ep.gyro_noise_rad_s
+        self._gyro_bias[k] = ep.gyro_bias_rad_s
 
     # --- stepping ------------------------------------------------------------------------------------
     def step(self, action: np.ndarray):
         """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
+        m = self._meas
+        if self.pid_base:
+            base_u, active = self._u_base, self.base.available
+        elif self.base is not None:
+            base_u, active = self.base.torque(m.t_s, self._meas_sigma_BR, m.omega_BN_B), None
+        else:
+            base_u, active = None, None
+        e_meas = error_angle_deg(self._meas_sigma_BR) if self.cfg.residual_gate_deg is not None else None
         a, u = self.action_layer(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), self.fdir.failed,
-                                 self._Omega, self._sigma_BR, self._omega)
-        self.fdir.commanded(u)
+                                 self._Omega, base_u, active, e_meas)
+        self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)
         if self.plant is not None:
             self.plant.advance(u)
         else:
             self._bsk.step(u[0])
         self._read_state()
-        self.fdir.update(self.t_s, self._omega, self._Omega)
+        m = self._meas
+        if self.pid_base:
+            self.base.observe(m)  # its FDIR update, accommodation and declarations
+        else:
+            self.fdir.update(m.t_s, m.omega_BN_B, m.Omega)
         r = self.cfg.reward
         term = self.cfg.termination
         e = np.empty(self.n)
@@ -139,6 +212,7 @@ class AttitudeTask:
                   *kernel_args(r),
                   term.max_rate_deg_s, term.wheel_speed_fraction * self.max_speed_rads, self._sigma_BR, e, terms,
                   terminated)
+        self._after_measurement()
         reward = terms[:, 0] + terms[:, 1] + terms[:, 2]
         self.e_prev_deg = e
         self.prev_action = a
@@ -149,7 +223,8 @@ class AttitudeTask:
     # --- observation ---------------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.envs.spaces`), float32 (n, dim)."""
-        return build_observation(self.cfg.observation, self._sigma_BR, self._omega, self._Omega,
+        m = self._meas
+        return build_observation(self.cfg.observation, self._meas_sigma_BR, m.omega_BN_B, m.Omega,
                                  self.max_speed_rads, self.fdir.failed, self.prev_action)
 
 
@@ -178,6 +253,17 @@ def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, pr
         out[:, col:col + part.shape[1]] = np.clip(part, -OBS_CLIP, OBS_CLIP)
         col += part.shape[1]
     return out
+
+
+@njit(cache=True)
+def _star_tracker(sigma_BN, theta, out):
+    """Rows ``out[k]``: the true attitude seen through a small rotation of angle vector ``theta[k]`` (rad), as
+    :class:`~attitude_rl.control.sensors.SensorModel`: ``[B'N] = [B'B][BN]``."""
+    for k in range(sigma_BN.shape[0]):
+        t = theta[k]
+        n = np.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+        noise = np.tan(n / 4.0) * t / n if n > 0 else np.zeros(3)
+        out[k] = mrp_add(sigma_BN[k], noise)
 
 
 @njit(cache=True)

@@ -96,7 +96,7 @@ class AttitudeGoalVecEnv(AttitudeVecEnv):
         return goal_observation(self.task, self._sigma_prev)
 
     def _after_reset(self) -> dict:
-        self._sigma_prev = self.task._sigma_BN.copy()
+        self._sigma_prev = self.task.measurement.sigma_BN.copy()
         return self._obs()
 
     def compute_reward(self, achieved_goal, desired_goal, info):
@@ -105,7 +105,7 @@ class AttitudeGoalVecEnv(AttitudeVecEnv):
     def step_wait(self):
         _, step_terms, terminated, truncated, _ = self.task.step(self._actions)
         obs = self._obs()
-        self._sigma_prev = self.task._sigma_BN.copy()
+        self._sigma_prev = self.task.measurement.sigma_BN.copy()
         effort = step_terms.get("r_effort")
         reward, terms = self.reward.terms(obs["achieved_goal"], obs["desired_goal"], effort)
         keys = list(terms)
@@ -120,7 +120,7 @@ class AttitudeGoalVecEnv(AttitudeVecEnv):
                 infos[i]["terminal_observation"] = {k: v[i].copy() for k, v in obs.items()}
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i])
             self.task.reset(done_idx, [self._rngs[i] for i in done_idx])
-            self._sigma_prev[done_idx] = self.task._sigma_BN[done_idx]
+            self._sigma_prev[done_idx] = self.task.measurement.sigma_BN[done_idx]
             fresh = self._obs()
             for k in obs:
                 obs[k][done_idx] = fresh[k][done_idx]

@@ -15,15 +15,18 @@ from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.resources import POLICY_DIR
 from attitude_rl.units import RPM
 
-LEARNED = ALGOS  # a shipped policy per algorithm
+LEARNED = ALGOS  # a shipped policy per algorithm (residual over the fault-unaware PD)
+FLIGHT = {"td3hd-flight": "flight/td3hd"}  # flight mode: residual over pid-fdir (configs/flight/)
+SHIPPED = (*LEARNED, *FLIGHT)
 
 
 def controller_names() -> list[str]:
-    return [*CONTROLLER_MODES, *LEARNED]
+    return [*CONTROLLER_MODES, *SHIPPED]
 
 
 def policy_file(name: str) -> Path:
-    return POLICY_DIR / f"{name}.npz"
+    """The package's policy file of shipped controller ``name``."""
+    return POLICY_DIR / f"{FLIGHT.get(name, name)}.npz"
 
 
 def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
@@ -35,7 +38,7 @@ def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
     key = str(name)
     if key in CONTROLLER_MODES:
         return make_controller(sc, key)
-    if key in LEARNED:
+    if key in SHIPPED:
         return PolicyController.from_file(policy_file(key), sc, name=key)
     p = Path(key)
     if p.suffix in (".zip", ".npz") or p.is_dir():

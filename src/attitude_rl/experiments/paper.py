@@ -22,12 +22,12 @@ from attitude_rl.analysis.metrics import PointingSummary, json_safe
 from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.experiments.ensemble import EnsembleSpec, MetricStats, ensemble_scenarios, ensemble_stats
-from attitude_rl.experiments.evaluate import LEARNED, make_any_controller, policy_file, summarize_run
+from attitude_rl.experiments.evaluate import SHIPPED, make_any_controller, policy_file, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.resources import PAPER_SCENARIO
 
-PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *LEARNED)
+PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *SHIPPED)
 QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 
 
@@ -86,7 +86,7 @@ def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]
     """``(available, missing)``: learned controllers whose policy file is not shipped are missing."""
     ok, missing = [], []
     for n in names:
-        (missing if n in LEARNED and not policy_file(n).exists() else ok).append(n)
+        (missing if n in SHIPPED and not policy_file(n).exists() else ok).append(n)
     return ok, missing
 
 
@@ -104,7 +104,7 @@ def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int =
     out = []
     for name, tr, s, stats, figs in done:
         man = None
-        if name in LEARNED:
+        if name in SHIPPED:
             man = json.loads(policy_file(name).with_suffix(".json").read_text())
         out.append(ControllerResult(name, s, tr, man, figures=figs, ensemble=stats))
     return out

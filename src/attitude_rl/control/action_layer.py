@@ -1,0 +1,120 @@
+"""The flight software between a policy and the wheels: what turns a normalised action into wheel torque
+commands, the same in the training envs (:class:`~attitude_rl.envs.task.AttitudeTask`) and in flight
+(:class:`~attitude_rl.agents.controller.PolicyController`).
+
+Three modes (``env.action_mode`` and ``env.residual_base``):
+
+- ``direct`` (the paper's MDP): the action is the wheel torques.
+- ``residual`` over ``pd``: the fault-unaware PD of the paper's baseline (:class:`FaultUnawarePd`: Basilisk
+  ``mrpFeedback`` without integral + ``rwMotorTorque`` over the nominal wheels) plus ``residual_scale`` x the
+  mapped action, all as fractions of the torque limit.
+- ``residual`` over ``pid-fdir`` (flight mode): the strongest classical controller
+  (:class:`~attitude_rl.control.controllers.PIDController`: gated integral, FDIR, fault accommodation), whose
+  torques are computed by the caller, plus ``residual_scale`` x the mapped action x the limit on the wheels that
+  controller uses, optionally scheduled on the measured pointing error (``residual_gate_deg``: none below the
+  first angle, all above the second). A zero residual is ``pid-fdir`` exactly, to the last bit.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from attitude_rl.control.allocation import Allocator
+from attitude_rl.control.guidance import TrackingError
+from attitude_rl.control.mrp_feedback import MrpFeedback
+from attitude_rl.control.null_space import NullSpaceDamping
+from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
+from attitude_rl.dynamics.linalg import matvec
+
+RESIDUAL_BASES = ("pd", "pid-fdir")
+
+
+class FaultUnawarePd:
+    """The residual base of ``residual_base: pd``: ``Lr`` of :class:`MrpFeedback` with the scenario's ``K``,
+    ``P`` (no integral; an inertial target), allocated by ``rwMotorTorque``'s minimum-norm law over the
+    nominal (non-backup) wheels whatever the FDIR says, saturated."""
+
+    def __init__(self, sc):
+        w, c = sc.wheels, sc.controller
+        self.max_torque_nm = w.per_wheel("max_torque_nm")
+        self.law = MrpFeedback(c.K_nm, c.P_nms, sc.spacecraft.inertia_kgm2, w.gs_B, w.per_wheel("js_kgm2"))
+        self.nominal = np.ones(w.n_wheels, bool)
+        self.nominal[list(w.backup)] = False
+        self.allocation = Allocator(w.gs_B, self.max_torque_nm).minimum_norm_matrix(self.nominal)
+
+    def torque(self, t_s: float, sigma_BR: np.ndarray, omega_BN_B: np.ndarray) -> np.ndarray:
+        """Wheel torques (n, n_wheels), N m, for rows of attitude errors and rates."""
+        sigma_BR, omega = np.atleast_2d(sigma_BR), np.atleast_2d(omega_BN_B)
+        zero = np.zeros(omega.shape)
+        Lr = self.law.torque(t_s, TrackingError(sigma_BR, omega, zero, zero), omega, None, None)
+        return np.clip(matvec(self.allocation, Lr), -self.max_torque_nm, self.max_torque_nm)
+
+
+class ActionLayer:
+    """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: ``a^3``, fine torque
+    resolution near zero) -> the residual over the base (see the module docstring) -> eq. 7 redistribution (if
+    on, from the FDIR flags) -> torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk
+    ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in
+    use -> clipped to the torque limits.
+
+    :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``.
+    :returns of :meth:`__call__`: ``(a, u_nm)``: what the agent is credited with (float32; its effort and
+        action-rate costs, its ``previous_action``): the applied torques as fractions of the limit, or over
+        ``pid-fdir`` its own mapped residual on the wheels in use (the cost of departing from ``pid-fdir``); and
+        the wheel torque commands.
+    """
+
+    def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
+                 action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
+                 residual_gate_deg: tuple[float, float] | None = None):
+        self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self.backup = list(backup)
+        self.redistribution = redistribution
+        if action_map not in ("linear", "cubic"):
+            raise ValueError(f"unknown action_map {action_map!r}; allowed: linear, cubic")
+        if residual_base is not None and residual_base not in RESIDUAL_BASES:
+            raise ValueError(f"unknown residual_base {residual_base!r}; allowed: {', '.join(RESIDUAL_BASES)}")
+        if residual_base == "pid-fdir" and redistribution:
+            raise ValueError("residual_base pid-fdir allocates over the wheels its FDIR keeps: redistribution "
+                             "(eq. 7) must be off")
+        self.cubic = action_map == "cubic"
+        n = len(self.max_torque_nm)
+        self.nominal = np.ones(n, bool)
+        self.nominal[self.backup] = False
+        self.null = NullSpaceDamping(gs_B, null_space_gain_nms) if null_space_gain_nms > 0 else None
+        self.residual_base, self.residual_scale = residual_base, float(residual_scale)
+        self.gate = None if residual_gate_deg is None else (float(residual_gate_deg[0]), float(residual_gate_deg[1]))
+
+    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, base_u_nm=None,
+                 base_active=None, error_deg=None):
+        """:param base_u_nm: the base's wheel torques (n, n_wheels) in residual mode; :param base_active: the
+        wheels the ``pid-fdir`` base uses (n, n_wheels), where its residual goes; :param error_deg: the measured
+        pointing error of each spacecraft (n,), for ``residual_gate_deg``."""
+        a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
+        if self.cubic:
+            a = a * a * a
+        if self.residual_base == "pid-fdir":
+            active = np.asarray(base_active, bool)
+            a = np.where(active, a, np.float32(0.0))
+            if self.gate is not None:
+                lo, hi = self.gate
+                g = np.clip((np.asarray(error_deg, float) - lo) / (hi - lo), 0.0, 1.0).astype(np.float32)
+                a = a * g.reshape(-1, 1)
+            u = np.asarray(base_u_nm, float) + self.residual_scale * a * self.max_torque_nm
+            u = np.clip(u, -self.max_torque_nm, self.max_torque_nm)
+            if self.null is not None:
+                u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
+            return a, u
+        if self.residual_base == "pd":
+            a_pd = (np.asarray(base_u_nm, float) / self.max_torque_nm).astype(np.float32)
+            a = np.clip(a_pd + np.float32(self.residual_scale) * a, -1.0, 1.0)
+        if self.redistribution:
+            lam = redistribution_weights(failed, self.backup)
+            a = apply_redistribution(a, lam)
+            active = lam > 0
+        else:  # a fault-unaware policy: the layer keeps using every nominal wheel
+            active = np.broadcast_to(self.nominal, a.shape)
+        u = a * self.max_torque_nm
+        if self.null is not None:
+            u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
+        return a, u

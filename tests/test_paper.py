@@ -82,7 +82,7 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
         assert math.isfinite(float(r["rms_post_deg"]))
         assert (r["n_seeds"] == "") == (r["controller"] in ("pd", "pd-fdir", "pid-fdir"))
     doc = json.loads((out / "metrics.json").read_text())
-    assert doc["quick"] is True and len(doc["controllers"]) == 7
+    assert doc["quick"] is True and len(doc["controllers"]) == len(names)
     html = (out / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 2 * len(names) + 1
     assert "Ensemble: 3 variations of the paper case" in html

@@ -12,10 +12,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from attitude_rl.agents.inference import goal_error_features
 from attitude_rl.envs.spaces import OBS_CLIP
 
 
@@ -62,6 +64,14 @@ class GoalErrorExtractor(BaseFeaturesExtractor):
         return out
 
     def _features(self, observations: dict[str, th.Tensor]) -> th.Tensor:
+        a, d, o = observations["achieved_goal"], observations["desired_goal"], observations["observation"]
+        if a.device.type == "cpu" and not (a.requires_grad or d.requires_grad or o.requires_grad):
+            # the compiled features of the deterministic forward pass (the same function flies the policy): one
+            # call instead of ~25 small torch operations, 6 % of a TD3-HD update here (benchmarks/bench_train.py)
+            out = np.empty((a.shape[0], 3 + o.shape[1]), np.float32)
+            goal_error_features(a.numpy().astype(np.float64), d.numpy().astype(np.float64),
+                                np.ascontiguousarray(o.numpy()), self.sigma_resolution, OBS_CLIP, out)
+            return th.from_numpy(out).to(o.dtype)
         # float64 for the subtraction: float32 MRPs resolve ~1e-7, i.e. ~2e-5 deg, well below the resolution
         ach = observations["achieved_goal"][:, 3:6].double()
         des = observations["desired_goal"][:, 3:6].double()

@@ -2,7 +2,8 @@
 
 Wheel ``d``'s torque is ``tanh(f_d(features))`` with ``f_d`` its own MLP: no parameter is shared between
 wheels, so a gradient that reaches one wheel's output changes that wheel's sub-network only (a masked wheel's
-sub-network gets exactly zero gradient). The sub-networks are evaluated together as batched matrix products.
+sub-network gets exactly zero gradient). The sub-networks are evaluated together (one matrix product for all
+first layers).
 """
 
 from __future__ import annotations
@@ -33,11 +34,15 @@ class PerWheelMLP(nn.Module):
         self.activation = activation_fn()
 
     def forward(self, x: th.Tensor) -> th.Tensor:
-        # (heads, batch, features) through batched matrix products, one per layer for all heads
-        h = th.baddbmm(self.biases[0].unsqueeze(1), x.unsqueeze(0).expand(self.n_heads, -1, -1), self.weights[0])
+        # first layer: every head's weights side by side in one matrix product (B, heads * hidden); deeper layers
+        # per head (a single output: a multiply and a sum); 25 % less time per forward and backward here than a
+        # batched matrix product per layer (benchmarks/bench_train.py)
+        W0, b0 = self.weights[0], self.biases[0]
+        h = th.addmm(b0.reshape(-1), x, W0.transpose(0, 1).reshape(x.shape[1], -1)).view(x.shape[0], self.n_heads, -1)
         for w, b in zip(self.weights[1:], self.biases[1:], strict=True):
-            h = th.baddbmm(b.unsqueeze(1), self.activation(h), w)
-        return th.tanh(h.squeeze(-1).T)
+            a = self.activation(h)
+            h = (a * w[:, :, 0]).sum(-1, keepdim=True) + b if w.shape[2] == 1 else th.einsum("bha,hac->bhc", a, w) + b
+        return th.tanh(h.squeeze(-1))
 
 
 class PerWheelActor(Actor):

@@ -147,7 +147,8 @@ def test_domain_randomised_truth_differs_per_episode_and_flight_software_keeps_t
           "disturbance_scale": [0.0, 3.0]}
     venv = make_vec(6, env={**FLIGHT_ENV, "episode": {"steps": 20, **dr}}, seed=5)
     venv.reset()
-    P = venv.task.plant.P
+    plant = venv.task.plant
+    P = np.stack([plant.params_of(k) for k in range(6)], axis=1)
     assert len({tuple(P[:9, k]) for k in range(6)}) == 6  # six inertias
     for k in range(6):
         J = P[:9, k].reshape(3, 3)
@@ -160,6 +161,38 @@ def test_domain_randomised_truth_differs_per_episode_and_flight_software_keeps_t
     first = P.copy()
     for _ in range(25):  # through an autoreset: new episodes, new parameters
         venv.step(np.zeros((6, 4), np.float32))
-    assert not np.array_equal(first, venv.task.plant.P)
+    assert not np.array_equal(first, np.stack([plant.params_of(k) for k in range(6)], axis=1))
     with pytest.raises(ValueError, match="disturbance_scale"):
         EnvConfig.model_validate({"episode": {"disturbance_scale": [2.0, 1.0]}})
+
+
+def test_spacecraft_with_their_own_parameters_fly_as_they_would_alone():
+    """Per-spacecraft parameters (one kernel call each) give the batched kernel's numbers, to the last bit."""
+    from dataclasses import replace
+
+    from attitude_rl.dynamics.plant import PlantParams, SpacecraftPlant
+
+    sc = load_scenario(PAPER)
+    shared, own = SpacecraftPlant.from_scenario(sc, n=3), SpacecraftPlant.from_scenario(sc, n=3)
+    for p in (shared, own):
+        p.set_state([[0.1, 0.0, 0.0], [0.0, -0.2, 0.05], [0.0, 0.0, 0.3]], np.zeros((3, 3)), np.zeros((3, 4)),
+                    *_rv(sc))
+    nominal = PlantParams.from_scenario(sc)
+    own.set_params(nominal)
+    u = np.random.default_rng(0).uniform(-1e-3, 1e-3, (3, 4))
+    for _ in range(20):
+        shared.advance(u)
+        own.advance(u)
+    assert np.array_equal(shared.X, own.X) and np.array_equal(shared.u_applied_nm, own.u_applied_nm)
+    heavier = replace(nominal, inertia_kgm2=1.2 * np.asarray(nominal.inertia_kgm2))
+    own.set_params(heavier, index=slice(1, 2))
+    for _ in range(20):
+        shared.advance(u)
+        own.advance(u)
+    assert np.array_equal(shared.X[:, [0, 2]], own.X[:, [0, 2]]) and not np.array_equal(shared.X[:, 1], own.X[:, 1])
+
+
+def _rv(sc):
+    from attitude_rl.dynamics.orbit import elements_to_rv
+
+    return elements_to_rv(sc.orbit)

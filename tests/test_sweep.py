@@ -62,3 +62,19 @@ def test_plan_takes_a_folder_of_configs_one_per_algorithm(tmp_path):
         plan(["td3"], [0], tmp_path, config=tmp_path)  # a folder without td3.yaml
     with pytest.raises(ValueError, match="one algorithm"):
         plan(["td3", "ppo"], [0], tmp_path, config=ROOT / "configs" / "td3.yaml")
+
+
+def test_progress_shows_the_latest_periodic_evaluation(tmp_path):
+    """The live table's validation column comes from the run's own evaluator (a sibling callback)."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from attitude_rl.agents.callbacks import PointingEvalCallback
+    from attitude_rl.experiments.sweep import SweepRun, _progress_callback
+
+    run = SweepRun(algo="td3", seed=0, out=str(tmp_path), steps=10, config=str(ROOT / "configs" / "td3.yaml"))
+    progress = _progress_callback(run)
+    evaluator = PointingEvalCallback(None, 10, 3000.0)
+    progress.locals = {"callback": CallbackList([evaluator, progress])}
+    assert progress._latest_eval() is None  # no evaluation yet
+    evaluator.last = {"rms_post_fault_deg": 0.0123}
+    assert progress._latest_eval() == 0.0123

@@ -77,19 +77,16 @@ def _wheel_torque(u, om, fc, cv, slope):
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
-def _derivatives(W, src, dst, P, lo, n):
-    """``W[dst] = f(W[src])`` for the ``n`` satellites of a chunk (motor torque and friction from ``W``; each
-    satellite's parameters from its column ``lo + i`` of ``P``).
+def _derivatives(W, src, dst, P, n):
+    """``W[dst] = f(W[src])`` for the ``n`` satellites of a chunk (motor torque and friction from ``W``).
 
     One straight-line body per satellite (wheel loops have the compile-time trip count ``MAX_WHEELS``;
     padding wheels have no axis), vectorised across satellites.
     """
+    mu = P[P_MU]
+    gg = P[P_GG]
+    I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
     for i in range(n):
-        g = np.uint64(lo + i)
-        mu = P[P_MU, g]
-        gg = P[P_GG, g]
-        I0, I1, I2, I3, I4, I5, I6, I7, I8 = (P[0, g], P[1, g], P[2, g], P[3, g], P[4, g], P[5, g], P[6, g],
-                                              P[7, g], P[8, g])
         s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
         w1, w2, w3 = W[_ix(src, OMEGA, i)], W[_ix(src, OMEGA + 1, i)], W[_ix(src, OMEGA + 2, i)]
         rx, ry, rz = W[_ix(src, R, i)], W[_ix(src, R + 1, i)], W[_ix(src, R + 2, i)]
@@ -113,19 +110,19 @@ def _derivatives(W, src, dst, P, lo, n):
         bx, by, bz = rx + a8 * c2x - a4 * c1x, ry + a8 * c2y - a4 * c1y, rz + a8 * c2z - a4 * c1z
         ibx, iby, ibz = I0 * bx + I1 * by + I2 * bz, I3 * bx + I4 * by + I5 * bz, I6 * bx + I7 * by + I8 * bz
         kgg = gg * 3.0 * k_r3 * inv_rr
-        Lx = P[P_LEXT, g] + kgg * (by * ibz - bz * iby)
-        Ly = P[P_LEXT + 1, g] + kgg * (bz * ibx - bx * ibz)
-        Lz = P[P_LEXT + 2, g] + kgg * (bx * iby - by * ibx)
+        Lx = P[P_LEXT] + kgg * (by * ibz - bz * iby)
+        Ly = P[P_LEXT + 1] + kgg * (bz * ibx - bx * ibz)
+        Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
         # wheels: momentum and reaction torque
         hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
         for j in range(MAX_WHEELS):
             o = P_WHEELS + W_STRIDE * j
-            gx, gy, gz = P[o + W_GX, g], P[o + W_GY, g], P[o + W_GZ, g]
+            gx, gy, gz = P[o + W_GX], P[o + W_GY], P[o + W_GZ]
             om = W[_ix(src, WHEEL + j, i)]
             tq = _wheel_torque(W[_ix(OFF_U, j, i)], om, W[_ix(OFF_FC, j, i)], W[_ix(OFF_CV, j, i)],
                                W[_ix(OFF_SL, j, i)])
             W[_ix(dst, WHEEL + j, i)] = tq  # kept for the wheel equation below
-            hw = P[o + W_JS, g] * om
+            hw = P[o + W_JS] * om
             hx += hw * gx
             hy += hw * gy
             hz += hw * gz
@@ -136,16 +133,16 @@ def _derivatives(W, src, dst, P, lo, n):
         Ly -= w3 * hx - w1 * hz
         Lz -= w1 * hy - w2 * hx
         m = P_MINV
-        dw1 = P[m, g] * Lx + P[m + 1, g] * Ly + P[m + 2, g] * Lz
-        dw2 = P[m + 3, g] * Lx + P[m + 4, g] * Ly + P[m + 5, g] * Lz
-        dw3 = P[m + 6, g] * Lx + P[m + 7, g] * Ly + P[m + 8, g] * Lz
+        dw1 = P[m] * Lx + P[m + 1] * Ly + P[m + 2] * Lz
+        dw2 = P[m + 3] * Lx + P[m + 4] * Ly + P[m + 5] * Lz
+        dw3 = P[m + 6] * Lx + P[m + 7] * Ly + P[m + 8] * Lz
         W[_ix(dst, OMEGA, i)] = dw1
         W[_ix(dst, OMEGA + 1, i)] = dw2
         W[_ix(dst, OMEGA + 2, i)] = dw3
         for j in range(MAX_WHEELS):
             o = P_WHEELS + W_STRIDE * j
-            gdw = P[o + W_GX, g] * dw1 + P[o + W_GY, g] * dw2 + P[o + W_GZ, g] * dw3
-            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * P[o + W_INVJS, g] - gdw
+            gdw = P[o + W_GX] * dw1 + P[o + W_GY] * dw2 + P[o + W_GZ] * dw3
+            W[_ix(dst, WHEEL + j, i)] = W[_ix(dst, WHEEL + j, i)] * P[o + W_INVJS] - gdw
         # MRP kinematics
         sw = s1 * w1 + s2 * w2 + s3 * w3
         a = 1.0 - ss
@@ -178,14 +175,13 @@ def _apply_faults(W, F, lo, n, t, nw, slots):
 @njit(cache=True, error_model="numpy", fastmath=FMA)
 def _motor_torques(W, lo, n, t, Ucmd, F, P, slots):
     """Applied motor torque and friction coefficients of one integration step (held over it)."""
-    nw = int(P[P_NW, lo])
+    nw = int(P[P_NW])
     for j in range(nw):
         o = P_WHEELS + W_STRIDE * j
+        umax, umin = P[o + W_UMAX], P[o + W_UMIN]
+        fc, cv = P[o + W_FC], P[o + W_CV]
         for i in range(n):
-            g = np.uint64(lo + i)
-            umax, umin = P[o + W_UMAX, g], P[o + W_UMIN, g]
-            fc, cv = P[o + W_FC, g], P[o + W_CV, g]
-            u = Ucmd[j, g]
+            u = Ucmd[j, np.uint64(lo + i)]
             if umax > 0.0:
                 u = min(max(u, -umax), umax)
             if abs(u) < umin:
@@ -197,18 +193,19 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, slots):
     for j in range(nw):
         for i in range(n):
             W[_ix(OFF_SL, j, i)] = (W[_ix(OFF_FC, j, i)] + W[_ix(OFF_CV, j, i)] * OMEGA_LIMIT_CYCLE) / OMEGA_LIMIT_CYCLE
-    _speed_limit(W, lo, n, P, nw)
+    _speed_limit(W, n, P, nw)
 
 
 @njit(cache=True, error_model="numpy", fastmath=FMA)
-def _speed_limit(W, lo, n, P, nw):
+def _speed_limit(W, n, P, nw):
     """Basilisk's speed saturation: no torque that would push ``|Omega| >= Omega_max`` further."""
     for j in range(nw):
-        for i in range(n):
-            omax = P[P_WHEELS + W_STRIDE * j + W_OMAX, np.uint64(lo + i)]
-            om = W[_ix(OFF_X0, WHEEL + j, i)]
-            if omax > 0.0 and abs(om) >= omax and om * W[_ix(OFF_U, j, i)] >= 0.0:
-                W[_ix(OFF_U, j, i)] = 0.0
+        omax = P[P_WHEELS + W_STRIDE * j + W_OMAX]
+        if omax > 0.0:
+            for i in range(n):
+                om = W[_ix(OFF_X0, WHEEL + j, i)]
+                if abs(om) >= omax and om * W[_ix(OFF_U, j, i)] >= 0.0:
+                    W[_ix(OFF_U, j, i)] = 0.0
 
 
 @njit(cache=True, error_model="numpy", inline="always", fastmath=FMA)
@@ -263,7 +260,7 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     ``W`` is this chunk's own zero-initialised workspace of :data:`WORK_SIZE` (see :func:`workspace`); rows
     of padding wheels are never written and stay 0. ``Uapp`` gets the mean motor torque over the steps.
     """
-    nw = int(P[P_NW, lo])
+    nw = int(P[P_NW])
     nx = WHEEL + nw
     n = hi - lo
     slots = _fault_slots(F, lo, hi)
@@ -272,13 +269,13 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     h6 = dt / 6.0
     for step in range(n_sub):
         _motor_torques(W, lo, n, t0 + step * dt, Ucmd, F, P, slots)
-        _derivatives(W, OFF_X0, OFF_K1, P, lo, n)
+        _derivatives(W, OFF_X0, OFF_K1, P, n)
         _axpy(W, OFF_Y, h2, OFF_K1, nx, n)
-        _derivatives(W, OFF_Y, OFF_K2, P, lo, n)
+        _derivatives(W, OFF_Y, OFF_K2, P, n)
         _axpy(W, OFF_Y, h2, OFF_K2, nx, n)
-        _derivatives(W, OFF_Y, OFF_K3, P, lo, n)
+        _derivatives(W, OFF_Y, OFF_K3, P, n)
         _axpy(W, OFF_Y, dt, OFF_K3, nx, n)
-        _derivatives(W, OFF_Y, OFF_K4, P, lo, n)
+        _derivatives(W, OFF_Y, OFF_K4, P, n)
         _rk4_update_and_switch(W, h6, nx, n)
         for j in range(nw):
             for i in range(n):

@@ -139,8 +139,8 @@ class SpacecraftPlant:
         self.n = int(n)
         self.dt_s = float(dt_s)
         self.n_sub = int(round(control_period_s / dt_s))
-        # one column of parameters per spacecraft (the same for all unless :meth:`set_params` changes some)
-        self.P = np.ascontiguousarray(np.repeat(pack_params(params)[:, None], self.n, axis=1))
+        self.P = pack_params(params)  # shared by every spacecraft (the fast path: one kernel call for all)
+        self._P_own: np.ndarray | None = None  # (n, N_PARAMS) once :meth:`set_params` gives some their own
         self.X = np.zeros((kn.NX, self.n))
         self._work = kn.workspace(self.n)  # kernel scratch, allocated once
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
@@ -220,7 +220,14 @@ class SpacecraftPlant:
         must not change."""
         if params.n_wheels != self.params.n_wheels:
             raise ValueError(f"{params.n_wheels} wheels given, the plant has {self.params.n_wheels}")
-        self.P[:, index] = pack_params(params)[:, None]
+        if self._P_own is None:
+            self._P_own = np.repeat(self.P[None], self.n, axis=0)
+            self._work_one = kn.workspace(1)
+        self._P_own[index] = pack_params(params)
+
+    def params_of(self, k: int) -> np.ndarray:
+        """The packed parameters spacecraft ``k`` is flown with (:func:`pack_params`)."""
+        return self.P if self._P_own is None else self._P_own[k]
 
     def set_faults(self, faults: list[FaultConfig], index=slice(None)) -> None:
         n = len(range(self.n)[index]) if isinstance(index, slice) else np.size(index)
@@ -236,7 +243,15 @@ class SpacecraftPlant:
         n_sub = self.n_sub if n_sub is None else n_sub
         self._ucmd_in[...] = u_cmd_nm
         t0 = self.step_count * self.dt_s
-        bad = self._kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
+        if self._P_own is None:
+            bad = self._kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
+        else:  # each spacecraft with its own parameters: one kernel call each, the same arithmetic as in a batch
+            bad = -1
+            for k in range(self.n):
+                one = slice(k, k + 1)
+                if kn.advance_serial(self.X[:, one], self._work_one, t0, self.dt_s, n_sub, self._ucmd[:, one],
+                                     self.F[:, :, one], self._P_own[k], self._uapp[:, one]) >= 0 and bad < 0:
+                    bad = k
         if bad >= 0:  # the kernel left that spacecraft at its last finite state
             raise SimulationDiverged(self._divergence_message(bad, t0, n_sub, self.X[:, bad]))
         self.step_count += n_sub

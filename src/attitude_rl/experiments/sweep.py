@@ -99,8 +99,18 @@ def _progress_callback(run: SweepRun):
                 rate = (self.num_timesteps - self._n0) / max(now - self._t0, 1e-9)
                 write_atomic(Path(run.out) / "progress.json", json.dumps(
                     {"steps": int(self.num_timesteps), "total": run.steps, "env_steps_per_s": rate,
-                     "eval_rms_post_fault_deg": None}).encode())
+                     "eval_rms_post_fault_deg": self._latest_eval()}).encode())
             return True
+
+        def _latest_eval(self):
+            """The run's latest periodic evaluation (its :class:`PointingEvalCallback`, a sibling in the
+            ``CallbackList`` that ``learn`` runs), None before the first."""
+            from attitude_rl.agents.callbacks import PointingEvalCallback
+
+            for c in getattr(self.locals.get("callback"), "callbacks", []):
+                if isinstance(c, PointingEvalCallback) and c.last:
+                    return c.last.get("rms_post_fault_deg")
+            return None
 
     return Progress()
 

@@ -115,3 +115,11 @@ def test_cli_simulate_flies_the_pid_kinds(kind, tmp_path):
     r = CliRunner().invoke(app, ["simulate", str(sc), "-c", kind])
     assert r.exit_code == 0, r.output
     assert kind in r.output and "torque TV" in r.output
+
+
+def test_pid_fdir_on_another_vehicle_uses_the_scenario_gains():
+    """The HR16 scenario's own controller.pid (its PD gains + the gated integral) beats pd-fdir after the fault."""
+    sc = _short(load_scenario(ROOT / "scenarios" / "hr16-rw0-fault.yaml"), 4500.0)
+    assert sc.controller.pid.K_nm == sc.controller.K_nm
+    pid, pd = (summarize_run(run_closed_loop(sc, k), sc) for k in ("pid-fdir", "pd-fdir"))
+    assert pid.rms_post_deg < pd.rms_post_deg / 3

@@ -78,10 +78,11 @@ def test_action_layer_over_pid_fdir_credits_the_residual():
     lay = ActionLayer(w.gs_B, w.per_wheel("max_torque_nm"), [], False, 0.0, "linear", "pid-fdir", 0.1)
     base = np.array([[1e-3, -2e-3, 0.0, 4.9e-3]])
     active = np.array([[True, True, False, True]])
-    a, u = lay(np.array([[0.5, -1.0, 1.0, 1.0]], np.float32), None, np.zeros((1, 4)), base, active)
+    a, u = lay(np.array([[0.5, -1.0, 1.0, 1.0]], np.float32), None, np.zeros((1, 4)), pid_u_nm=base,
+               pid_active=active)
     np.testing.assert_allclose(a, [[0.5, -1.0, 0.0, 1.0]])
     np.testing.assert_allclose(u, [[1e-3 + 2.5e-4, -2e-3 - 5e-4, 0.0, 5e-3]])  # the last one saturated
-    a0, u0 = lay(np.zeros((1, 4), np.float32), None, np.zeros((1, 4)), base, active)
+    a0, u0 = lay(np.zeros((1, 4), np.float32), None, np.zeros((1, 4)), pid_u_nm=base, pid_active=active)
     assert np.array_equal(u0, base) and not a0.any()
     with pytest.raises(ValueError, match="redistribution"):
         ActionLayer(w.gs_B, w.per_wheel("max_torque_nm"), [], True, 0.0, "linear", "pid-fdir")
@@ -127,7 +128,10 @@ def test_residual_gate_leaves_fine_pointing_to_pid_fdir():
     w = sc.wheels
     lay = ActionLayer(w.gs_B, w.per_wheel("max_torque_nm"), [], False, 0.0, "linear", "pid-fdir", 0.25, (0.02, 0.2))
     base, active = np.full((3, 4), 1e-4), np.ones((3, 4), bool)
-    a, u = lay(np.ones((3, 4), np.float32), None, np.zeros((3, 4)), base, active, np.array([0.019, 0.11, 5.0]))
+    errors_deg = np.array([0.019, 0.11, 5.0])
+    sigma_BR = np.zeros((3, 3))
+    sigma_BR[:, 0] = np.tan(np.radians(errors_deg) / 4.0)  # those pointing errors about x
+    a, u = lay(np.ones((3, 4), np.float32), None, np.zeros((3, 4)), sigma_BR, pid_u_nm=base, pid_active=active)
     np.testing.assert_allclose(a[:, 0], [0.0, 0.5, 1.0], rtol=1e-6)
     assert np.array_equal(u[0], base[0])  # below the gate: pid-fdir's torques exactly
     # starting on target, pid-fdir keeps the error below the gate through the fault: a policy that always asks for
@@ -157,7 +161,7 @@ def test_domain_randomised_truth_differs_per_episode_and_flight_software_keeps_t
         nominal = np.linalg.eigvalsh(np.asarray(load_scenario(PAPER).spacecraft.inertia_kgm2))
         assert np.all(np.abs(m / nominal - 1) <= 0.2 + 1e-9) and np.any(J[~np.eye(3, dtype=bool)] != 0)
     # the flight software (the pid-fdir base's law) still uses the scenario's inertia
-    np.testing.assert_array_equal(venv.task.base.law.inertia, np.asarray(load_scenario(PAPER).spacecraft.inertia_kgm2))
+    np.testing.assert_array_equal(venv.task.pid.law.inertia, np.asarray(load_scenario(PAPER).spacecraft.inertia_kgm2))
     first = P.copy()
     for _ in range(25):  # through an autoreset: new episodes, new parameters
         venv.step(np.zeros((6, 4), np.float32))

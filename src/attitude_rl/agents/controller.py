@@ -23,15 +23,14 @@ from pathlib import Path
 import numpy as np
 
 from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
-from attitude_rl.control.action_layer import ActionLayer, FaultUnawarePd
+from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.controllers import active_wheels
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
-from attitude_rl.dynamics.mrp import error_angle_deg
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
-from attitude_rl.envs.task import build_observation, residual_base
+from attitude_rl.envs.task import build_observation, pid_base
 from attitude_rl.units import RPM
 
 MAX_MANIFEST_BYTES = 4 * 2**20
@@ -222,20 +221,11 @@ class PolicyController:
         self.max_speed_rads = w.per_wheel("max_speed_rpm") * RPM
         self.backup = list(w.backup)
         self.guidance = BatchGuidance.from_scenarios(scs)
-        base = residual_base(self.sc)
-        self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.sc.env.redistribution,
-                                        self.sc.env.null_space_gain_nms, self.sc.env.action_map,
-                                        residual_base=base, residual_scale=self.sc.env.residual_scale,
-                                        residual_gate_deg=self.sc.env.residual_gate_deg)
-        self.pd_base = FaultUnawarePd(self.sc) if base == "pd" else None
-        self.pid_base = None
-        if base == "pid-fdir":  # flight mode: the policy's residual over pid-fdir flown with the scenario's batch
-            from attitude_rl.control.controllers import PIDController
-
-            self.pid_base = PIDController(scs, "fdir")
+        self.action_layer = ActionLayer.from_scenario(self.sc)
+        self.pid_base = pid_base(self.sc, scs)  # flight mode: pid-fdir under the residual, for the scenario's batch
         # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
-        self.uses_fdir = (self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
-                          or self.pid_base is not None)
+        # (flight mode: pid-fdir's own FDIR, updated and reported by it)
+        self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
         self.fdir = self.pid_base.fdir if self.pid_base is not None else WheelFaultDetector.from_scenario(self.sc,
                                                                                                          n=self.n)
         self.reset()
@@ -281,6 +271,7 @@ class PolicyController:
         omega = np.atleast_2d(np.asarray(m.omega_BN_B, float))
         Omega = np.atleast_2d(np.asarray(m.Omega, float))
         before = self.fdir.failed.copy()
+        u_base = None
         if self.pid_base is not None:
             self.pid_base.observe(m)
             u_base = self.pid_base.command(m)
@@ -295,14 +286,8 @@ class PolicyController:
             self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
         err = self.guidance.error(m.t_s, sigma, omega)
         obs = self.observe(m, err)
-        if self.pid_base is not None:
-            base_u, active = u_base, self.pid_base.available
-        elif self.pd_base is not None:
-            base_u, active = self.pd_base.torque(m.t_s, err.sigma_BR, omega), None
-        else:
-            base_u, active = None, None
-        e_deg = error_angle_deg(err.sigma_BR) if self.sc.env.residual_gate_deg is not None else None
-        a, u = self.action_layer(self._act(obs), self.fdir.failed, Omega, base_u, active, e_deg)
+        a, u = self.action_layer(self._act(obs), self.fdir.failed, Omega, err.sigma_BR, omega, m.t_s, u_base,
+                                 None if self.pid_base is None else self.pid_base.available)
         self.fdir.commanded(u)
         u = np.asarray(u, float)
         self.prev_action = a

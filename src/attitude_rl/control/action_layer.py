@@ -7,12 +7,13 @@ Three modes (``env.action_mode`` and ``env.residual_base``):
 - ``direct`` (the paper's MDP): the action is the wheel torques.
 - ``residual`` over ``pd``: the fault-unaware PD of the paper's baseline (:class:`FaultUnawarePd`: Basilisk
   ``mrpFeedback`` without integral + ``rwMotorTorque`` over the nominal wheels) plus ``residual_scale`` x the
-  mapped action, all as fractions of the torque limit.
+  mapped action, all as fractions of the torque limit (the layer owns this base).
 - ``residual`` over ``pid-fdir`` (flight mode): the strongest classical controller
   (:class:`~attitude_rl.control.controllers.PIDController`: gated integral, FDIR, fault accommodation), whose
-  torques are computed by the caller, plus ``residual_scale`` x the mapped action x the limit on the wheels that
-  controller uses, optionally scheduled on the measured pointing error (``residual_gate_deg``: none below the
-  first angle, all above the second). A zero residual is ``pid-fdir`` exactly, to the last bit.
+  torques the caller computes (it also owns that controller's FDIR), plus ``residual_scale`` x the mapped action x
+  the limit on the wheels that controller uses, optionally scheduled on the measured pointing error
+  (``residual_gate_deg``: none below the first angle, all above the second). A zero residual is ``pid-fdir``
+  exactly, to the last bit.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.control.null_space import NullSpaceDamping
 from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
 from attitude_rl.dynamics.linalg import matvec
+from attitude_rl.dynamics.mrp import error_angle_deg
 
 RESIDUAL_BASES = ("pd", "pid-fdir")
 
@@ -57,7 +59,8 @@ class ActionLayer:
     ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in
     use -> clipped to the torque limits.
 
-    :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``.
+    :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``; :param pd_base: the ``pd`` base
+        (:meth:`from_scenario` builds it).
     :returns of :meth:`__call__`: ``(a, u_nm)``: what the agent is credited with (float32; its effort and
         action-rate costs, its ``previous_action``): the applied torques as fractions of the limit, or over
         ``pid-fdir`` its own mapped residual on the wheels in use (the cost of departing from ``pid-fdir``); and
@@ -66,7 +69,7 @@ class ActionLayer:
 
     def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
-                 residual_gate_deg: tuple[float, float] | None = None):
+                 residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
         self.backup = list(backup)
         self.redistribution = redistribution
@@ -74,6 +77,8 @@ class ActionLayer:
             raise ValueError(f"unknown action_map {action_map!r}; allowed: linear, cubic")
         if residual_base is not None and residual_base not in RESIDUAL_BASES:
             raise ValueError(f"unknown residual_base {residual_base!r}; allowed: {', '.join(RESIDUAL_BASES)}")
+        if residual_base == "pd" and pd_base is None:
+            raise ValueError("residual_base pd needs its pd_base (ActionLayer.from_scenario builds it)")
         if residual_base == "pid-fdir" and redistribution:
             raise ValueError("residual_base pid-fdir allocates over the wheels its FDIR keeps: redistribution "
                              "(eq. 7) must be off")
@@ -84,29 +89,39 @@ class ActionLayer:
         self.null = NullSpaceDamping(gs_B, null_space_gain_nms) if null_space_gain_nms > 0 else None
         self.residual_base, self.residual_scale = residual_base, float(residual_scale)
         self.gate = None if residual_gate_deg is None else (float(residual_gate_deg[0]), float(residual_gate_deg[1]))
+        self.pd = pd_base
 
-    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, base_u_nm=None,
-                 base_active=None, error_deg=None):
-        """:param base_u_nm: the base's wheel torques (n, n_wheels) in residual mode; :param base_active: the
-        wheels the ``pid-fdir`` base uses (n, n_wheels), where its residual goes; :param error_deg: the measured
-        pointing error of each spacecraft (n,), for ``residual_gate_deg``."""
+    @classmethod
+    def from_scenario(cls, sc) -> ActionLayer:
+        """The layer of scenario ``sc``'s ``env`` settings (the one construction of the envs and of flight)."""
+        w, env = sc.wheels, sc.env
+        base = env.residual_base if env.action_mode == "residual" else None
+        return cls(w.gs_B, w.per_wheel("max_torque_nm"), list(w.backup), env.redistribution, env.null_space_gain_nms,
+                   env.action_map, residual_base=base, residual_scale=env.residual_scale,
+                   residual_gate_deg=env.residual_gate_deg, pd_base=FaultUnawarePd(sc) if base == "pd" else None)
+
+    def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, sigma_BR=None, omega_BN_B=None,
+                 t_s: float = 0.0, pid_u_nm=None, pid_active=None):
+        """:param sigma_BR, omega_BN_B, t_s: the measured attitude error and rate (rows) at time ``t_s``, for the
+        ``pd`` base and for ``residual_gate_deg``; :param pid_u_nm: the ``pid-fdir`` base's wheel torques (n,
+        n_wheels); :param pid_active: the wheels it uses (n, n_wheels), where the residual goes."""
         a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
         if self.cubic:
             a = a * a * a
         if self.residual_base == "pid-fdir":
-            active = np.asarray(base_active, bool)
+            active = np.asarray(pid_active, bool)
             a = np.where(active, a, np.float32(0.0))
             if self.gate is not None:
                 lo, hi = self.gate
-                g = np.clip((np.asarray(error_deg, float) - lo) / (hi - lo), 0.0, 1.0).astype(np.float32)
+                g = np.clip((error_angle_deg(sigma_BR) - lo) / (hi - lo), 0.0, 1.0).astype(np.float32)
                 a = a * g.reshape(-1, 1)
-            u = np.asarray(base_u_nm, float) + self.residual_scale * a * self.max_torque_nm
+            u = np.asarray(pid_u_nm, float) + self.residual_scale * a * self.max_torque_nm
             u = np.clip(u, -self.max_torque_nm, self.max_torque_nm)
             if self.null is not None:
                 u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
             return a, u
         if self.residual_base == "pd":
-            a_pd = (np.asarray(base_u_nm, float) / self.max_torque_nm).astype(np.float32)
+            a_pd = (self.pd.torque(t_s, sigma_BR, omega_BN_B) / self.max_torque_nm).astype(np.float32)
             a = np.clip(a_pd + np.float32(self.residual_scale) * a, -1.0, 1.0)
         if self.redistribution:
             lam = redistribution_weights(failed, self.backup)

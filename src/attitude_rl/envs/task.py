@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.control.action_layer import ActionLayer, FaultUnawarePd
+from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.control.sensors import ARCSEC, Measurement
 from attitude_rl.dynamics.mrp import mrp_add, mrp_sub_rows
@@ -20,21 +20,14 @@ from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 from attitude_rl.units import RPM
 
 
-def residual_base(sc: Scenario) -> str | None:
-    """The controller under the policy's residual (``env.residual_base``), None in direct mode."""
-    return sc.env.residual_base if sc.env.action_mode == "residual" else None
+def pid_base(sc, scenarios):
+    """The ``pid-fdir`` controller under a flight-mode policy's residual (for the spacecraft of ``scenarios``),
+    None for any other action mode."""
+    if not (sc.env.action_mode == "residual" and sc.env.residual_base == "pid-fdir"):
+        return None
+    from attitude_rl.control.controllers import PIDController
 
-
-def make_base(sc: Scenario, n: int):
-    """The residual base of ``sc``'s env settings for ``n`` spacecraft: None (direct),
-    :class:`~attitude_rl.control.action_layer.FaultUnawarePd` or a ``pid-fdir``
-    :class:`~attitude_rl.control.controllers.PIDController`."""
-    kind = residual_base(sc)
-    if kind == "pid-fdir":
-        from attitude_rl.control.controllers import PIDController
-
-        return PIDController([sc] * n, "fdir")
-    return FaultUnawarePd(sc) if kind == "pd" else None
+    return PIDController(scenarios, "fdir")
 
 
 class AttitudeTask:
@@ -57,20 +50,17 @@ class AttitudeTask:
         self.backup = list(w.backup)
         self.plant = SpacecraftPlant.from_scenario(sc, n=n) if backend == "numba" else None
         self._bsk = None
-        self.base = make_base(sc, n)
-        self.pid_base = residual_base(sc) == "pid-fdir"
+        self.pid = pid_base(sc, [sc] * n)
         # the flight software's one wheel FDIR: the pid-fdir base's own, else the env's
-        self.fdir = self.base.fdir if self.pid_base else WheelFaultDetector.from_scenario(sc, n=n)
-        self.action_layer = ActionLayer(w.gs_B, self.max_torque_nm, self.backup, self.cfg.redistribution,
-                                        self.cfg.null_space_gain_nms, self.cfg.action_map,
-                                        residual_base=residual_base(sc), residual_scale=self.cfg.residual_scale,
-                                        residual_gate_deg=self.cfg.residual_gate_deg)
-        self._u_base = np.zeros((n, self.n_wheels))
+        self.fdir = self.pid.fdir if self.pid is not None else WheelFaultDetector.from_scenario(sc, n=n)
+        self.action_layer = ActionLayer.from_scenario(sc)
+        self._u_base: np.ndarray | None = None  # the pid-fdir base's torques for the next step (flight mode)
         # sensors of each episode (star tracker arcsec, gyro noise rad/s, gyro bias rad/s); ideal: no draws at all
         self._st_arcsec = np.zeros(n)
         self._gyro_sigma = np.zeros(n)
         self._gyro_bias = np.zeros((n, 3))
         self._noise_rng: np.random.Generator | None = None
+        self._noisy = False  # some episode's sensors are not ideal
         self._randomised = randomises_plant(self.cfg.episode) and self.plant is not None
         self.period_s = sc.simulation.control_period_s
         self.sigma_RN = np.zeros((n, 3))
@@ -108,7 +98,7 @@ class AttitudeTask:
     def _measure(self) -> None:
         """The sensors' view of the state just read (the truth itself when every episode's sensors are ideal)."""
         sigma, omega = self._sigma_BN, self._omega
-        if self._noise_rng is not None and (self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any()):
+        if self._noisy:
             rng = self._noise_rng
             theta = rng.normal(size=(self.n, 3)) * (self._st_arcsec * ARCSEC)[:, None]
             omega = omega + self._gyro_bias + rng.normal(size=(self.n, 3)) * self._gyro_sigma[:, None]
@@ -120,8 +110,8 @@ class AttitudeTask:
         """The measured attitude error, and the pid-fdir base's torques for the next step."""
         self._meas_sigma_BR = (self._sigma_BR if self._meas.sigma_BN is self._sigma_BN
                                else mrp_sub_batch(self._meas.sigma_BN, self.sigma_RN))
-        if self.pid_base:
-            self._u_base = self.base.command(self._meas)
+        if self.pid is not None:
+            self._u_base = self.pid.command(self._meas)
 
     @property
     def measurement(self) -> Measurement:
@@ -139,15 +129,16 @@ class AttitudeTask:
         """Start new episodes for the spacecraft in ``index`` (one generator each)."""
         for k, rng in zip(index, rngs, strict=True):
             self._start(int(k), sample_episode(self.scenario, rng))
-        if self._noise_rng is None and (self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any()):
+        self._noisy = bool(self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any())
+        if self._noisy and self._noise_rng is None:
             self._noise_rng = np.random.default_rng(rngs[0].integers(2**63))  # seeded by the first env's stream
         self._read_state()
         self._sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
         self.e_prev_deg[index] = error_angle_deg(self._sigma_BR[index])
         m = self._meas
         self.fdir.restart(index, self.t_s, m.omega_BN_B[index], m.Omega[index])
-        if self.pid_base:
-            self.base.reset_rows(index)
+        if self.pid is not None:
+            self.pid.reset_rows(index)
         self._after_measurement()
 
     def _start(self, k: int, ep: Episode) -> None:
@@ -183,15 +174,9 @@ class AttitudeTask:
     def step(self, action: np.ndarray):
         """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
         m = self._meas
-        if self.pid_base:
-            base_u, active = self._u_base, self.base.available
-        elif self.base is not None:
-            base_u, active = self.base.torque(m.t_s, self._meas_sigma_BR, m.omega_BN_B), None
-        else:
-            base_u, active = None, None
-        e_meas = error_angle_deg(self._meas_sigma_BR) if self.cfg.residual_gate_deg is not None else None
         a, u = self.action_layer(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), self.fdir.failed,
-                                 self._Omega, base_u, active, e_meas)
+                                 self._Omega, self._meas_sigma_BR, m.omega_BN_B, m.t_s, self._u_base,
+                                 None if self.pid is None else self.pid.available)
         self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)
         if self.plant is not None:
             self.plant.advance(u)
@@ -199,8 +184,8 @@ class AttitudeTask:
             self._bsk.step(u[0])
         self._read_state()
         m = self._meas
-        if self.pid_base:
-            self.base.observe(m)  # its FDIR update, accommodation and declarations
+        if self.pid is not None:
+            self.pid.observe(m)  # its FDIR update, accommodation and declarations
         else:
             self.fdir.update(m.t_s, m.omega_BN_B, m.Omega)
         r = self.cfg.reward

@@ -70,6 +70,42 @@ def test_rational_tanh_is_tanh_to_1e_10_and_odd():
     assert np.array_equal(apply(small), small)  # tanh(x) = x to double precision there
 
 
+def _input_ordered_forward(layers, row, head):
+    """Reference: each output starts at its bias, every input added in order, plain Python floats."""
+    a = [float(v) for v in row]
+    for W, b, act in layers:
+        c = [float(b[head, j]) for j in range(W.shape[2])]
+        for i, ai in enumerate(a):
+            for j in range(W.shape[2]):
+                c[j] = c[j] + ai * float(W[head, i, j])
+        a = [max(v, 0.0) for v in c] if act == "relu" else [float(np.tanh(v)) for v in c] if act == "tanh" else c
+    return a
+
+
+@pytest.mark.parametrize("widths", [(6, 256, 256, 4), (5, 40, 17, 3), (9, 7, 1)])
+@pytest.mark.parametrize("heads", [1, 3])
+def test_compiled_forward_is_the_input_ordered_sum_bit_for_bit(widths, heads):
+    """The compiled pass skips zero inputs (half a ReLU layer) and keeps narrow layers' sums in registers; its
+    result is still, bit for bit, a plain loop that adds every input in order (ReLU networks with many exact
+    zeros, in the input too); with tanh layers it is that loop to the rational tanh's 1e-10."""
+    rng = np.random.default_rng(7)
+    for acts in (("relu", "relu", "identity"), ("tanh", "relu", "tanh")):
+        layers = tuple((rng.normal(0, 1 / np.sqrt(n_in), (heads, n_in, n_out)), rng.normal(0, 0.3, (heads, n_out)),
+                        acts[k] if k < len(widths) - 2 else acts[-1])
+                       for k, (n_in, n_out) in enumerate(zip(widths[:-1], widths[1:], strict=True)))
+        n_act = heads * widths[-1]
+        arrays = PolicyArrays("flat", layers, "clip", -1e9 * np.ones(n_act), 1e9 * np.ones(n_act))
+        x = rng.normal(0, 1, (64, widths[0]))
+        x[:, ::3] = 0.0
+        got = CompiledPolicy(arrays).act(x)
+        for r in range(0, 64, 9):
+            want = np.array([v for h in range(heads) for v in _input_ordered_forward(layers, x[r], h)])
+            if "tanh" in acts:
+                assert np.abs(got[r] - want).max() < 1e-9
+            else:
+                assert np.array_equal(got[r], want), (acts, r)
+
+
 @pytest.mark.parametrize("algo", LEARNED)
 def test_compiled_forward_equals_torch(exported, algo):
     """float64 compiled pass vs SB3's float32 torch policy on random observations: 1e-5."""

@@ -268,50 +268,127 @@ def _activate(A, C, n_heads, n_out, act):
 
 
 @njit(cache=True)
-def _layer(A, W, b, C, n_heads, n_in, n_out, act):
-    """``A[h, :n_out] = act(b[h] + sum_i A[h, i] W[h, i, :])`` for every head, the inputs added in order."""
+def _nonzero_inputs(a, n_in, idx):
+    """Indices ``i`` (in order) with ``a[i] != 0`` into ``idx``; their count. Branch-free: a ReLU layer's zeros
+    are scattered, and a branch per input would be mispredicted half the time."""
+    m = 0
+    for i in range(n_in):
+        idx[m] = i
+        m += a[i] != 0.0
+    return m
+
+
+@njit(cache=True)
+def _accumulate_dense(A, W, C, h, n_in, n_out):
+    """``C[h, j] += A[h, i] W[h, i, j]`` for ``i = 0, 1, ...`` in order, each input into all outputs."""
+    i = 0
+    while i + 4 <= n_in:  # four inputs per pass over the outputs, added one after the other
+        a0, a1, a2, a3 = A[h, i], A[h, i + 1], A[h, i + 2], A[h, i + 3]
+        for j in range(n_out):
+            c = C[h, j] + a0 * W[h, i, j]
+            c = c + a1 * W[h, i + 1, j]
+            c = c + a2 * W[h, i + 2, j]
+            C[h, j] = c + a3 * W[h, i + 3, j]
+        i += 4
+    while i < n_in:
+        ai = A[h, i]
+        for j in range(n_out):
+            C[h, j] += ai * W[h, i, j]
+        i += 1
+
+
+@njit(cache=True)
+def _accumulate_sparse(A, W, C, idx, h, m, n_out):
+    """As :func:`_accumulate_dense` over the inputs ``idx[:m]`` only (in order)."""
+    k = 0
+    while k + 4 <= m:  # four inputs per pass over the outputs, added one after the other
+        i0, i1, i2, i3 = idx[k], idx[k + 1], idx[k + 2], idx[k + 3]
+        a0, a1, a2, a3 = A[h, i0], A[h, i1], A[h, i2], A[h, i3]
+        for j in range(n_out):
+            c = C[h, j] + a0 * W[h, i0, j]
+            c = c + a1 * W[h, i1, j]
+            c = c + a2 * W[h, i2, j]
+            C[h, j] = c + a3 * W[h, i3, j]
+        k += 4
+    while k < m:
+        i0 = idx[k]
+        a0 = A[h, i0]
+        for j in range(n_out):
+            C[h, j] += a0 * W[h, i0, j]
+        k += 1
+
+
+@njit(cache=True)
+def _accumulate_narrow(A, W, C, idx, h, m, n_out):
+    """As :func:`_accumulate_sparse` for a few outputs: four outputs' sums at a time in registers."""
+    j = 0
+    while j + 4 <= n_out:
+        s0, s1, s2, s3 = C[h, j], C[h, j + 1], C[h, j + 2], C[h, j + 3]
+        for k in range(m):
+            i = idx[k]
+            a = A[h, i]
+            s0 += a * W[h, i, j]
+            s1 += a * W[h, i, j + 1]
+            s2 += a * W[h, i, j + 2]
+            s3 += a * W[h, i, j + 3]
+        C[h, j], C[h, j + 1], C[h, j + 2], C[h, j + 3] = s0, s1, s2, s3
+        j += 4
+    for jj in range(j, n_out):
+        s = C[h, jj]
+        for k in range(m):
+            i = idx[k]
+            s += A[h, i] * W[h, i, jj]
+        C[h, jj] = s
+
+
+NARROW = 16  # layers with fewer outputs keep their sums in registers (an action layer of 4 wheels)
+
+
+@njit(cache=True)
+def _layer(A, W, b, C, idx, n_heads, n_in, n_out, act):
+    """``A[h, :n_out] = act(b[h] + sum_i A[h, i] W[h, i, :])`` for every head, the inputs added in order.
+
+    Inputs that are exactly zero (a ReLU's inactive units, about half of them) are skipped: a skipped term adds
+    ``+-0`` to a sum, which leaves it unchanged (up to the sign of an exactly-zero sum, which no later operation
+    can tell apart), so the result is that of the full sum in the same order."""
     for h in range(n_heads):
         for j in range(n_out):
             C[h, j] = b[h, j]
     if n_out == 1:  # a per-wheel head's single output: the heads' sums side by side, in registers
         _dot_heads(A, W, C, n_heads, n_in)
-    else:  # each input into all outputs: the loop over outputs vectorises
+    else:
         for h in range(n_heads):
-            i = 0
-            while i + 4 <= n_in:  # four inputs per pass over the outputs, added one after the other
-                a0, a1, a2, a3 = A[h, i], A[h, i + 1], A[h, i + 2], A[h, i + 3]
-                for j in range(n_out):
-                    c = C[h, j] + a0 * W[h, i, j]
-                    c = c + a1 * W[h, i + 1, j]
-                    c = c + a2 * W[h, i + 2, j]
-                    C[h, j] = c + a3 * W[h, i + 3, j]
-                i += 4
-            while i < n_in:
-                ai = A[h, i]
-                for j in range(n_out):
-                    C[h, j] += ai * W[h, i, j]
-                i += 1
+            m = _nonzero_inputs(A[h], n_in, idx)
+            if n_out < NARROW:
+                _accumulate_narrow(A, W, C, idx, h, m, n_out)
+            elif m == n_in:  # no zero input (a tanh layer): the same loop without the indirection
+                _accumulate_dense(A, W, C, h, n_in, n_out)
+            else:  # each input into all outputs, so the loop over outputs vectorises
+                _accumulate_sparse(A, W, C, idx, h, m, n_out)
     _activate(A, C, n_heads, n_out, act)
 
 
 @njit(cache=True)
-def _forward_row(x, params, meta, A, C, out):
+def _forward_row(x, blob, A, C, idx, out):
     """One feature row ``x`` through every head's layers; head outputs side by side in ``out``.
 
     Each output starts at its bias and each input is added into all outputs in input order
     (``C[h, j] += A[h, i] W[h, i, j]`` for ``i = 0, 1, ...``): one fixed summation order, whatever the loop
     arrangement (vectorised over outputs, or several heads' single-output sums side by side), so no sum is ever
-    reassociated. ``A``, ``C``: scratch (heads, width)."""
-    n_heads = meta[0, 0]
+    reassociated. ``blob``: :func:`pack`; ``A``, ``C``: scratch (heads, width); ``idx``: scratch (width,)."""
+    n_layers, t0 = int(blob[B_N_LAYERS]), int(blob[B_TABLE])
+    n_heads = int(blob[t0])
     d = x.shape[0]
     for h in range(n_heads):
         for j in range(d):
             A[h, j] = x[j]
-    for li in range(meta.shape[0]):
-        n_in, n_out = meta[li, 1], meta[li, 2]
-        W = params[meta[li, 4]:meta[li, 4] + n_heads * n_in * n_out].reshape((n_heads, n_in, n_out))
-        b = params[meta[li, 5]:meta[li, 5] + n_heads * n_out].reshape((n_heads, n_out))
-        _layer(A, W, b, C, n_heads, n_in, n_out, meta[li, 3])
+    for li in range(n_layers):
+        r = t0 + li * META_COLS
+        n_in, n_out, act, w0, b0 = int(blob[r + 1]), int(blob[r + 2]), int(blob[r + 3]), int(blob[r + 4]), int(
+            blob[r + 5])
+        W = blob[w0:w0 + n_heads * n_in * n_out].reshape((n_heads, n_in, n_out))
+        b = blob[b0:b0 + n_heads * n_out].reshape((n_heads, n_out))
+        _layer(A, W, b, C, idx, n_heads, n_in, n_out, act)
         d = n_out
     for h in range(n_heads):
         for j in range(d):
@@ -319,44 +396,66 @@ def _forward_row(x, params, meta, A, C, out):
 
 
 @njit(cache=True)
-def _to_action(y, low, high, unscale):
-    for j in range(y.shape[0]):
+def _to_action(y, blob):
+    n_act, lo = y.shape[0], int(blob[B_BOUNDS])
+    unscale = blob[B_UNSCALE] != 0.0
+    for j in range(n_act):
+        low, high = blob[lo + j], blob[lo + n_act + j]
         if unscale:
-            y[j] = low[j] + 0.5 * (y[j] + 1.0) * (high[j] - low[j])
+            y[j] = low + 0.5 * (y[j] + 1.0) * (high - low)
         else:
-            y[j] = min(max(y[j], low[j]), high[j])
+            y[j] = min(max(y[j], low), high)
 
 
-# the kernel's settings, one float64 array (a numba call pays per argument: few arguments, small latency)
-C_GOAL, C_SIGMA_RES, C_OBS_CLIP, C_UNSCALE, C_WIDTH, C_N_OBS, C_BOUNDS = range(7)
+# The kernel's one argument besides the rows (a numba call pays per argument): a float64 array of the settings,
+# the action bounds, a table of META_COLS entries per layer (heads, inputs, outputs, activation code, offset of W,
+# offset of b) and the weights. Integers up to 2**53 are exact in float64.
+(B_N_LAYERS, B_SIGMA_RES, B_OBS_CLIP, B_UNSCALE, B_WIDTH, B_N_HEADS, B_BOUNDS, B_TABLE, B_HEADER) = range(9)
+
+
+def pack(arrays: PolicyArrays) -> np.ndarray:
+    """The :class:`PolicyArrays` as the kernels' one float64 array (see ``B_*``)."""
+    n_act, n_layers = arrays.action_dim, len(arrays.layers)
+    width = int(max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers)))
+    bounds = B_HEADER
+    table = bounds + 2 * n_act
+    off = table + n_layers * META_COLS
+    meta, chunks = [], []
+    for W, b, act in arrays.layers:
+        meta += [W.shape[0], W.shape[1], W.shape[2], ACTIVATIONS.index(act), off, off + W.size]
+        chunks += [np.ascontiguousarray(W, np.float64).ravel(), np.ascontiguousarray(b, np.float64).ravel()]
+        off += W.size + b.size
+    header = [n_layers, arrays.sigma_resolution, arrays.obs_clip, float(arrays.output == "unscale"), width,
+              arrays.n_heads, bounds, table]
+    return np.concatenate([np.array(header, np.float64), arrays.action_low, arrays.action_high,
+                           np.array(meta, np.float64), *chunks])
 
 
 @njit(cache=True)
-def _settings(meta, cfg, n_act):
-    n_heads = meta[0, 0]
-    width = int(cfg[C_WIDTH])
-    return (np.empty((n_heads, width)), np.empty((n_heads, width)), cfg[C_BOUNDS:C_BOUNDS + n_act],
-            cfg[C_BOUNDS + n_act:C_BOUNDS + 2 * n_act], cfg[C_UNSCALE] != 0.0)
+def _scratch(blob):
+    n_heads, width = int(blob[B_N_HEADS]), int(blob[B_WIDTH])
+    AC = np.empty((2, n_heads, width))
+    return AC[0], AC[1], np.empty(width, np.int64)
 
 
 @njit(cache=True)
-def act_rows(x, params, meta, cfg, out):
-    """Actions ``out`` (n, n_act) of feature rows ``x`` (``flat`` features: the observation), float64 arithmetic.
-    ``cfg``: the ``C_*`` settings, then the action bounds."""
-    A, C, low, high, unscale = _settings(meta, cfg, out.shape[1])
+def act_rows(x, blob, out):
+    """Actions ``out`` (n, n_act) of feature rows ``x`` (``flat`` features: the observation), float64
+    arithmetic; ``blob``: :func:`pack`."""
+    A, C, idx = _scratch(blob)
     row = np.empty(x.shape[1])
     for r in range(x.shape[0]):
         for j in range(x.shape[1]):
             row[j] = x[r, j]
-        _forward_row(row, params, meta, A, C, out[r])
-        _to_action(out[r], low, high, unscale)
+        _forward_row(row, blob, A, C, idx, out[r])
+        _to_action(out[r], blob)
 
 
 @njit(cache=True)
-def act_goal_rows(observation, achieved, desired, params, meta, cfg, out):
+def act_goal_rows(observation, achieved, desired, blob, out):
     """Actions of goal-env rows: the goal-error features (:func:`goal_error_features`, from the float64 values of
     the float32 observation), then the network."""
-    A, C, low, high, unscale = _settings(meta, cfg, out.shape[1])
+    A, C, idx = _scratch(blob)
     n, n_obs = observation.shape
     ach = np.empty((1, 9))
     des = np.empty((1, 9))
@@ -368,9 +467,9 @@ def act_goal_rows(observation, achieved, desired, params, meta, cfg, out):
             des[0, j] = desired[r, j]
         for j in range(n_obs):
             ob[0, j] = observation[r, j]
-        goal_error_features(ach, des, ob, cfg[C_SIGMA_RES], cfg[C_OBS_CLIP], feats)
-        _forward_row(feats[0], params, meta, A, C, out[r])
-        _to_action(out[r], low, high, unscale)
+        goal_error_features(ach, des, ob, blob[B_SIGMA_RES], blob[B_OBS_CLIP], feats)
+        _forward_row(feats[0], blob, A, C, idx, out[r])
+        _to_action(out[r], blob)
 
 
 class CompiledPolicy:
@@ -382,24 +481,12 @@ class CompiledPolicy:
 
     def __init__(self, arrays: PolicyArrays):
         self.arrays = arrays.validate()
-        meta, chunks, off = [], [], 0
-        for W, b, act in arrays.layers:
-            w_off = off
-            chunks.append(np.ascontiguousarray(W, np.float64).ravel())
-            off += W.size
-            chunks.append(np.ascontiguousarray(b, np.float64).ravel())
-            meta.append([W.shape[0], W.shape[1], W.shape[2], ACTIVATIONS.index(act), w_off, off])
-            off += b.size
-        self._params = np.concatenate(chunks)
-        self._meta = np.array(meta, np.int64).reshape(-1, META_COLS)
-        width = int(max(arrays.in_dim, *(W.shape[2] for W, _, _ in arrays.layers)))
+        self._blob = pack(arrays)
         self.low = np.ascontiguousarray(arrays.action_low, np.float64)
         self.high = np.ascontiguousarray(arrays.action_high, np.float64)
         self.action_dim = arrays.action_dim
+        self.in_dim = arrays.in_dim
         self._goal = arrays.features == "goal_error"
-        self._cfg = np.concatenate([[float(self._goal), arrays.sigma_resolution, arrays.obs_clip,
-                                     float(arrays.output == "unscale"), width, arrays.in_dim - 3], self.low,
-                                    self.high])
 
     @classmethod
     def from_file(cls, path: str | Path) -> CompiledPolicy:
@@ -409,6 +496,8 @@ class CompiledPolicy:
     def _rows(x) -> np.ndarray:
         """2-D C-contiguous float32 or float64 rows (the kernels read them into float64: all arithmetic is
         float64)."""
+        if type(x) is np.ndarray and x.ndim == 2 and x.dtype.char in "fd" and x.flags.c_contiguous:
+            return x  # the usual case, checked cheaply (this is on the per-step path of every closed loop)
         x = np.asarray(x)
         if x.ndim == 1:
             x = x[None]
@@ -418,19 +507,19 @@ class CompiledPolicy:
 
     def act(self, obs) -> np.ndarray:
         """Deterministic actions (n, action_dim), float64."""
-        a = self.arrays
         if self._goal:
-            ob, ach, des = (self._rows(obs[k]) for k in ("observation", "achieved_goal", "desired_goal"))
-            if (3 + ob.shape[1] != a.in_dim or ach.shape[1] != 9 or des.shape[1] != 9 or not
+            ob, ach, des = self._rows(obs["observation"]), self._rows(obs["achieved_goal"]), self._rows(
+                obs["desired_goal"])
+            if (3 + ob.shape[1] != self.in_dim or ach.shape[1] != 9 or des.shape[1] != 9 or not
                     ob.shape[0] == ach.shape[0] == des.shape[0]):
-                raise PolicyFileError(f"the policy reads rows of {a.in_dim - 3} observation entries and 9-entry "
+                raise PolicyFileError(f"the policy reads rows of {self.in_dim - 3} observation entries and 9-entry "
                                       f"goals; this observation gives {ob.shape}, {ach.shape}, {des.shape}")
             out = np.empty((ob.shape[0], self.action_dim))
-            act_goal_rows(ob, ach, des, self._params, self._meta, self._cfg, out)
+            act_goal_rows(ob, ach, des, self._blob, out)
             return out
         x = self._rows(obs)
-        if x.shape[1] != a.in_dim:
-            raise PolicyFileError(f"the policy reads {a.in_dim} features; this observation gives {x.shape[1]}")
+        if x.shape[1] != self.in_dim:
+            raise PolicyFileError(f"the policy reads {self.in_dim} features; this observation gives {x.shape[1]}")
         out = np.empty((x.shape[0], self.action_dim))
-        act_rows(x, self._params, self._meta, self._cfg, out)
+        act_rows(x, self._blob, out)
         return out

@@ -6,7 +6,7 @@ rounds of 100 steps + 100 gradient steps) and the new one (``configs/td3hd.yaml`
 the batched simulator), seeds side by side in one run.
 
     .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd-paper.yaml,configs/td3hd.yaml]
-        [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--out docs/results/learn]
+        [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--steps N] [--out docs/results/learn]
 
 Validation runs every ``--validate-every-s`` seconds of training and is not counted in the time to the bar
 (its own wall time is reported). A run that does not reach the bar within ``--max-minutes`` of training is
@@ -37,11 +37,12 @@ def run_one(job) -> dict:
     from attitude_rl.experiments.validation import validate, validation_scenarios
     from attitude_rl.experiments.workers import use_one_core
 
-    config, seed, max_minutes, every_s, bar = job
+    config, seed, max_minutes, every_s, bar, steps = job
     use_one_core()  # torch and numba (the batched plant's threads): one core per run
     cfg = load_train_config(config)
+    steps = steps or cfg.training.steps
     scs = validation_scenarios(paper_scenario())
-    model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=cfg.training.steps)
+    model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=steps)
     history: list[dict] = []
 
     class Clock(BaseCallback):
@@ -72,7 +73,7 @@ def run_one(job) -> dict:
             return self.train_s < max_minutes * 60.0
 
     clock = Clock()
-    model.learn(cfg.training.steps, callback=clock)
+    model.learn(steps, callback=clock)
     best = min(history, key=lambda h: max(h["paper_rms_post_deg"], h["episodes_rms_post_mean_deg"]), default={})
     return {"config": str(config), "seed": seed, "n_envs": cfg.n_envs, "steps": int(model.num_timesteps),
             "train_s": clock.train_s, "validation_s": clock.val_s,
@@ -88,11 +89,14 @@ def main() -> None:
     ap.add_argument("--validate-every-s", type=float, default=60.0)
     ap.add_argument("--bar", type=float, default=0.1)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=None,
+                    help="training steps per run (default: each config's own; the paper config's 50,000 end a "
+                         "one-env run at ~7 min here, so give more to let --max-minutes be the limit)")
     ap.add_argument("--out", default=None, help="folder for results.json")
     args = ap.parse_args()
     configs = [c for c in args.configs.split(",") if c]
     seeds = [int(s) for s in args.seeds.split(",") if s]
-    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar) for s in seeds for c in configs]
+    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps) for s in seeds for c in configs]
     print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
     out = Path(args.out) if args.out else None

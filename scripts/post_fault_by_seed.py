@@ -1,0 +1,91 @@
+"""Why flight-mode seeds differ from ``pid-fdir`` after the paper case's fault, and by how much.
+
+In flight mode the residual is gated off below 0.02 deg of measured error, and the paper case's post-fault error
+peaks at 0.0015 deg: after the fault every seed flies ``pid-fdir``'s own loop, from the state its slew left. This
+script measures (deterministic path, one process):
+
+1. **paired** per-seed differences of post-fault RMS against ``pid-fdir`` over the paper case's 32-member
+   ensemble (each member flown by both; mean relative difference with a bootstrap 95 % interval and the count of
+   members where the seed is lower), so a seed's sign is not read off one run;
+2. the wheel speeds each controller holds at the fault (t = 3000 s of the paper case);
+3. ``pid-fdir`` alone, its wheels started with a null-space speed offset ``k (1, -1, 1, -1)`` rpm (no torque on the
+   body): how much the post-fault RMS moves with the wheel speeds at the fault, nothing else changed.
+
+    .venv/bin/python scripts/post_fault_by_seed.py runs/flight2/td3hd-s0 runs/flight2/td3hd-s1 runs/flight2/td3hd-s2 \
+        [--out docs/results/flight/post_fault_by_seed.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from attitude_rl.experiments.ensemble import ensemble_scenarios
+from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
+from attitude_rl.experiments.paper import paper_scenario
+from attitude_rl.experiments.simulate import run_closed_loop_batch
+from attitude_rl.files import write_atomic
+
+NULL_OFFSETS_RPM = (-200, -100, -50, 0, 50, 100, 200)
+FAULT_S = 3000.0
+
+
+def paired(values: np.ndarray, base: np.ndarray, rng: np.random.Generator, n_boot: int = 10_000) -> dict:
+    d = (values - base) / base
+    boots = d[rng.integers(0, len(d), (n_boot, len(d)))].mean(axis=1)
+    lo, hi = np.percentile(boots, [2.5, 97.5])
+    return {"mean_rel": float(d.mean()), "ci95_rel": [float(lo), float(hi)], "members_lower": int((d < 0).sum()),
+            "members": len(d)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("runs", nargs="+", help="training run folders (each with policy.npz)")
+    ap.add_argument("--out", default=None)
+    args = ap.parse_args()
+    sc = paper_scenario()
+    scs = [sc, *ensemble_scenarios(sc)]
+    names = {"pid-fdir": "pid-fdir", **{Path(r).name: str(Path(r) / "policy.npz") for r in args.runs}}
+    rms, omega_at_fault = {}, {}
+    for label, name in names.items():
+        trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
+        rms[label] = np.array([summarize_run(t, s).rms_post_deg for t, s in zip(trs, scs, strict=True)])
+        i = int(np.searchsorted(trs[0].t_s, FAULT_S))
+        omega_at_fault[label] = [float(v) for v in trs[0].Omega[i]]
+    rng = np.random.default_rng(0)
+    seeds = {label: {"paper_rms_post_deg": float(rms[label][0]),
+                     "paper_rel_to_pid_fdir": float((rms[label][0] - rms["pid-fdir"][0]) / rms["pid-fdir"][0]),
+                     "ensemble_paired": paired(rms[label][1:], rms["pid-fdir"][1:], rng),
+                     "Omega_at_fault_rad_s": omega_at_fault[label]}
+             for label in names if label != "pid-fdir"}
+    offsets = {}
+    for k in NULL_OFFSETS_RPM:
+        s = sc.model_copy(update={"wheels": sc.wheels.model_copy(update={"initial_speed_rpm": [k, -k, k, -k]})})
+        tr = run_closed_loop_batch([s], make_any_controller("pid-fdir", [s]))[0]
+        i = int(np.searchsorted(tr.t_s, FAULT_S))
+        offsets[str(k)] = {"rms_post_deg": float(summarize_run(tr, s).rms_post_deg),
+                           "Omega_at_fault_rad_s": [float(v) for v in tr.Omega[i]]}
+    result = {"pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
+                           "ensemble_rms_post_mean_deg": float(rms["pid-fdir"][1:].mean()),
+                           "Omega_at_fault_rad_s": omega_at_fault["pid-fdir"]},
+              "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets}
+    print(f"pid-fdir: paper {rms['pid-fdir'][0]:.4e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
+    for label, r in seeds.items():
+        p = r["ensemble_paired"]
+        print(f"{label}: paper {r['paper_rms_post_deg']:.4e} ({100 * r['paper_rel_to_pid_fdir']:+.2f} %), ensemble "
+              f"paired {100 * p['mean_rel']:+.2f} % [{100 * p['ci95_rel'][0]:+.2f}, {100 * p['ci95_rel'][1]:+.2f}], "
+              f"lower on {p['members_lower']}/{p['members']}; Omega at the fault "
+              f"{np.round(r['Omega_at_fault_rad_s'], 2)}")
+    for k, r in offsets.items():
+        print(f"pid-fdir, null-space offset {k:>5s} rpm: post-fault RMS {r['rms_post_deg']:.4e} deg, RW0 at the "
+              f"fault {r['Omega_at_fault_rad_s'][0]:.2f} rad/s")
+    if args.out:
+        write_atomic(Path(args.out), (json.dumps(result, indent=1) + "\n").encode())
+        print(f"written: {args.out}")
+
+
+if __name__ == "__main__":
+    main()

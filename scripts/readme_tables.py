@@ -1,4 +1,4 @@
-"""Print the README's two results tables (markdown) from a paper run's CSVs, so the README quotes exactly what
+"""Print the README's results tables (markdown) from a paper run's CSVs, so the README quotes exactly what
 ``make run`` wrote.
 
     .venv/bin/python scripts/readme_tables.py [docs/results/paper]
@@ -57,9 +57,33 @@ def single_table(path: Path) -> str:
     return "\n".join(out)
 
 
+PAIRED = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms", "torque_tv_nm_per_s")
+
+
+def paired_table(path: Path) -> str:
+    rows: dict[str, dict[str, dict[str, str]]] = {}
+    with path.open() as f:
+        for r in csv.DictReader(f):
+            rows.setdefault(r["controller"], {})[r["metric"]] = r
+    out = ["| controller | RMS pre | RMS post | max post | effort | torque TV |", "|---|---|---|---|---|---|"]
+    for c, m in rows.items():
+        cells = []
+        for k in PAIRED:
+            r = m.get(k)
+            if r is None or int(r["n_paired"]) == 0 or r["mean_rel_diff"] in ("", "nan"):
+                cells.append("-")
+                continue
+            pct = [100 * float(r[x]) for x in ("mean_rel_diff", "rel_ci_low", "rel_ci_high")]
+            cells.append(f"{_g(pct[0], 3)} % [{_g(pct[1], 3)}, {_g(pct[2], 3)}], {r['n_lower']}/{r['n_paired']}")
+        out.append(f"| {NAMES.get(c, c)} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
 def main() -> None:
     d = Path(sys.argv[1] if len(sys.argv) > 1 else "docs/results/paper")
     print(ensemble_table(d / "ensemble.csv"))
+    print()
+    print(paired_table(d / "ensemble_paired.csv"))
     print()
     print(single_table(d / "metrics.csv"))
 

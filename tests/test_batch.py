@@ -7,7 +7,7 @@ from conftest import ROOT, with_updates
 from attitude_rl.config import load_scenario
 from attitude_rl.control.controllers import FlightController, as_scenarios
 from attitude_rl.experiments.campaign import CampaignSpec, draw_case, run_case, run_cases
-from attitude_rl.experiments.ensemble import EnsembleSpec, ensemble_scenarios, ensemble_stats
+from attitude_rl.experiments.ensemble import EnsembleSpec, ensemble_scenarios, ensemble_stats, paired_stats
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop, run_closed_loop_batch
 
@@ -73,3 +73,19 @@ def test_ensemble_stats_skip_non_finite():
     assert st["detection_delay_s"].n_finite == 0  # the fault-unaware PD never detects
     r = st["rms_post_deg"]
     assert r.n_finite == 3 and r.low <= r.mean <= r.high
+
+
+def test_paired_stats_see_a_difference_that_overlapping_intervals_hide():
+    """Members that vary a lot but differ by +1 % each: the two means' intervals overlap, the paired interval
+    excludes zero, every member is higher; non-finite members and zero references are left out."""
+    rng = np.random.default_rng(3)
+    ref = rng.uniform(1.0, 3.0, 40)
+    x = ref * 1.01
+    x[0], ref[1] = np.nan, 0.0
+    st = paired_stats({"m": x}, {"m": ref, "other": ref})["m"]
+    a, b = ensemble_stats({"m": x})["m"], ensemble_stats({"m": ref})["m"]
+    assert a.low < b.high  # the ensemble intervals overlap
+    assert st.n_paired == 39 and st.n_higher == 39 and st.n_lower == 0  # member 0 (NaN) out; member 1 counted
+    assert 0 < st.low <= st.mean_diff <= st.high
+    assert st.mean_rel == pytest.approx(0.01, rel=1e-9) and st.rel_low == pytest.approx(0.01, rel=1e-6)
+    assert set(paired_stats({"m": x, "z": x}, {"m": ref})) == {"m"}

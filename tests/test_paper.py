@@ -93,6 +93,18 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     for r in rms.values():
         assert float(r["ci_low"]) <= float(r["mean"]) <= float(r["ci_high"])
     assert len(doc["ensemble"]) == len(ens)
+    with (out / "ensemble_paired.csv").open() as fh:
+        pairs = list(csv.DictReader(fh))
+    assert {r["controller"] for r in pairs} == set(names) - {"pid-fdir"}
+    assert all(r["reference"] == "pid-fdir" and int(r["n_lower"]) + int(r["n_higher"]) <= int(r["n_paired"]) <= 3
+               for r in pairs)
+    for r in pairs:  # the paired difference is the difference of the two ensembles' members, so of their means
+        a, b = (next(e for e in ens if e["controller"] == c and e["metric"] == r["metric"])
+                for c in (r["controller"], "pid-fdir"))
+        if r["n_paired"] == a["n_finite"] == b["n_finite"] == "3":
+            assert float(r["mean_diff"]) == pytest.approx(float(a["mean"]) - float(b["mean"]), rel=1e-9, abs=1e-15)
+    assert "member by member against pid-fdir" in html and "member by member against" in res.output
+    assert len(doc["ensemble_paired"]) == len(pairs)
     assert "paper-rw0-fault" in html and "&quot;seeds&quot;" in html and "src=\"http" not in html
 
 

@@ -398,6 +398,29 @@ def ensemble_table(results, title: str) -> Table:
     return table
 
 
+def paired_table(results, title: str) -> Table:
+    """Each controller against the reference on the same ensemble members: mean relative difference [95 %
+    interval] and the members where it is lower."""
+    from attitude_rl.analysis.report import PAIRED_METRICS
+
+    heads = dict((k, c) for c, k in SUMMARY_COLUMNS)
+    table = Table(title=title)
+    table.add_column("controller", justify="right")
+    for k in PAIRED_METRICS:
+        table.add_column(heads.get(k, k), justify="right")
+    for r in results:
+        if not r.paired:
+            continue
+        cells = []
+        for k in PAIRED_METRICS:
+            st = r.paired.get(k)
+            cells.append("-" if st is None or st.n_paired == 0 or st.mean_rel != st.mean_rel else
+                         f"{100 * st.mean_rel:+.3g} % [{100 * st.rel_low:+.3g}, {100 * st.rel_high:+.3g}] "
+                         f"{st.n_lower}/{st.n_paired}")
+        table.add_row(r.name, *cells)
+    return table
+
+
 @app.command()
 def paper(
     out: Path = typer.Option(Path("out/paper"), "--out", help="output folder"),
@@ -407,13 +430,15 @@ def paper(
 ) -> None:
     """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario
     and an ensemble of its variations; tables, the paper's figures per controller, a comparison figure,
-    metrics.csv/json, ensemble.csv and report.html."""
+    metrics.csv/json, ensemble.csv, ensemble_paired.csv (each controller against pid-fdir, member by member) and
+    report.html."""
     from attitude_rl.experiments.ensemble import EnsembleSpec
+    from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers
     from attitude_rl.experiments.paper import paper as run_and_write
 
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
-        task = bar.add_task(f"paper: 6 controllers x {1 + ensemble} runs", total=2)
+        task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
         stages = {"simulations": 0, "outputs": 1}
         run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
                             progress=lambda stage: bar.update(task, completed=stages[stage], description=stage))
@@ -424,8 +449,12 @@ def paper(
     if ensemble:
         console.print(ensemble_table(run.results, title=f"{sc.name}: ensemble of {ensemble} variations, mean "
                                                         "[95 % interval]"))
+        if any(r.paired for r in run.results):
+            console.print(paired_table(run.results, title=f"{sc.name}: ensemble, member by member against "
+                                                          f"{PAIRED_REFERENCE}: mean relative difference [95 % "
+                                                          "interval], members lower"))
     console.print(f"written to {out}: report.html, metrics.csv, metrics.json, "
-                  + ("ensemble.csv, " if ensemble else "")
+                  + ("ensemble.csv, ensemble_paired.csv, " if ensemble else "")
                   + f"comparison_error_angle.png and {2 * len(run.results)} per-controller figures "
                   f"({run.wall_s:.1f} s)")
 

@@ -64,6 +64,31 @@ def _ensemble_table(results) -> str:
     return "".join(out)
 
 
+PAIRED_METRICS = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms", "torque_tv_nm_per_s")
+
+
+def _paired_table(results, reference: str) -> str:
+    rows = [r for r in results if r.paired]
+    out = [f"<h2>Ensemble, member by member against {html.escape(reference)}</h2><p>Each member flown by both; "
+           "each cell: the mean relative difference (controller - reference) / |reference| [95 % bootstrap "
+           "interval], and on how many members the controller is lower. Pairing removes what a member's runs "
+           "share (initial state, fault time, sensor noise): two ensemble means whose intervals overlap can still "
+           "differ on every member.</p><table><tr><th>controller</th>"
+           + "".join(f"<th>{html.escape(_HEAD.get(k, k))}</th>" for k in PAIRED_METRICS) + "</tr>"]
+    for r in rows:
+        cells = []
+        for k in PAIRED_METRICS:
+            st = r.paired.get(k)
+            if st is None or st.n_paired == 0 or math.isnan(st.mean_rel):
+                cells.append("-")
+                continue
+            cells.append(f"{100 * st.mean_rel:+.3g} % [{100 * st.rel_low:+.3g}, {100 * st.rel_high:+.3g}]; "
+                         f"lower {st.n_lower}/{st.n_paired}")
+        out.append(f"<tr><td>{html.escape(r.name)}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
 def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], quick: bool) -> Path:
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>attitude_rl paper report</title>"
              f"<style>{_CSS}</style></head><body>",
@@ -80,6 +105,10 @@ def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], qu
     parts.append("</table>")
     if any(r.ensemble for r in results):
         parts.append(_ensemble_table(results))
+    if any(getattr(r, "paired", None) for r in results):
+        from attitude_rl.experiments.paper import PAIRED_REFERENCE
+
+        parts.append(_paired_table(results, PAIRED_REFERENCE))
     parts.append("<h2>Error angle, all controllers</h2>" + _img(comparison))
     for r in results:
         parts.append(f"<h2>{html.escape(r.name)}</h2>")

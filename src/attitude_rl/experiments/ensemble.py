@@ -81,12 +81,55 @@ class MetricStats:
     n: int
 
 
-def ensemble_stats(summaries: list[PointingSummary]) -> dict[str, MetricStats]:
-    """Per metric of :data:`ENSEMBLE_METRICS`: :class:`MetricStats` (a settle time that never came, a
-    detection that never happened, do not enter the mean; ``n_finite`` counts the members that do)."""
+def ensemble_values(summaries: list[PointingSummary]) -> dict[str, np.ndarray]:
+    """Per metric of :data:`ENSEMBLE_METRICS`: its value on each member (NaN where it has none: a settle time
+    that never came, a detection that never happened)."""
+    return {key: np.array([np.nan if getattr(s, key) is None else float(getattr(s, key)) for s in summaries])
+            for key in ENSEMBLE_METRICS}
+
+
+def ensemble_stats(summaries: list[PointingSummary] | dict[str, np.ndarray]) -> dict[str, MetricStats]:
+    """Per metric of :data:`ENSEMBLE_METRICS`: :class:`MetricStats` over the members where it is finite
+    (``n_finite`` counts them). ``summaries``: the members' summaries, or their :func:`ensemble_values`."""
+    values = summaries if isinstance(summaries, dict) else ensemble_values(summaries)
     out = {}
-    for key in ENSEMBLE_METRICS:
-        vals = np.array([np.nan if getattr(s, key) is None else float(getattr(s, key)) for s in summaries])
+    for key, vals in values.items():
         m, lo, hi = bootstrap_mean_ci(vals)
         out[key] = MetricStats(m, lo, hi, int(np.isfinite(vals).sum()), len(vals))
+    return out
+
+
+@dataclass(frozen=True)
+class PairedStats:
+    """A controller against a reference on the same ensemble members: the mean of the per-member difference
+    (controller - reference) with its 95 % bootstrap interval, the same for the relative difference
+    ((controller - reference) / |reference|, members with a zero reference left out), and on how many members
+    the controller is lower / higher (members where either value is not finite are left out)."""
+
+    mean_diff: float
+    low: float
+    high: float
+    mean_rel: float
+    rel_low: float
+    rel_high: float
+    n_lower: int
+    n_higher: int
+    n_paired: int
+
+
+def paired_stats(values: dict[str, np.ndarray], reference: dict[str, np.ndarray]) -> dict[str, PairedStats]:
+    """Per metric present in both: :class:`PairedStats` of ``values`` against ``reference`` (each from
+    :func:`ensemble_values` over the same members). Pairing removes what the members share (their initial state,
+    fault time and sensor noise): two means whose intervals overlap can still differ on every member."""
+    out = {}
+    for key, x in values.items():
+        r = reference.get(key)
+        if r is None or len(r) != len(x):
+            continue
+        ok = np.isfinite(x) & np.isfinite(r)
+        d = x[ok] - r[ok]
+        m, lo, hi = bootstrap_mean_ci(d)
+        nz = ok & (r != 0)
+        rel, rel_lo, rel_hi = bootstrap_mean_ci((x[nz] - r[nz]) / np.abs(r[nz]))
+        out[key] = PairedStats(m, lo, hi, rel, rel_lo, rel_hi, int((d < 0).sum()), int((d > 0).sum()), int(ok.sum()))
     return out

@@ -5,7 +5,9 @@ TD3 and TD3-HD policies in closed loop (the same loop, sensors and metrics for a
 paper case and an ensemble of its seeded variations (:mod:`attitude_rl.experiments.ensemble`) as one batch, the
 controllers in parallel processes. It writes per controller the paper's "error metrics" and "torque history"
 figures (the paper case), one comparison figure, ``metrics.csv`` / ``metrics.json`` (the paper case),
-``ensemble.csv`` (mean and 95 % interval of each metric over the ensemble) and a self-contained
+``ensemble.csv`` (mean and 95 % interval of each metric over the ensemble), ``ensemble_paired.csv`` (each
+controller against ``pid-fdir`` member by member: the mean difference and its interval, members lower and higher)
+and a self-contained
 ``report.html``. The spread over training seeds comes from each policy's manifest (``attitude-rl ship``).
 """
 
@@ -21,13 +23,22 @@ import numpy as np
 from attitude_rl.analysis.metrics import PointingSummary, json_safe
 from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.experiments.ensemble import EnsembleSpec, MetricStats, ensemble_scenarios, ensemble_stats
+from attitude_rl.experiments.ensemble import (
+    EnsembleSpec,
+    MetricStats,
+    PairedStats,
+    ensemble_scenarios,
+    ensemble_stats,
+    ensemble_values,
+    paired_stats,
+)
 from attitude_rl.experiments.evaluate import SHIPPED, make_any_controller, policy_file, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.resources import PAPER_SCENARIO
 
 PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *SHIPPED)
+PAIRED_REFERENCE = "pid-fdir"  # ensemble_paired.csv: every controller against the strongest classical one
 QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 
 
@@ -39,6 +50,8 @@ class ControllerResult:
     manifest: dict | None = None  # learned controllers: the shipped policy's manifest
     figures: dict[str, Path] = field(default_factory=dict)
     ensemble: dict[str, MetricStats] = field(default_factory=dict)  # metric -> stats over the ensemble
+    members: dict[str, np.ndarray] = field(default_factory=dict)  # metric -> value on each ensemble member
+    paired: dict[str, PairedStats] = field(default_factory=dict)  # metric -> against PAIRED_REFERENCE
 
     def seed_stats(self, key: str = "rms_post_deg") -> tuple[float, float, int] | None:
         """Mean and sample standard deviation of ``key`` over the training seeds (from the manifest)."""
@@ -57,19 +70,19 @@ def paper_scenario(quick: bool = False) -> Scenario:
     return sc
 
 
-def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, MetricStats], dict[str, Path]]:
+def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, np.ndarray], dict[str, Path]]:
     """The paper case and its ensemble for one controller, one batch; only the paper case's trajectory is
-    returned (the ensemble's are summarised here); with ``figures_dir``, its two figures are drawn here too
-    (in the worker process, beside the other controllers')."""
+    returned (the ensemble's are reduced to their metrics here); with ``figures_dir``, its two figures are drawn
+    here too (in the worker process, beside the other controllers')."""
     name, scs, figures_dir = args
     from attitude_rl.experiments.workers import use_one_core
 
     use_one_core()
     trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
-    stats = ensemble_stats([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) if len(scs) > 1 \
-        else {}
+    members = ensemble_values([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) \
+        if len(scs) > 1 else {}
     figures = _controller_figures(name, trs[0], figures_dir) if figures_dir is not None else {}
-    return name, trs[0], summarize_run(trs[0], scs[0]), stats, figures
+    return name, trs[0], summarize_run(trs[0], scs[0]), members, figures
 
 
 def _controller_figures(name: str, tr: Trajectory, out: Path) -> dict[str, Path]:
@@ -102,11 +115,16 @@ def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int =
     else:
         done = [_run_one(j) for j in jobs]
     out = []
-    for name, tr, s, stats, figs in done:
+    for name, tr, s, members, figs in done:
         man = None
         if name in SHIPPED:
             man = json.loads(policy_file(name).with_suffix(".json").read_text())
-        out.append(ControllerResult(name, s, tr, man, figures=figs, ensemble=stats))
+        out.append(ControllerResult(name, s, tr, man, figures=figs, ensemble=ensemble_stats(members) if members
+                                    else {}, members=members))
+    ref = next((r for r in out if r.name == PAIRED_REFERENCE and r.members), None)
+    for r in out:
+        if ref is not None and r is not ref and r.members:
+            r.paired = paired_stats(r.members, ref.members)
     return out
 
 
@@ -150,6 +168,19 @@ def ensemble_rows(results: list[ControllerResult]) -> list[dict]:
     return rows
 
 
+def paired_rows(results: list[ControllerResult]) -> list[dict]:
+    """``ensemble_paired.csv``: per controller and metric, the per-member difference to ``PAIRED_REFERENCE`` on the
+    same ensemble members (mean, 95 % interval, mean relative difference, members lower / higher)."""
+    rows = []
+    for r in results:
+        for key, st in r.paired.items():
+            rows.append({"controller": r.name, "reference": PAIRED_REFERENCE, "metric": key, "mean_diff": st.mean_diff,
+                         "ci_low": st.low, "ci_high": st.high, "mean_rel_diff": st.mean_rel,
+                         "rel_ci_low": st.rel_low, "rel_ci_high": st.rel_high, "n_lower": st.n_lower,
+                         "n_higher": st.n_higher, "n_paired": st.n_paired})
+    return rows
+
+
 METRIC_COLUMNS = ("rms_pre_deg", "max_pre_deg", "rms_post_deg", "max_post_deg", "t_acquire_s", "settle_post_s",
                   "steady_state_deg", "rate_rms_deg_s", "effort_nms", "torque_tv_nm_per_s",
                   "peak_wheel_speed_rpm", "saturated_fraction",
@@ -186,19 +217,23 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    ens = ensemble_rows(results)
-    if ens:
-        with (out / "ensemble.csv").open("w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(ens[0]))
-            w.writeheader()
-            w.writerows(ens)
+    ens, pairs = ensemble_rows(results), paired_rows(results)
+    for name, table in (("ensemble.csv", ens), ("ensemble_paired.csv", pairs)):
+        if table:
+            with (out / name).open("w", newline="") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(table[0]))
+                w.writeheader()
+                w.writerows(table)
     doc = {"scenario": sc.name, "duration_s": sc.simulation.duration_s, "quick": quick,
            "controllers": [{k: json_safe(v) for k, v in row.items()} for row in rows],
-           "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens]}
+           "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens],
+           "ensemble_paired": [{k: json_safe(v) for k, v in row.items()} for row in pairs]}
     (out / "metrics.json").write_text(json.dumps(doc, indent=2))
     report = write_report(out / "report.html", results, comparison, sc, rows, quick)
     files = {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",
              "report": report}
     if ens:
         files["ensemble_csv"] = out / "ensemble.csv"
+    if pairs:
+        files["ensemble_paired_csv"] = out / "ensemble_paired.csv"
     return files

@@ -9,7 +9,9 @@ script measures (deterministic path, one process):
    members where the seed is lower), so a seed's sign is not read off one run;
 2. the wheel speeds each controller holds at the fault (t = 3000 s of the paper case);
 3. ``pid-fdir`` alone, its wheels started with a null-space speed offset ``k (1, -1, 1, -1)`` rpm (no torque on the
-   body): how much the post-fault RMS moves with the wheel speeds at the fault, nothing else changed.
+   body): how much the post-fault RMS moves with the wheel speeds at the fault, nothing else changed;
+4. the paper case with the fault moved to each other wheel (same kind and time): whether the seeds' order holds
+   when another wheel fails.
 
     .venv/bin/python scripts/post_fault_by_seed.py runs/flight2/td3hd-s0 runs/flight2/td3hd-s1 runs/flight2/td3hd-s2 \
         [--out docs/results/flight/post_fault_by_seed.json]
@@ -68,10 +70,17 @@ def main() -> None:
         i = int(np.searchsorted(tr.t_s, FAULT_S))
         offsets[str(k)] = {"rms_post_deg": float(summarize_run(tr, s).rms_post_deg),
                            "Omega_at_fault_rad_s": [float(v) for v in tr.Omega[i]]}
+    other_wheels = {}
+    for wheel in range(1, sc.wheels.n_wheels):
+        s = sc.model_copy(update={"faults": [f.model_copy(update={"wheel": wheel}) for f in sc.faults]})
+        rms_w = {label: summarize_run(run_closed_loop_batch([s], make_any_controller(name, [s]))[0], s).rms_post_deg
+                 for label, name in names.items()}
+        other_wheels[f"RW{wheel}"] = {label: {"rms_post_deg": float(v), "rel_to_pid_fdir": float(
+            (v - rms_w["pid-fdir"]) / rms_w["pid-fdir"])} for label, v in rms_w.items()}
     result = {"pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
                            "ensemble_rms_post_mean_deg": float(rms["pid-fdir"][1:].mean()),
                            "Omega_at_fault_rad_s": omega_at_fault["pid-fdir"]},
-              "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets}
+              "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets, "fault_on_another_wheel": other_wheels}
     print(f"pid-fdir: paper {rms['pid-fdir'][0]:.4e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
     for label, r in seeds.items():
         p = r["ensemble_paired"]
@@ -82,6 +91,10 @@ def main() -> None:
     for k, r in offsets.items():
         print(f"pid-fdir, null-space offset {k:>5s} rpm: post-fault RMS {r['rms_post_deg']:.4e} deg, RW0 at the "
               f"fault {r['Omega_at_fault_rad_s'][0]:.2f} rad/s")
+    for wheel, r in other_wheels.items():
+        print(f"fault on {wheel}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.2f} %" for label, v in r.items()
+                                                if label != "pid-fdir")
+              + f" (pid-fdir {r['pid-fdir']['rms_post_deg']:.4e} deg)")
     if args.out:
         write_atomic(Path(args.out), (json.dumps(result, indent=1) + "\n").encode())
         print(f"written: {args.out}")

@@ -428,10 +428,10 @@ def paper(
     ensemble: int = typer.Option(32, "--ensemble", min=0, max=4096,
                                  help="variations of the paper case flown beside it (0: the paper case only)"),
 ) -> None:
-    """The paper's comparison: pd, pd-fdir and the shipped PPO, A2C, TD3, TD3-HD policies on the paper scenario
-    and an ensemble of its variations; tables, the paper's figures per controller, a comparison figure,
-    metrics.csv/json, ensemble.csv, ensemble_paired.csv (each controller against pid-fdir, member by member) and
-    report.html."""
+    """The paper's comparison: pd, pd-fdir, pid-fdir and the shipped PPO, A2C, TD3, TD3-HD and flight-mode TD3-HD
+    policies on the paper scenario and an ensemble of its variations; tables, the paper's figures per controller,
+    a comparison figure, metrics.csv/json, ensemble.csv, ensemble_paired.csv (each controller against pid-fdir,
+    member by member) and report.html."""
     from attitude_rl.experiments.ensemble import EnsembleSpec
     from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers
     from attitude_rl.experiments.paper import paper as run_and_write

@@ -1,14 +1,14 @@
 """``attitude-rl paper``: the paper's comparison (section 6) in one command, in numbers.
 
-Runs the paper scenario (8000 s, RW0 unresponsive at 3000 s) for ``pd``, ``pd-fdir`` and the shipped PPO, A2C,
-TD3 and TD3-HD policies in closed loop (the same loop, sensors and metrics for all), each controller flying the
-paper case and an ensemble of its seeded variations (:mod:`attitude_rl.experiments.ensemble`) as one batch, the
-controllers in parallel processes. It writes per controller the paper's "error metrics" and "torque history"
-figures (the paper case), one comparison figure, ``metrics.csv`` / ``metrics.json`` (the paper case),
-``ensemble.csv`` (mean and 95 % interval of each metric over the ensemble), ``ensemble_paired.csv`` (each
-controller against ``pid-fdir`` member by member: the mean difference and its interval, members lower and higher)
-and a self-contained
-``report.html``. The spread over training seeds comes from each policy's manifest (``attitude-rl ship``).
+Runs the paper scenario (8000 s, RW0 unresponsive at 3000 s) for ``pd``, ``pd-fdir``, ``pid-fdir`` and the
+shipped PPO, A2C, TD3, TD3-HD and flight-mode TD3-HD policies in closed loop (the same loop, sensors and metrics
+for all), each controller flying the paper case and an ensemble of its seeded variations
+(:mod:`attitude_rl.experiments.ensemble`) as one batch, the controllers in parallel processes. It writes per
+controller the paper's "error metrics" and "torque history" figures (the paper case), one comparison figure,
+``metrics.csv`` / ``metrics.json`` (the paper case), ``ensemble.csv`` (mean and 95 % interval of each metric over
+the ensemble), ``ensemble_paired.csv`` (each controller against ``pid-fdir`` member by member: the mean difference
+and its interval, members lower and higher) and a self-contained ``report.html``. The spread over training seeds
+comes from each policy's manifest (``attitude-rl ship``).
 """
 
 from __future__ import annotations

@@ -401,7 +401,7 @@ def ensemble_table(results, title: str) -> Table:
 def paired_table(results, title: str) -> Table:
     """Each controller against the reference on the same ensemble members: mean relative difference [95 %
     interval] and the members where it is lower."""
-    from attitude_rl.analysis.report import PAIRED_METRICS
+    from attitude_rl.analysis.report import PAIRED_METRICS, paired_cell
 
     heads = dict((k, c) for c, k in SUMMARY_COLUMNS)
     table = Table(title=title)
@@ -411,12 +411,7 @@ def paired_table(results, title: str) -> Table:
     for r in results:
         if not r.paired:
             continue
-        cells = []
-        for k in PAIRED_METRICS:
-            st = r.paired.get(k)
-            cells.append("-" if st is None or st.n_paired == 0 or st.mean_rel != st.mean_rel else
-                         f"{100 * st.mean_rel:+.3g} % [{100 * st.rel_low:+.3g}, {100 * st.rel_high:+.3g}] "
-                         f"{st.n_lower}/{st.n_paired}")
+        cells = [paired_cell(r.paired.get(k)) for k in PAIRED_METRICS]
         table.add_row(r.name, *cells)
     return table
 

@@ -67,23 +67,28 @@ def _ensemble_table(results) -> str:
 PAIRED_METRICS = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms", "torque_tv_nm_per_s")
 
 
+def paired_cell(st) -> str:
+    """A :class:`~attitude_rl.experiments.ensemble.PairedStats` as text: the mean relative difference [95 %
+    interval] in percent, or as a ratio (``x12.3``) where the controller is at least twice the reference, then
+    the members lower out of those paired."""
+    if st is None or st.n_paired == 0 or math.isnan(st.mean_rel):
+        return "-"
+    m, lo, hi = st.mean_rel, st.rel_low, st.rel_high
+    rel = (f"x{1 + m:.3g} [x{1 + lo:.3g}, x{1 + hi:.3g}]" if m >= 1.0 else
+           f"{100 * m:+.3g} % [{100 * lo:+.3g}, {100 * hi:+.3g}]")
+    return f"{rel}, lower {st.n_lower}/{st.n_paired}"
+
+
 def _paired_table(results, reference: str) -> str:
     rows = [r for r in results if r.paired]
     out = [f"<h2>Ensemble, member by member against {html.escape(reference)}</h2><p>Each member flown by both; "
            "each cell: the mean relative difference (controller - reference) / |reference| [95 % bootstrap "
-           "interval], and on how many members the controller is lower. Pairing removes what a member's runs "
-           "share (initial state, fault time, sensor noise): two ensemble means whose intervals overlap can still "
-           "differ on every member.</p><table><tr><th>controller</th>"
+           "interval] (as a ratio, x, where it is +100 % or more), and on how many members the controller is "
+           "lower. Pairing removes what a member's runs share (initial state, fault time, sensor noise): two "
+           "ensemble means whose intervals overlap can still differ on every member.</p><table><tr><th>controller</th>"
            + "".join(f"<th>{html.escape(_HEAD.get(k, k))}</th>" for k in PAIRED_METRICS) + "</tr>"]
     for r in rows:
-        cells = []
-        for k in PAIRED_METRICS:
-            st = r.paired.get(k)
-            if st is None or st.n_paired == 0 or math.isnan(st.mean_rel):
-                cells.append("-")
-                continue
-            cells.append(f"{100 * st.mean_rel:+.3g} % [{100 * st.rel_low:+.3g}, {100 * st.rel_high:+.3g}]; "
-                         f"lower {st.n_lower}/{st.n_paired}")
+        cells = [html.escape(paired_cell(r.paired.get(k))) for k in PAIRED_METRICS]
         out.append(f"<tr><td>{html.escape(r.name)}</td>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
     out.append("</table>")
     return "".join(out)

@@ -73,9 +73,9 @@ def paired_table(path: Path) -> str:
             if r is None or int(r["n_paired"]) == 0 or r["mean_rel_diff"] in ("", "nan"):
                 cells.append("-")
                 continue
-            m, lo, hi = (float(r[x]) for x in ("mean_rel_diff", "rel_ci_low", "rel_ci_high"))
-            rel = (f"x{_g(1 + m, 3)} [x{_g(1 + lo, 3)}, x{_g(1 + hi, 3)}]" if m >= 1.0 else
-                   f"{100 * m:+.3g} % [{100 * lo:+.3g}, {100 * hi:+.3g}]")
+            mean, lo, hi = (float(r[x]) for x in ("mean_rel_diff", "rel_ci_low", "rel_ci_high"))
+            rel = (f"x{_g(1 + mean, 3)} [x{_g(1 + lo, 3)}, x{_g(1 + hi, 3)}]" if mean >= 1.0 else
+                   f"{100 * mean:+.3g} % [{100 * lo:+.3g}, {100 * hi:+.3g}]")
             cells.append(f"{rel}, {r['n_lower']}/{r['n_paired']}")
         out.append(f"| {NAMES.get(c, c)} | " + " | ".join(cells) + " |")
     return "\n".join(out)

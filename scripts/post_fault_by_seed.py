@@ -11,16 +11,21 @@ script measures (deterministic path, one process):
 3. ``pid-fdir`` alone, its wheels started with a null-space speed offset ``k (1, -1, 1, -1)`` rpm (no torque on the
    body): how much the post-fault RMS moves with the wheel speeds at the fault, nothing else changed;
 4. the paper case with the fault moved to each other wheel (same kind and time): whether the seeds' order holds
-   when another wheel fails.
+   when another wheel fails;
+5. with ``--null-space-gain K`` (N m s), each failing wheel again with the seeds flown with Basilisk
+   ``rwNullSpace`` damping in their action layer (``env.null_space_gain_nms``; they were not trained with it):
+   what is left of the differences once the flight software removes the null-space momentum a slew leaves.
 
     .venv/bin/python scripts/post_fault_by_seed.py runs/flight2/td3hd-s0 runs/flight2/td3hd-s1 runs/flight2/td3hd-s2 \
-        [--out docs/results/flight/post_fault_by_seed.json]
+        [--null-space-gain 2e-5] [--out docs/results/flight/post_fault_by_seed.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -43,9 +48,22 @@ def paired(values: np.ndarray, base: np.ndarray, rng: np.random.Generator, n_boo
             "members": len(d)}
 
 
+def by_wheel(sc, names: dict[str, str], wheels) -> dict:
+    """Post-fault RMS of each controller with the scenario's faults moved to each wheel of ``wheels``."""
+    out = {}
+    for wheel in wheels:
+        s = sc.model_copy(update={"faults": [f.model_copy(update={"wheel": wheel}) for f in sc.faults]})
+        rms = {label: summarize_run(run_closed_loop_batch([s], make_any_controller(name, [s]))[0], s).rms_post_deg
+               for label, name in names.items()}
+        out[f"RW{wheel}"] = {label: {"rms_post_deg": float(v), "rel_to_pid_fdir": float(
+            (v - rms["pid-fdir"]) / rms["pid-fdir"])} for label, v in rms.items()}
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("runs", nargs="+", help="training run folders (each with policy.npz)")
+    ap.add_argument("--null-space-gain", type=float, default=None)
     ap.add_argument("--out", default=None)
     args = ap.parse_args()
     sc = paper_scenario()
@@ -70,17 +88,25 @@ def main() -> None:
         i = int(np.searchsorted(tr.t_s, FAULT_S))
         offsets[str(k)] = {"rms_post_deg": float(summarize_run(tr, s).rms_post_deg),
                            "Omega_at_fault_rad_s": [float(v) for v in tr.Omega[i]]}
-    other_wheels = {}
-    for wheel in range(1, sc.wheels.n_wheels):
-        s = sc.model_copy(update={"faults": [f.model_copy(update={"wheel": wheel}) for f in sc.faults]})
-        rms_w = {label: summarize_run(run_closed_loop_batch([s], make_any_controller(name, [s]))[0], s).rms_post_deg
-                 for label, name in names.items()}
-        other_wheels[f"RW{wheel}"] = {label: {"rms_post_deg": float(v), "rel_to_pid_fdir": float(
-            (v - rms_w["pid-fdir"]) / rms_w["pid-fdir"])} for label, v in rms_w.items()}
+    other_wheels = by_wheel(sc, names, range(1, sc.wheels.n_wheels))
+    damped = {}
+    if args.null_space_gain:
+        with tempfile.TemporaryDirectory() as tmp:
+            damped_names = {"pid-fdir": "pid-fdir"}
+            for r in args.runs:
+                d = Path(tmp) / Path(r).name
+                d.mkdir()
+                shutil.copy(Path(r) / "policy.npz", d / "policy.npz")
+                man = json.loads((Path(r) / "policy.json").read_text())
+                man["config"]["env"]["null_space_gain_nms"] = args.null_space_gain
+                (d / "policy.json").write_text(json.dumps(man))
+                damped_names[Path(r).name] = str(d / "policy.npz")
+            damped = by_wheel(sc, damped_names, range(sc.wheels.n_wheels))
     result = {"pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
                            "ensemble_rms_post_mean_deg": float(rms["pid-fdir"][1:].mean()),
                            "Omega_at_fault_rad_s": omega_at_fault["pid-fdir"]},
-              "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets, "fault_on_another_wheel": other_wheels}
+              "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets, "fault_on_another_wheel": other_wheels,
+              "seeds_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": damped}}
     print(f"pid-fdir: paper {rms['pid-fdir'][0]:.4e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
     for label, r in seeds.items():
         p = r["ensemble_paired"]
@@ -91,10 +117,12 @@ def main() -> None:
     for k, r in offsets.items():
         print(f"pid-fdir, null-space offset {k:>5s} rpm: post-fault RMS {r['rms_post_deg']:.4e} deg, RW0 at the "
               f"fault {r['Omega_at_fault_rad_s'][0]:.2f} rad/s")
-    for wheel, r in other_wheels.items():
-        print(f"fault on {wheel}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.2f} %" for label, v in r.items()
-                                                if label != "pid-fdir")
-              + f" (pid-fdir {r['pid-fdir']['rms_post_deg']:.4e} deg)")
+    damped_title = f" (seeds with null-space damping {args.null_space_gain} N m s)"
+    for title, table in (("", other_wheels), (damped_title, damped)):
+        for wheel, r in table.items():
+            print(f"fault on {wheel}{title}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.2f} %"
+                                                          for label, v in r.items() if label != "pid-fdir")
+                  + f" (pid-fdir {r['pid-fdir']['rms_post_deg']:.4e} deg)")
     if args.out:
         write_atomic(Path(args.out), (json.dumps(result, indent=1) + "\n").encode())
         print(f"written: {args.out}")

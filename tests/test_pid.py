@@ -123,3 +123,30 @@ def test_pid_fdir_on_another_vehicle_uses_the_scenario_gains():
     assert sc.controller.pid.K_nm == sc.controller.K_nm
     pid, pd = (summarize_run(run_closed_loop(sc, k), sc) for k in ("pid-fdir", "pd-fdir"))
     assert pid.rms_post_deg < pd.rms_post_deg / 3
+
+
+def test_null_space_momentum_management_makes_a_fault_independent_of_the_wheels_null_space_speed():
+    """``controller.pid.null_space_gain_nms``: without it, wheels started +-100 rpm along the pyramid's null
+    space (no body torque) meet the fault with other speeds and point differently after it (> 1 %); with it,
+    the null-space part has decayed by the fault and the post-fault RMS is the same to 1e-4; the body never sees
+    the null torque (the pointing before the fault stays within 1 %), and the wheels end with no null-space speed."""
+    base = _short(load_scenario(PAPER), 3600.0)
+    null = np.array([1.0, -1.0, 1.0, -1.0]) / 2.0  # the pyramid's null-space direction (G @ null = 0)
+    assert np.allclose(base.wheels.gs_B.T @ null, 0.0)
+
+    def fly(k_rpm, gain):
+        c = base.controller
+        sc = base.model_copy(update={
+            "wheels": base.wheels.model_copy(update={"initial_speed_rpm": [k_rpm, -k_rpm, k_rpm, -k_rpm]}),
+            "controller": c.model_copy(update={"pid": c.pid.model_copy(update={"null_space_gain_nms": gain})})})
+        tr = run_closed_loop(sc, "pid-fdir")
+        return summarize_run(tr, sc), tr
+
+    (off_lo, _), (off_hi, _) = fly(-100.0, 0.0), fly(100.0, 0.0)
+    (on_lo, tr_lo), (on_hi, _) = fly(-100.0, 2e-5), fly(100.0, 2e-5)
+    assert abs(off_hi.rms_post_deg / off_lo.rms_post_deg - 1.0) > 0.01
+    assert on_hi.rms_post_deg == pytest.approx(on_lo.rms_post_deg, rel=1e-4)
+    assert on_lo.rms_pre_deg == pytest.approx(off_lo.rms_pre_deg, rel=0.01)
+    i = int(np.searchsorted(tr_lo.t_s, 2990.0))
+    start = abs(float(np.array([-100.0, 100.0, -100.0, 100.0]) * 2 * np.pi / 60 @ null))  # 20.9 rad/s
+    assert abs(float(tr_lo.Omega[i] @ null)) < 1e-3 * start

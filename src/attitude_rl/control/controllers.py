@@ -27,6 +27,7 @@ from attitude_rl.control.allocation import Allocator
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.mrp_feedback import MrpFeedback
+from attitude_rl.control.null_space import NullSpaceDamping
 from attitude_rl.control.sensors import Measurement
 
 
@@ -194,6 +195,7 @@ class PIDController(PDController):
         self.fdir.persistence_s = pid.persistence_s
         self._oracle_truth = [list(s.faults) if mode == "oracle" else [] for s in scs]
         self._allocators: dict[bytes, Allocator] = {}
+        self.null = NullSpaceDamping(self.gs_B, pid.null_space_gain_nms) if pid.null_space_gain_nms > 0 else None
         self.reset()
 
     def reset(self) -> None:
@@ -270,6 +272,8 @@ class PIDController(PDController):
             groups.setdefault(acc.gain[k].tobytes(), []).append(k)
         for rows in groups.values():
             u[rows] = self._allocator(acc.gain[rows[0]])(Lr[rows], self.available[rows])
+        if self.null is not None:  # rwNullSpace over the wheels in use: no body torque, within the limits
+            u = np.clip(u + self.null.torque(Omega, self.available), -self.max_torque_nm, self.max_torque_nm)
         return u
 
     def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):

@@ -14,7 +14,9 @@ script measures (deterministic path, one process):
    when another wheel fails;
 5. with ``--null-space-gain K`` (N m s), each failing wheel again with the seeds flown with Basilisk
    ``rwNullSpace`` damping in their action layer (``env.null_space_gain_nms``; they were not trained with it):
-   what is left of the differences once the flight software removes the null-space momentum a slew leaves.
+   what is left of the differences once the flight software removes the null-space momentum a slew leaves;
+   and the same with the damping in ``pid-fdir`` itself (``controller.pid.null_space_gain_nms``), for
+   ``pid-fdir`` and for the seeds flown over it.
 
     .venv/bin/python scripts/post_fault_by_seed.py runs/flight2/td3hd-s0 runs/flight2/td3hd-s1 runs/flight2/td3hd-s2 \
         [--null-space-gain 2e-5] [--out docs/results/flight/post_fault_by_seed.json]
@@ -89,7 +91,7 @@ def main() -> None:
         offsets[str(k)] = {"rms_post_deg": float(summarize_run(tr, s).rms_post_deg),
                            "Omega_at_fault_rad_s": [float(v) for v in tr.Omega[i]]}
     other_wheels = by_wheel(sc, names, range(1, sc.wheels.n_wheels))
-    damped = {}
+    damped, both = {}, {}
     if args.null_space_gain:
         with tempfile.TemporaryDirectory() as tmp:
             damped_names = {"pid-fdir": "pid-fdir"}
@@ -102,11 +104,16 @@ def main() -> None:
                 (d / "policy.json").write_text(json.dumps(man))
                 damped_names[Path(r).name] = str(d / "policy.npz")
             damped = by_wheel(sc, damped_names, range(sc.wheels.n_wheels))
+        c = sc.controller
+        sc_ns = sc.model_copy(update={"controller": c.model_copy(update={"pid": c.pid.model_copy(
+            update={"null_space_gain_nms": args.null_space_gain})})})
+        both = by_wheel(sc_ns, names, range(sc.wheels.n_wheels))
     result = {"pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
                            "ensemble_rms_post_mean_deg": float(rms["pid-fdir"][1:].mean()),
                            "Omega_at_fault_rad_s": omega_at_fault["pid-fdir"]},
               "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets, "fault_on_another_wheel": other_wheels,
-              "seeds_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": damped}}
+              "seeds_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": damped},
+              "pid_fdir_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": both}}
     print(f"pid-fdir: paper {rms['pid-fdir'][0]:.4e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
     for label, r in seeds.items():
         p = r["ensemble_paired"]
@@ -118,9 +125,10 @@ def main() -> None:
         print(f"pid-fdir, null-space offset {k:>5s} rpm: post-fault RMS {r['rms_post_deg']:.4e} deg, RW0 at the "
               f"fault {r['Omega_at_fault_rad_s'][0]:.2f} rad/s")
     damped_title = f" (seeds with null-space damping {args.null_space_gain} N m s)"
-    for title, table in (("", other_wheels), (damped_title, damped)):
+    both_title = f" (pid-fdir with controller.pid.null_space_gain_nms {args.null_space_gain}, seeds over it)"
+    for title, table in (("", other_wheels), (damped_title, damped), (both_title, both)):
         for wheel, r in table.items():
-            print(f"fault on {wheel}{title}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.2f} %"
+            print(f"fault on {wheel}{title}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.3f} %"
                                                           for label, v in r.items() if label != "pid-fdir")
                   + f" (pid-fdir {r['pid-fdir']['rms_post_deg']:.4e} deg)")
     if args.out:

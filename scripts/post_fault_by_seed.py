@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.experiments.ensemble import ensemble_scenarios
+from attitude_rl.experiments.ensemble import ensemble_scenarios, paired_stats
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
 from attitude_rl.experiments.paper import paper_scenario
 from attitude_rl.experiments.simulate import run_closed_loop_batch
@@ -42,12 +42,11 @@ NULL_OFFSETS_RPM = (-200, -100, -50, 0, 50, 100, 200)
 FAULT_S = 3000.0
 
 
-def paired(values: np.ndarray, base: np.ndarray, rng: np.random.Generator, n_boot: int = 10_000) -> dict:
-    d = (values - base) / base
-    boots = d[rng.integers(0, len(d), (n_boot, len(d)))].mean(axis=1)
-    lo, hi = np.percentile(boots, [2.5, 97.5])
-    return {"mean_rel": float(d.mean()), "ci95_rel": [float(lo), float(hi)], "members_lower": int((d < 0).sum()),
-            "members": len(d)}
+def paired(values: np.ndarray, base: np.ndarray) -> dict:
+    """The ensemble comparison of the paper report (:func:`~attitude_rl.experiments.ensemble.paired_stats`)."""
+    st = paired_stats({"rms_post_deg": values}, {"rms_post_deg": base})["rms_post_deg"]
+    return {"mean_rel": st.mean_rel, "ci95_rel": [st.rel_low, st.rel_high], "members_lower": st.n_lower,
+            "members": st.n_paired}
 
 
 def by_wheel(sc, names: dict[str, str], wheels) -> dict:
@@ -77,10 +76,9 @@ def main() -> None:
         rms[label] = np.array([summarize_run(t, s).rms_post_deg for t, s in zip(trs, scs, strict=True)])
         i = int(np.searchsorted(trs[0].t_s, FAULT_S))
         omega_at_fault[label] = [float(v) for v in trs[0].Omega[i]]
-    rng = np.random.default_rng(0)
     seeds = {label: {"paper_rms_post_deg": float(rms[label][0]),
                      "paper_rel_to_pid_fdir": float((rms[label][0] - rms["pid-fdir"][0]) / rms["pid-fdir"][0]),
-                     "ensemble_paired": paired(rms[label][1:], rms["pid-fdir"][1:], rng),
+                     "ensemble_paired": paired(rms[label][1:], rms["pid-fdir"][1:]),
                      "Omega_at_fault_rad_s": omega_at_fault[label]}
              for label in names if label != "pid-fdir"}
     offsets = {}

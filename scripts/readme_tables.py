@@ -11,6 +11,8 @@ import math
 import sys
 from pathlib import Path
 
+from attitude_rl.analysis.report import relative_difference
+
 NAMES = {"pd": "pd (paper's, fault-unaware)", "pd-fdir": "pd-fdir", "pid-fdir": "pid-fdir", "ppo": "PPO",
          "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD", "td3hd-flight": "TD3-HD flight (residual over pid-fdir)"}
 ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms", "torque_tv_nm_per_s")
@@ -73,9 +75,7 @@ def paired_table(path: Path) -> str:
             if r is None or int(r["n_paired"]) == 0 or r["mean_rel_diff"] in ("", "nan"):
                 cells.append("-")
                 continue
-            mean, lo, hi = (float(r[x]) for x in ("mean_rel_diff", "rel_ci_low", "rel_ci_high"))
-            rel = (f"x{_g(1 + mean, 3)} [x{_g(1 + lo, 3)}, x{_g(1 + hi, 3)}]" if mean >= 1.0 else
-                   f"{100 * mean:+.3g} % [{100 * lo:+.3g}, {100 * hi:+.3g}]")
+            rel = relative_difference(*(float(r[x]) for x in ("mean_rel_diff", "rel_ci_low", "rel_ci_high")))
             cells.append(f"{rel}, {r['n_lower']}/{r['n_paired']}")
         out.append(f"| {NAMES.get(c, c)} | " + " | ".join(cells) + " |")
     return "\n".join(out)

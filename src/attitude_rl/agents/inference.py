@@ -482,8 +482,6 @@ class CompiledPolicy:
     def __init__(self, arrays: PolicyArrays):
         self.arrays = arrays.validate()
         self._blob = pack(arrays)
-        self.low = np.ascontiguousarray(arrays.action_low, np.float64)
-        self.high = np.ascontiguousarray(arrays.action_high, np.float64)
         self.action_dim = arrays.action_dim
         self.in_dim = arrays.in_dim
         self._goal = arrays.features == "goal_error"

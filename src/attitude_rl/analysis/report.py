@@ -67,16 +67,20 @@ def _ensemble_table(results) -> str:
 PAIRED_METRICS = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms", "torque_tv_nm_per_s")
 
 
+def relative_difference(mean: float, low: float, high: float) -> str:
+    """A mean relative difference and its interval: in percent, or as a ratio (``x12.3``) where the controller is
+    at least twice the reference."""
+    if mean >= 1.0:
+        return f"x{1 + mean:.3g} [x{1 + low:.3g}, x{1 + high:.3g}]"
+    return f"{100 * mean:+.3g} % [{100 * low:+.3g}, {100 * high:+.3g}]"
+
+
 def paired_cell(st) -> str:
-    """A :class:`~attitude_rl.experiments.ensemble.PairedStats` as text: the mean relative difference [95 %
-    interval] in percent, or as a ratio (``x12.3``) where the controller is at least twice the reference, then
-    the members lower out of those paired."""
+    """A :class:`~attitude_rl.experiments.ensemble.PairedStats` as text: :func:`relative_difference`, then the
+    members lower out of those paired."""
     if st is None or st.n_paired == 0 or math.isnan(st.mean_rel):
         return "-"
-    m, lo, hi = st.mean_rel, st.rel_low, st.rel_high
-    rel = (f"x{1 + m:.3g} [x{1 + lo:.3g}, x{1 + hi:.3g}]" if m >= 1.0 else
-           f"{100 * m:+.3g} % [{100 * lo:+.3g}, {100 * hi:+.3g}]")
-    return f"{rel}, lower {st.n_lower}/{st.n_paired}"
+    return f"{relative_difference(st.mean_rel, st.rel_low, st.rel_high)}, lower {st.n_lower}/{st.n_paired}"
 
 
 def _paired_table(results, reference: str) -> str:
@@ -94,7 +98,8 @@ def _paired_table(results, reference: str) -> str:
     return "".join(out)
 
 
-def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], quick: bool) -> Path:
+def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], quick: bool,
+                 paired_reference: str | None = None) -> Path:
     parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>attitude_rl paper report</title>"
              f"<style>{_CSS}</style></head><body>",
              "<h1>Fault-tolerant attitude control: the TD3-HD paper's comparison</h1>",
@@ -110,10 +115,8 @@ def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], qu
     parts.append("</table>")
     if any(r.ensemble for r in results):
         parts.append(_ensemble_table(results))
-    if any(getattr(r, "paired", None) for r in results):
-        from attitude_rl.experiments.paper import PAIRED_REFERENCE
-
-        parts.append(_paired_table(results, PAIRED_REFERENCE))
+    if paired_reference is not None and any(r.paired for r in results):
+        parts.append(_paired_table(results, paired_reference))
     parts.append("<h2>Error angle, all controllers</h2>" + _img(comparison))
     for r in results:
         parts.append(f"<h2>{html.escape(r.name)}</h2>")

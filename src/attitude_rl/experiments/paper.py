@@ -229,7 +229,7 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
            "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens],
            "ensemble_paired": [{k: json_safe(v) for k, v in row.items()} for row in pairs]}
     (out / "metrics.json").write_text(json.dumps(doc, indent=2))
-    report = write_report(out / "report.html", results, comparison, sc, rows, quick)
+    report = write_report(out / "report.html", results, comparison, sc, rows, quick, PAIRED_REFERENCE)
     files = {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",
              "report": report}
     if ens:

@@ -74,9 +74,14 @@ def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
     for r in again:  # the recomputed runs equal the first ones (deterministic cases)
         assert r["rms_post_deg"] == str(first[key(r)]["rms_post_deg"])
     assert len(rows2) == 6
+    # the finished file is in case order, then controller as listed, whatever order the Ray tasks finished in
+    assert [(r["case"], r["controller"]) for r in again] == [(str(k), c) for k in range(3) for c in ("pd", "pd-fdir")]
     table = summarize_campaign(rows2, ["pd", "pd-fdir"])
     assert [t["runs"] for t in table] == [3, 3]
     assert all(0.0 <= t["success_rate"] <= 1.0 for t in table)
+    shuffled = [rows2[i] for i in np.random.default_rng(3).permutation(len(rows2))]
+    assert [list(map(str, t.values())) for t in summarize_campaign(shuffled, ["pd", "pd-fdir"])] == [
+        list(map(str, t.values())) for t in table]  # means and bootstrap intervals do not depend on row order
     with pytest.raises(CampaignMismatch, match="runs"):
         run_campaign(CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=4, duration_s=400.0), out)
 

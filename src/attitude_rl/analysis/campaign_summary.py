@@ -39,7 +39,8 @@ def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE
     feasible = feasible_cases(rows, reference)
     table = []
     for ctrl in controllers:
-        rs = [r for r in rows if r["controller"] == ctrl]
+        # in case order: the means and the bootstrap resamples do not depend on the order the runs finished in
+        rs = sorted((r for r in rows if r["controller"] == ctrl), key=lambda r: int(r["case"]))
         n = len(rs)
         k = sum(str(r["success"]) == "True" for r in rs)
         lo, hi = wilson_interval(k, n)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import time
 from dataclasses import asdict, dataclass
 from functools import cache
@@ -214,7 +215,7 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
     if progress is not None:
         progress(len(done), len(done) + len(todo))
     if not todo:
-        return rows
+        return _in_case_order(rows, spec, csv_file)
     ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
     try:
         task = ray.remote(run_cases)
@@ -234,4 +235,19 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
                     progress(len(rows), len(done) + len(todo))
     finally:
         ray.shutdown()
+    return _in_case_order(rows, spec, csv_file)
+
+
+def _in_case_order(rows: list[dict], spec: CampaignSpec, csv_file: Path) -> list[dict]:
+    """The finished campaign's rows by case, then controller as listed, and ``campaign.csv`` rewritten so
+    (atomically: a temporary file renamed over it). Rows are appended in the order Ray tasks finish, which
+    differs between runs and machines; the finished file does not."""
+    order = {c: i for i, c in enumerate(spec.controllers)}
+    rows = sorted(rows, key=lambda r: (int(r["case"]), order.get(r["controller"], len(order)), r["controller"]))
+    tmp = csv_file.with_name(csv_file.name + ".tmp")
+    with tmp.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    os.replace(tmp, csv_file)
     return rows

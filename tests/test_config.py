@@ -230,3 +230,52 @@ def test_harder_scenarios_exist():
     names = {p.stem for p in SCENARIOS}
     assert {"fault-mid-slew-30", "fault-mid-slew-90", "rw1-fault", "rw2-fault", "rw3-fault", "rw0-degraded-50",
             "rw0-stuck-torque", "disturbances-x3"} <= names
+
+
+# training configs that ask for what cannot be built or would be silently overridden: (yaml, words in the message)
+BAD_TRAIN_CONFIGS = {
+    "huge-n-envs": ("algo: td3hd\nn_envs: 100000000\n", "n_envs"),
+    "huge-layer": ("algo: td3hd\npolicy: {actor: [100000000]}\n", "policy.actor.0"),
+    "too-many-layers": ("algo: ppo\npolicy: {net_arch: [8, 8, 8, 8, 8, 8, 8, 8, 8]}\n", "policy.net_arch"),
+    "huge-batch": ("algo: td3\nhyperparameters: {batch_size: 100000000}\n", "hyperparameters.batch_size"),
+    "fractional-batch": ("algo: td3\nhyperparameters: {batch_size: 1.5}\n", "hyperparameters.batch_size"),
+    "text-learning-rate": ("algo: td3hd\nhyperparameters: {learning_rate: abc}\n", "hyperparameters.learning_rate"),
+    "gamma-above-one": ("algo: td3hd\nhyperparameters: {gamma: 7}\n", "hyperparameters.gamma"),
+    "nan-tau": ("algo: td3hd\nhyperparameters: {tau: .nan}\n", "hyperparameters.tau"),
+    "zero-gradient-steps": ("algo: td3hd\nhyperparameters: {gradient_steps: 0}\n", "hyperparameters.gradient_steps"),
+    "overridden-kwargs": ("algo: td3hd\nhyperparameters: {replay_buffer_kwargs: {n_sampled_goal: 8}}\n",
+                          "her section"),
+    "huge-steps": ("algo: td3hd\ntraining: {steps: 100000000000000}\n", "training.steps"),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD_TRAIN_CONFIGS))
+def test_bad_training_config_message(tmp_path, name):
+    from attitude_rl.config.train import load_train_config
+
+    text, words = BAD_TRAIN_CONFIGS[name]
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    with pytest.raises(ScenarioError) as exc:
+        load_train_config(path)
+    msg = str(exc.value)
+    assert f"invalid training config {path}" in msg and words in msg, msg
+
+
+def test_replay_buffer_that_cannot_fit_is_refused_before_allocation(tmp_path):
+    """A buffer over half the machine's memory: refused with the key and the largest that fits, exit 2, no
+    traceback, in seconds (SB3 would die with a MemoryError, or the kernel would kill the process)."""
+    import time
+
+    from attitude_rl.agents.factory import physical_memory_bytes
+
+    big = physical_memory_bytes() // 100  # transitions: twice the memory at 200 bytes each
+    path = tmp_path / "bigbuf.yaml"
+    path.write_text(f"algo: td3hd\nhyperparameters: {{buffer_size: {big}}}\n")
+    t0 = time.perf_counter()
+    proc = _cli(["train", "--algo", "td3hd", "--config", str(path), "--steps", str(big), "--out",
+                 str(tmp_path / "run")])
+    out = proc.stderr + proc.stdout
+    assert proc.returncode == 2 and "Traceback" not in out, out
+    assert "hyperparameters.buffer_size" in " ".join(out.split()) and "at most" in out, out
+    assert time.perf_counter() - t0 < 60

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
+from gymnasium import spaces
 from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
@@ -67,17 +69,48 @@ def availability_index(cfg: TrainConfig, ablations: Ablations, n_wheels: int) ->
     return base + n_wheels * features.index("wheel_availability")
 
 
+def physical_memory_bytes() -> int:
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def check_buffer_memory(key: str, rows: int, env: VecEnv, both_obs: bool) -> None:
+    """Refuse (``ValueError`` naming ``key``) a replay / rollout buffer of ``rows`` transitions of ``env`` that
+    would take more than half of this machine's memory (float32 observations, ``both_obs``: and the next ones,
+    actions, reward and flags), before SB3 allocates it."""
+    obs = env.observation_space
+    obs_n = sum(int(np.prod(s.shape)) for s in obs.spaces.values()) if isinstance(obs, spaces.Dict) else int(
+        np.prod(obs.shape))
+    row_bytes = 4 * ((2 if both_obs else 1) * obs_n + int(np.prod(env.action_space.shape)) + 4)
+    need, have = rows * row_bytes, physical_memory_bytes()
+    if need > have // 2:
+        raise ValueError(f"{key}: {rows:,} transitions of {row_bytes} bytes need {need / 2**30:,.1f} GiB; this "
+                         f"machine has {have / 2**30:.1f} GiB and a buffer may take half: at most "
+                         f"{have // 2 // row_bytes:,} transitions")
+
+
 def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = Ablations(),
                tensorboard_log: str | None = None, steps: int | None = None):
     """The SB3 model of ``cfg`` on ``env``. The replay buffer is capped at the run's step count (a larger
-    one would never fill and would only make checkpoints heavy)."""
+    one would never fill and would only make checkpoints heavy). SB3 checks some hyperparameters with
+    ``assert``: such a refusal is a ``ValueError`` here, like the others."""
+    try:
+        return _make_model(cfg, env, seed, ablations, tensorboard_log, steps)
+    except AssertionError as exc:
+        raise ValueError(f"hyperparameters: {' '.join(str(exc).split())}") from None
+
+
+def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, tensorboard_log: str | None,
+                steps: int | None):
     hp = dict(cfg.hyperparameters)
     common = dict(env=env, seed=seed, tensorboard_log=tensorboard_log, verbose=0)
     if cfg.algo in ("ppo", "a2c"):
+        n_steps = hp.get("n_steps", 2048 if cfg.algo == "ppo" else 5)
+        check_buffer_memory("hyperparameters.n_steps x n_envs", n_steps * env.num_envs, env, both_obs=False)
         return ALGO_CLASSES[cfg.algo](policy="MlpPolicy", policy_kwargs={"net_arch": cfg.policy.net_arch},
                                       **common, **hp)
     if steps is not None and "buffer_size" in hp:
         hp["buffer_size"] = int(min(hp["buffer_size"], max(steps, 1000)))
+    check_buffer_memory("hyperparameters.buffer_size", int(hp.get("buffer_size", 1_000_000)), env, both_obs=True)
     if isinstance(hp.get("train_freq"), list):
         hp["train_freq"] = tuple(hp["train_freq"])
     n = env.action_space.shape[0]

@@ -15,11 +15,11 @@ from attitude_rl.config.scenario import Scenario
 class ScenarioError(ValueError):
     """A scenario file that cannot be used; the message names the file and the offending key."""
 
-    def __init__(self, source: str, problems: list[str]):
+    def __init__(self, source: str, problems: list[str], what: str = "scenario"):
         self.source = source
         self.problems = problems
         lines = "\n".join(f"  - {p}" for p in problems)
-        super().__init__(f"invalid scenario {source}:\n{lines}")
+        super().__init__(f"invalid {what} {source}:\n{lines}")
 
 
 def _submodel(model: type[BaseModel] | None, key: Any) -> type[BaseModel] | None:
@@ -113,19 +113,19 @@ def read_yaml(path: str | Path, what: str = "scenario"):
     try:
         size = path.stat().st_size
         if size > MAX_FILE_BYTES:
-            raise ScenarioError(str(path), [f"{size} bytes; a {what} file is at most {MAX_FILE_BYTES} bytes"])
+            raise ScenarioError(str(path), [f"{size} bytes; a {what} file is at most {MAX_FILE_BYTES} bytes"], what)
         text = path.read_bytes().decode("utf-8")
     except OSError as exc:
-        raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"]) from None
+        raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"], what) from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(str(path), [f"not a text file (invalid UTF-8 at byte {exc.start}); a {what} file is "
-                                        "YAML text"]) from None
+                                        "YAML text"], what) from None
     try:
         return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
-        raise ScenarioError(str(path), [f"not valid YAML: {exc}"]) from None
+        raise ScenarioError(str(path), [f"not valid YAML: {exc}"], what) from None
     except RecursionError:
-        raise ScenarioError(str(path), ["not valid YAML: nested too deeply"]) from None
+        raise ScenarioError(str(path), ["not valid YAML: nested too deeply"], what) from None
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, get_args
 
-from pydantic import Field, ValidationError
+from pydantic import Field, ValidationError, model_validator
 
 from attitude_rl.config.base import StrictModel
 from attitude_rl.config.loading import ScenarioError, _describe, read_yaml
@@ -14,13 +15,25 @@ Algo = Literal["ppo", "a2c", "td3", "td3hd"]
 ALGOS: tuple[str, ...] = get_args(Algo)  # the one list of algorithm names
 
 
+# Limits on what a config may ask for, so that a typo (an extra digit or three) is refused with the key named
+# before anything is built, instead of a MemoryError or the kernel killing the process: generous for this task
+# (the committed configs use 64 envs, 256 units, batches of 128-512).
+MAX_ENVS = 4096
+MAX_UNITS = 4096
+MAX_LAYERS = 8
+MAX_BATCH = 65_536
+MAX_STEPS = 10**10
+
+Hidden = Annotated[list[Annotated[int, Field(gt=0, le=MAX_UNITS)]], Field(max_length=MAX_LAYERS)]
+
+
 class PolicyConfig(StrictModel):
     """``actor`` / ``critic`` hidden sizes (for TD3-HD ``actor`` is each wheel's sub-network); ``net_arch`` for
     PPO/A2C (shared by policy and value function)."""
 
-    actor: list[int] = [256, 256]
-    critic: list[int] = [256, 256]
-    net_arch: list[int] = [64, 64]
+    actor: Hidden = [256, 256]
+    critic: Hidden = [256, 256]
+    net_arch: Hidden = [64, 64]
     shared_actor: bool = False  # TD3-HD ablation: one actor network for all wheels
 
 
@@ -41,7 +54,7 @@ class DwcConfig(StrictModel):
 
 
 class TrainingConfig(StrictModel):
-    steps: Annotated[int, Field(gt=0)] = 200_000
+    steps: Annotated[int, Field(gt=0, le=MAX_STEPS)] = 200_000
     checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
     eval_every: Annotated[int, Field(gt=0)] = 10_000
     eval_duration_s: Annotated[float, Field(gt=0)] = 8000.0
@@ -53,23 +66,67 @@ class TrainConfig(StrictModel):
     source: str = ""  # where the hyperparameters come from
     scenario: str = "scenarios/paper.yaml"
     env: dict[str, Any] = {}
-    n_envs: Annotated[int, Field(gt=0)] = 1
-    hyperparameters: dict[str, Any] = {}
+    n_envs: Annotated[int, Field(gt=0, le=MAX_ENVS)] = 1
+    hyperparameters: dict[str, Any] = {}  # passed to the SB3 class; numbers checked against HYPERPARAMETER_*
     policy: PolicyConfig = PolicyConfig()
     her: HerConfig = HerConfig()
     dwc: DwcConfig = DwcConfig()
     training: TrainingConfig = TrainingConfig()
 
+    @model_validator(mode="after")
+    def _hyperparameters_in_range(self):
+        for key, v in self.hyperparameters.items():
+            if key in HYPERPARAMETERS_SET_ELSEWHERE:
+                raise ValueError(f"hyperparameters.{key}: set by this file's {HYPERPARAMETERS_SET_ELSEWHERE[key]}, "
+                                 "not here")
+            if key in HYPERPARAMETER_INTS:
+                low, top = HYPERPARAMETER_INTS[key]
+                if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= top or (
+                        key == "gradient_steps" and v == 0):
+                    raise ValueError(f"hyperparameters.{key}: a whole number from {low} to {top:,} expected"
+                                     f"{' (not 0)' if key == 'gradient_steps' else ''}, got {v!r}")
+            elif key in HYPERPARAMETER_FLOATS:
+                low, top, open_low = HYPERPARAMETER_FLOATS[key]
+                ok = (not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v)
+                      and (low < v if open_low else low <= v) and v <= top)
+                if not ok:
+                    interval = f"{'(' if open_low else '['}{low:g}, {top:g}]"
+                    raise ValueError(f"hyperparameters.{key}: a number in {interval} expected, got {v!r}")
+        return self
+
+
+# SB3 arguments that the model factory builds from other sections (given here too, one would be overridden)
+HYPERPARAMETERS_SET_ELSEWHERE = {
+    "policy": "policy section (and the algorithm)", "policy_kwargs": "policy section",
+    "action_noise": "training.action_noise_std", "replay_buffer_class": "her section",
+    "replay_buffer_kwargs": "her section", "env": "scenario and env sections", "seed": "--seed option",
+    "tensorboard_log": "output folder", "verbose": "command line"}
+# The SB3 hyperparameters that are numbers, with their ranges (other keys go to SB3 as they are and SB3 checks
+# them). Integers: (lowest, highest); gradient_steps -1 is SB3's "as many as env steps collected".
+HYPERPARAMETER_INTS = {"batch_size": (1, MAX_BATCH), "n_steps": (1, MAX_BATCH), "n_epochs": (1, MAX_BATCH),
+                       "gradient_steps": (-1, MAX_BATCH), "policy_delay": (1, MAX_BATCH),
+                       "buffer_size": (1, MAX_STEPS), "learning_starts": (0, MAX_STEPS)}
+# Floats: (lowest, highest, lowest excluded)
+HYPERPARAMETER_FLOATS = {"learning_rate": (0.0, 1.0, True), "gamma": (0.0, 1.0, False), "tau": (0.0, 1.0, True),
+                         "gae_lambda": (0.0, 1.0, False), "clip_range": (0.0, 10.0, True),
+                         "ent_coef": (0.0, 1e3, False), "vf_coef": (0.0, 1e3, False),
+                         "max_grad_norm": (0.0, 1e6, True), "target_policy_noise": (0.0, 10.0, False),
+                         "target_noise_clip": (0.0, 10.0, False), "rms_prop_eps": (0.0, 1.0, True)}
+
+
+WHAT = "training config"
+
 
 def load_train_config(path: str | Path) -> TrainConfig:
     path = Path(path)
-    data = read_yaml(path, "training config")
+    data = read_yaml(path, WHAT)
     if not isinstance(data, dict):
-        raise ScenarioError(str(path), [f"the top level must be a mapping of keys, got {type(data).__name__}"])
+        raise ScenarioError(str(path), [f"the top level must be a mapping of keys, got {type(data).__name__}"],
+                            WHAT)
     try:
         cfg = TrainConfig.model_validate(data)
     except ValidationError as exc:
-        raise ScenarioError(str(path), [_describe(e, TrainConfig) for e in exc.errors()]) from None
+        raise ScenarioError(str(path), [_describe(e, TrainConfig) for e in exc.errors()], WHAT) from None
     # a relative scenario path: from the working directory, else from the config's folder or the one above it
     scenario = Path(cfg.scenario)
     for base in (Path.cwd(), path.parent, path.parent.parent):
@@ -79,4 +136,4 @@ def load_train_config(path: str | Path) -> TrainConfig:
 
     if (shipped := locate(scenario, SCENARIO_DIR)).exists():  # a shipped scenario, from any directory
         return cfg.model_copy(update={"scenario": str(shipped)})
-    raise ScenarioError(str(path), [f"scenario: file {cfg.scenario} not found"])
+    raise ScenarioError(str(path), [f"scenario: file {cfg.scenario} not found"], WHAT)

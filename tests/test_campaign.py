@@ -91,3 +91,31 @@ def test_campaign_cli_bad_input():
     assert res.exit_code == 2 and "lqr" in res.output
     res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", str(ROOT / "nope.yaml")])
     assert res.exit_code == 2 and "nope.yaml" in res.output
+
+
+def test_campaign_cli_unreachable_ray_address_is_refused_fast(tmp_path):
+    """An address where nothing listens (Ray itself would wait minutes) or that is no HOST:PORT: exit 2 with
+    the address named, before any run."""
+    import socket
+    import time
+
+    with socket.socket() as s:  # a free port: nothing listens there once closed
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    for address, words in ((f"127.0.0.1:{port}", "cannot reach"), ("nonsense", "HOST:PORT")):
+        t0 = time.perf_counter()
+        res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", SLEW, "--runs", "1",
+                                       "--out", str(tmp_path / "c"), "--address", address])
+        assert res.exit_code == 2 and words in res.output and address in res.output, res.output
+        assert time.perf_counter() - t0 < 20
+
+
+def test_campaign_scenario_by_bare_name(tmp_path, monkeypatch):
+    """A shipped scenario's bare name, from a directory without it: the cases read the shipped file."""
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "c"
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", SLEW.rsplit("/", 1)[1], "--runs",
+                                   "1", "--duration-s", "300", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    rows = list(csv.DictReader((out / "campaign.csv").open()))
+    assert len(rows) == 1 and rows[0]["error"] == ""

@@ -70,14 +70,20 @@ def _fail(message: str) -> None:
     raise typer.Exit(code=2)
 
 
-def _load(path):
-    """The scenario file at ``path`` (a bare name such as ``paper.yaml`` that is no file here: the shipped
-    scenario of that name), or exit 2 with the file, key and allowed values."""
+def _scenario_path(path) -> Path:
+    """``path``, or for a bare name such as ``paper.yaml`` that is no file here, the shipped scenario's path."""
     from attitude_rl.resources import SCENARIO_DIR, locate
 
     p = Path(path)
     if not p.exists() and str(p.parent) in (".", "scenarios"):
         p = locate(p, SCENARIO_DIR)
+    return p
+
+
+def _load(path):
+    """The scenario file at :func:`_scenario_path` of ``path``, or exit 2 with the file, key and allowed
+    values."""
+    p = _scenario_path(path)
     try:
         return load_scenario(p)
     except ScenarioError as exc:
@@ -258,6 +264,7 @@ def sweep(
     from rich.live import Live
 
     from attitude_rl.experiments.sweep import plan, run_sweep, ship_all
+    from attitude_rl.experiments.workers import RayUnavailable
 
     names = _split(algos)
     for a in names:
@@ -283,6 +290,8 @@ def sweep(
     with Live(console=err_console, auto_refresh=False) as live:
         try:
             final = run_sweep(runs, address, on_progress=lambda rs, pr: live.update(table(pr), refresh=True))
+        except RayUnavailable as exc:
+            _fail(str(exc))
         except KeyboardInterrupt:
             _say("interrupted", "yellow", f"checkpoints are in {out}/*/checkpoints; rerun the same command to resume")
             raise typer.Exit(code=130) from None
@@ -314,9 +323,10 @@ def campaign(
     from attitude_rl.analysis.campaign_summary import plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
     from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
+    from attitude_rl.experiments.workers import RayUnavailable
 
     ctrls = _split(controllers)
-    files = [str(p) for p in _split([str(s) for s in scenarios])]
+    files = [str(_scenario_path(p)) for p in _split([str(s) for s in scenarios])]  # the paths the cases read
     for c in ctrls:
         if c not in controller_names() and not c.endswith(".npz"):
             _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
@@ -342,7 +352,7 @@ def campaign(
         try:
             rows = run_campaign(spec, out, address,
                                 progress=lambda done, total: bar.update(task, completed=done, total=total))
-        except CampaignMismatch as exc:
+        except (CampaignMismatch, RayUnavailable) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
             err_console.print(f"[yellow]interrupted[/]: finished runs are in {out / 'campaign.csv'}; rerun the same "

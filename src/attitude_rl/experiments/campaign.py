@@ -30,6 +30,7 @@ from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import FAULT_KINDS, FaultConfig, Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 from attitude_rl.envs.episodes import fault_parameters
+from attitude_rl.experiments.workers import start_ray
 
 __all__ = ["CampaignSpec", "bootstrap_mean_ci", "plot_campaign", "run_campaign", "summarize_campaign",
            "wilson_interval", "write_summary"]
@@ -216,7 +217,7 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
         progress(len(done), len(done) + len(todo))
     if not todo:
         return _in_case_order(rows, spec, csv_file)
-    ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    start_ray(address)
     try:
         task = ray.remote(run_cases)
         pending = [task.remote(cs, ctrl, spec.success_window_s) for cs, ctrl in batches(todo, batch_size)]

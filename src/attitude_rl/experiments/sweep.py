@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from attitude_rl.experiments.checkpoints import latest_checkpoint, write_atomic
+from attitude_rl.experiments.workers import start_ray
 
 
 @dataclass(frozen=True)
@@ -149,7 +150,7 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
 
     todo = [r for r in runs if status(r) != "done"]
     if todo:
-        ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+        start_ray(address)
         try:
             task = ray.remote(num_cpus=1)(train_run)
             pending = {task.remote(r): r for r in todo}

@@ -20,3 +20,39 @@ def use_one_core() -> None:
 
     torch.set_num_threads(1)
     numba.set_num_threads(1)
+
+
+class RayUnavailable(RuntimeError):
+    """Ray could not be started or reached (``--address`` of a cluster that does not answer)."""
+
+
+def start_ray(address: str | None) -> None:
+    """``ray.init`` for a sweep or a campaign: local Ray (``address`` None) or the cluster at ``address``;
+    :class:`RayUnavailable` naming the address when that fails. An address where nothing listens is refused
+    at once (Ray itself waits minutes for it); one that answers but is no Ray cluster, after Ray's ~25 s."""
+    import ray
+
+    if address not in (None, "auto", "local"):
+        _check_reachable(address)
+    try:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False, ignore_reinit_error=True)
+    except (ConnectionError, ValueError, RuntimeError) as exc:
+        where = f"the Ray cluster at --address {address}" if address else "local Ray"
+        raise RayUnavailable(f"cannot start or reach {where}: {' '.join(str(exc).split())}") from None
+
+
+CONNECT_TIMEOUT_S = 10.0
+
+
+def _check_reachable(address: str) -> None:
+    """Open (and close) a TCP connection to ``host:port`` of ``address`` (``ray://`` prefix allowed)."""
+    import socket
+
+    hostport = address.removeprefix("ray://")
+    host, sep, port = hostport.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise RayUnavailable(f"--address {address}: expected HOST:PORT (or ray://HOST:PORT) of a Ray cluster")
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S).close()
+    except OSError as exc:
+        raise RayUnavailable(f"cannot reach the Ray cluster at --address {address}: {exc.strerror or exc}") from None

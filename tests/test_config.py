@@ -279,3 +279,21 @@ def test_replay_buffer_that_cannot_fit_is_refused_before_allocation(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in out, out
     assert "hyperparameters.buffer_size" in " ".join(out.split()) and "at most" in out, out
     assert time.perf_counter() - t0 < 60
+
+
+def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path):
+    """An output path under a regular file, or a folder given for a file: exit 2 naming the option, no
+    traceback, before anything runs."""
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    short = tmp_path / "short.yaml"
+    short.write_text(PAPER_TEXT.replace("duration_s: 8000", "duration_s: 20"))
+    cases = [(["evaluate", "-c", "pd", "-s", str(short), "--plot", str(blocker / "x.png")], "--plot"),
+             (["simulate", str(short), "--csv", str(tmp_path)], "--csv"),
+             (["paper", "--quick", "--out", str(blocker / "paper")], "--out"),
+             (["train", "--algo", "td3", "--steps", "10", "--out", str(blocker / "run")], "--out")]
+    for args, option in cases:
+        proc = _cli(args)
+        out = proc.stderr + proc.stdout
+        assert proc.returncode == 2 and "Traceback" not in out and f"{option} " in out, (args, out)
+        assert "cannot write there" in " ".join(out.split()), out

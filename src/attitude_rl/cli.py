@@ -70,6 +70,24 @@ def _fail(message: str) -> None:
     raise typer.Exit(code=2)
 
 
+def _writable(path: Path | None, option: str, folder: bool = False) -> None:
+    """Exit 2 naming ``option`` unless a file can be written at ``path`` (into the folder ``path`` when
+    ``folder``), checked before a run rather than after it; missing folders are created."""
+    import tempfile
+
+    if path is None:
+        return
+    where = Path(path) if folder else Path(path).parent
+    try:
+        if not folder and Path(path).is_dir():
+            raise IsADirectoryError(21, "is a folder")
+        where.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=where):
+            pass
+    except OSError as exc:
+        _fail(f"{option} {path}: cannot write there ({exc.strerror or exc})")
+
+
 def _scenario_path(path) -> Path:
     """``path``, or for a bare name such as ``paper.yaml`` that is no file here, the shipped scenario's path."""
     from attitude_rl.resources import SCENARIO_DIR, locate
@@ -107,6 +125,9 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import run_evaluation
+
+    _writable(csv, "--csv")
+    _writable(plot, "--plot")
 
     duration = sc.simulation.duration_s
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
@@ -162,6 +183,8 @@ def export(
     from attitude_rl.agents.export import export_path, export_policy
     from attitude_rl.agents.inference import PolicyFileError
 
+    _writable(out, "--out")
+    _writable(onnx, "--onnx")
     try:
         man = export_policy(source, out, onnx)
     except (PolicyError, PolicyFileError, FileNotFoundError) as exc:
@@ -205,6 +228,7 @@ def train(
     if cfg.algo != algo.value:
         _fail(f"{config}: algo is {cfg.algo!r} but --algo {algo.value} was given")
     out = out or Path("runs") / f"{algo.value}-s{seed}"
+    _writable(out, "--out", folder=True)
     ablations = Ablations(no_her=no_her, no_dwc=no_dwc, shared_actor=shared_actor,
                           no_redistribution=no_redistribution)
     if algo.value != "td3hd" and any(ablations.__dict__.values()):
@@ -236,6 +260,7 @@ def ship(
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.ship import ship as ship_runs
 
+    _writable(policies or POLICY_DIR, "--policies", folder=True)
     try:
         man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR)
     except (PolicyError, ValueError, FileNotFoundError) as exc:
@@ -270,6 +295,8 @@ def sweep(
     for a in names:
         if a not in ALGOS:
             _fail(f"--algos: unknown algorithm {a!r}; allowed: {', '.join(ALGOS)}")
+    _writable(out, "--out", folder=True)
+    _writable(policies, "--policies", folder=True)
     try:
         seed_list = [int(s) for s in _split(seeds)]
         runs = plan(names, seed_list, out, steps, config)
@@ -346,6 +373,7 @@ def campaign(
     except ValueError:
         _fail(f"--seeds: integers expected, got {seeds}")
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
+    _writable(out, "--out", folder=True)
     with Progress(TextColumn("[bold]campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                   TimeRemainingColumn(), console=err_console) as bar:
         task = bar.add_task("campaign", total=None)
@@ -441,6 +469,7 @@ def paper(
     from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers
     from attitude_rl.experiments.paper import paper as run_and_write
 
+    _writable(out, "--out", folder=True)
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
         task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
@@ -464,8 +493,15 @@ def paper(
                   f"({run.wall_s:.1f} s)")
 
 
-def main() -> None:  # pragma: no cover
-    app()
+def main() -> None:
+    """The ``attitude-rl`` command: :data:`app`, with a file that cannot be read or written (disk full, a
+    folder removed during a run) reported as exit 2 and a message rather than a traceback."""
+    try:
+        app()
+    except OSError as exc:
+        where = f"{exc.filename}: " if exc.filename else ""
+        err_console.print(f"[bold red]error[/]: {where}{exc.strerror or exc}", highlight=False)
+        raise SystemExit(2) from None
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -119,3 +119,15 @@ def test_campaign_scenario_by_bare_name(tmp_path, monkeypatch):
     assert res.exit_code == 0, res.output
     rows = list(csv.DictReader((out / "campaign.csv").open()))
     assert len(rows) == 1 and rows[0]["error"] == ""
+
+
+def test_campaign_with_an_unreadable_description_is_refused(tmp_path):
+    """A campaign.json that is not the JSON object the command writes (truncated, binary, a list): refused with
+    the file named, before any run (it is written atomically, so a kill cannot leave it so)."""
+    spec = CampaignSpec(("pd",), (SLEW,), (0,), runs=1, duration_s=300.0)
+    for content in (b'{"controllers": ["pd"', bytes(range(256)), b"[1, 2]"):
+        out = tmp_path / f"c{len(content)}"
+        out.mkdir()
+        (out / "campaign.json").write_bytes(content)
+        with pytest.raises(CampaignMismatch, match="not a campaign description"):
+            run_campaign(spec, out)

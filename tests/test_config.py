@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 import yaml
-from conftest import PAPER
+from conftest import PAPER, ROOT
 from typer.testing import CliRunner
 
 from attitude_rl.cli import app
@@ -297,3 +297,13 @@ def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path):
         out = proc.stderr + proc.stdout
         assert proc.returncode == 2 and "Traceback" not in out and f"{option} " in out, (args, out)
         assert "cannot write there" in " ".join(out.split()), out
+
+
+def test_deeply_nested_policy_manifest_is_refused(tmp_path):
+    """A manifest of nested arrays deep enough to exhaust the JSON parser's recursion: exit 2, no traceback."""
+    for suffix in (".npz", ".json"):
+        (tmp_path / f"deep{suffix}").write_bytes((ROOT / "policies" / f"td3hd{suffix}").read_bytes())
+    (tmp_path / "deep.json").write_text('{"config": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    proc = _cli(["evaluate", "-c", str(tmp_path / "deep.npz"), "-s", str(PAPER)])
+    out = proc.stderr + proc.stdout
+    assert proc.returncode == 2 and "Traceback" not in out and "nested too deeply" in out, out

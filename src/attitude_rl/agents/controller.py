@@ -61,6 +61,8 @@ def read_manifest(path: Path) -> dict:
         manifest = json.loads(path.read_bytes().decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise PolicyError(f"{path}: not a JSON manifest ({exc})") from None
+    except RecursionError:
+        raise PolicyError(f"{path}: not a manifest of this project (JSON nested too deeply)") from None
     if not isinstance(manifest, dict):
         raise PolicyError(f"{path}: a manifest is a JSON object, this is a {type(manifest).__name__}")
     algo = manifest.get("algo")

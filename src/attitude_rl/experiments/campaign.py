@@ -14,9 +14,9 @@ Success: the error falls below 0.25 deg within ``success_window_s`` after the fa
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
-import os
 import time
 from dataclasses import asdict, dataclass
 from functools import cache
@@ -31,6 +31,7 @@ from attitude_rl.config.scenario import FAULT_KINDS, FaultConfig, Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 from attitude_rl.envs.episodes import fault_parameters
 from attitude_rl.experiments.workers import start_ray
+from attitude_rl.files import write_atomic
 
 __all__ = ["CampaignSpec", "bootstrap_mean_ci", "plot_campaign", "run_campaign", "summarize_campaign",
            "wilson_interval", "write_summary"]
@@ -203,12 +204,19 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
     out.mkdir(parents=True, exist_ok=True)
     spec_file, csv_file = out / "campaign.json", out / "campaign.csv"
     if spec_file.exists():
-        old = json.loads(spec_file.read_text())
+        try:
+            old = json.loads(spec_file.read_bytes().decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+            old = None
+        if not isinstance(old, dict):
+            raise CampaignMismatch(f"{spec_file} is not a campaign description (not the JSON object this command "
+                                   "writes): use another --out, or remove it to take the rows in campaign.csv "
+                                   "as this campaign's")
         if old != spec.to_json():
             diff = [k for k in old if old[k] != spec.to_json().get(k)]
             raise CampaignMismatch(f"{out} holds a campaign with other settings ({', '.join(diff)}); resume it "
                                    "with the same arguments or use another --out")
-    spec_file.write_text(json.dumps(spec.to_json(), indent=2))
+    write_atomic(spec_file, json.dumps(spec.to_json(), indent=2).encode())
     rows = read_done(csv_file)
     done = {(int(r["case"]), r["controller"]) for r in rows}
     cases = [draw_case(spec, k) for k in range(spec.runs)]
@@ -241,14 +249,13 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
 
 def _in_case_order(rows: list[dict], spec: CampaignSpec, csv_file: Path) -> list[dict]:
     """The finished campaign's rows by case, then controller as listed, and ``campaign.csv`` rewritten so
-    (atomically: a temporary file renamed over it). Rows are appended in the order Ray tasks finish, which
+    (atomically: :func:`~attitude_rl.files.write_atomic`). Rows are appended in the order Ray tasks finish, which
     differs between runs and machines; the finished file does not."""
     order = {c: i for i, c in enumerate(spec.controllers)}
     rows = sorted(rows, key=lambda r: (int(r["case"]), order.get(r["controller"], len(order)), r["controller"]))
-    tmp = csv_file.with_name(csv_file.name + ".tmp")
-    with tmp.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    os.replace(tmp, csv_file)
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=COLUMNS)
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(csv_file, text.getvalue().encode())
     return rows

@@ -73,9 +73,10 @@ def status(run: SweepRun) -> str:
     man = out / "manifest.json"
     if man.exists() and (out / "policy.npz").exists():
         try:
-            if json.loads(man.read_text()).get("num_timesteps") == run.final_timesteps:
+            m = json.loads(man.read_text())
+            if isinstance(m, dict) and m.get("num_timesteps") == run.final_timesteps:
                 return "done"
-        except (json.JSONDecodeError, OSError):
+        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, OSError):
             pass
     return "resume" if latest_checkpoint(out / "checkpoints") is not None else "new"
 
@@ -138,8 +139,11 @@ def read_progress(run: SweepRun) -> dict:
                 "env_steps_per_s": man["num_timesteps"] / max(man["wall_time_s"], 1e-9),
                 "eval_rms_post_fault_deg": man.get("eval", {}).get("rms_post_fault_deg")}
     try:
-        return {**json.loads((Path(run.out) / "progress.json").read_text()), "state": "running"}
-    except (OSError, json.JSONDecodeError):
+        progress = json.loads((Path(run.out) / "progress.json").read_text())
+        if not isinstance(progress, dict):
+            raise ValueError("not a progress record")
+        return {**progress, "state": "running"}
+    except (OSError, ValueError, RecursionError):  # (JSONDecodeError and UnicodeDecodeError are ValueErrors)
         return {"steps": 0, "total": run.steps, "state": "waiting"}
 
 

@@ -181,11 +181,17 @@ def read_done(path: Path) -> list[dict]:
         rows = list(csv.DictReader(fh))
     complete = [r for r in rows if r.get("wall_s") not in (None, "") and None not in r]
     if len(complete) != len(rows):
-        with path.open("w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=COLUMNS)
-            w.writeheader()
-            w.writerows(complete)
+        _write_rows(path, complete)
     return complete
+
+
+def _write_rows(path: Path, rows: list[dict]) -> None:
+    """``campaign.csv`` with exactly ``rows``, atomically (:func:`~attitude_rl.files.write_atomic`)."""
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=COLUMNS)
+    w.writeheader()
+    w.writerows(rows)
+    write_atomic(path, text.getvalue().encode())
 
 
 class CampaignMismatch(ValueError):
@@ -253,9 +259,5 @@ def _in_case_order(rows: list[dict], spec: CampaignSpec, csv_file: Path) -> list
     differs between runs and machines; the finished file does not."""
     order = {c: i for i, c in enumerate(spec.controllers)}
     rows = sorted(rows, key=lambda r: (int(r["case"]), order.get(r["controller"], len(order)), r["controller"]))
-    text = io.StringIO(newline="")
-    w = csv.DictWriter(text, fieldnames=COLUMNS)
-    w.writeheader()
-    w.writerows(rows)
-    write_atomic(csv_file, text.getvalue().encode())
+    _write_rows(csv_file, rows)
     return rows

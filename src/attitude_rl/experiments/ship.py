@@ -11,7 +11,6 @@ also reported favours the shipped seed; the seeds' mean and spread, reported nex
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +20,7 @@ from attitude_rl.agents.export import export_policy
 from attitude_rl.analysis.metrics import json_safe
 from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop
+from attitude_rl.files import write_atomic
 
 SELECTION = "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)"
 
@@ -67,10 +67,12 @@ def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
     manifest.update({"name": algo, "selection": SELECTION, "paper_metrics": evals[best_i]["metrics"],
                      "seeds": evals, "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)
-    shutil.copyfile(best / "policy.npz", policies / f"{algo}.npz")
+    # each file written atomically (a kill leaves the old file or the new one), the manifest last: it names the
+    # policy file's SHA-256, so a kill between them leaves a pair that the loader refuses, never a torn file
+    write_atomic(policies / f"{algo}.npz", (best / "policy.npz").read_bytes())
     manifest["policy_file"]["file"] = f"{algo}.npz"
     if (best / "model.zip").exists():
-        shutil.copyfile(best / "model.zip", policies / f"{algo}.zip")
+        write_atomic(policies / f"{algo}.zip", (best / "model.zip").read_bytes())
         manifest["policy_file"]["exported_from"] = f"{algo}.zip"
-    (policies / f"{algo}.json").write_text(json.dumps(manifest, indent=2, default=str))
+    write_atomic(policies / f"{algo}.json", json.dumps(manifest, indent=2, default=str).encode())
     return manifest

@@ -131,3 +131,21 @@ def test_campaign_with_an_unreadable_description_is_refused(tmp_path):
         (out / "campaign.json").write_bytes(content)
         with pytest.raises(CampaignMismatch, match="not a campaign description"):
             run_campaign(spec, out)
+
+
+def test_paired_success_counts_cases_won_and_lost():
+    from attitude_rl.analysis.campaign_summary import paired_success
+    from attitude_rl.analysis.statistics import mcnemar_exact_p
+
+    ref = [True] * 10 + [False] * 10
+    new = [True] * 8 + [False] * 2 + [True] * 9 + [False]  # loses 2 cases, wins 9
+    rows = [{"case": k, "controller": c, "success": str(v)} for c, vals in (("pid-fdir", ref), ("x", new))
+            for k, v in enumerate(vals)]
+    wins, losses, p = paired_success(rows, "x")
+    assert (wins, losses) == (9, 2)
+    assert p == pytest.approx(2 * sum(math.comb(11, i) for i in range(3)) / 2**11)  # 0.0654
+    assert mcnemar_exact_p(0, 0) == 1.0 and mcnemar_exact_p(5, 5) == 1.0 and mcnemar_exact_p(0, 19) < 1e-5
+    assert math.isnan(paired_success(rows, "pid-fdir")[2])  # against itself
+    assert math.isnan(paired_success(rows, "x", reference="pid-oracle")[2])  # reference not flown
+    table = summarize_campaign([{**r, "rms_post_deg": 1.0} for r in rows], ["x"])
+    assert (table[0]["paired_wins"], table[0]["paired_losses"]) == (9, 2)

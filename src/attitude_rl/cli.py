@@ -347,7 +347,7 @@ def campaign(
                                            help="success: below 0.25 deg within this time after the fault, held"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.analysis.campaign_summary import plot_campaign, summarize_campaign, write_summary
+    from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE, plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
     from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
     from attitude_rl.experiments.workers import RayUnavailable
@@ -390,7 +390,8 @@ def campaign(
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
     for col in ("controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",
                 "RMS post mean [95% CI] (deg)", "max post mean [95% CI] (deg)", "effort mean (N m s)",
-                "torque TV mean (N m/s)", "settle post median (s)", "diverged"):
+                "torque TV mean (N m/s)", "settle post median (s)", "diverged",
+                f"vs {PAIRED_REFERENCE}: only it / only {PAIRED_REFERENCE} solves (McNemar p)"):
         table.add_column(col, justify="right")
     for s in summary:
         table.add_row(s["controller"], str(s["runs"]),
@@ -400,7 +401,9 @@ def campaign(
                       f"{_fmt(s['rms_post_mean_deg'])} [{_fmt(s['rms_post_ci_low'])}, {_fmt(s['rms_post_ci_high'])}]",
                       f"{_fmt(s['max_post_mean_deg'])} [{_fmt(s['max_post_ci_low'])}, {_fmt(s['max_post_ci_high'])}]",
                       _fmt(s["effort_mean_nms"]), _fmt(s["torque_tv_mean_nm_per_s"]), _fmt(s["settle_post_median_s"]),
-                      str(s["diverged"]))
+                      str(s["diverged"]),
+                      "-" if math.isnan(s["paired_mcnemar_p"]) else
+                      f"{s['paired_wins']} / {s['paired_losses']} (p = {s['paired_mcnemar_p']:.2g})")
     console.print(table)
     write_summary(summary, out / "campaign_summary.csv")
     fig = plot_campaign(rows, ctrls, out / "campaign.png", success_window_s)

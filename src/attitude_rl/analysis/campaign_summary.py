@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from attitude_rl.analysis.metrics import SETTLE_THRESHOLD_DEG
-from attitude_rl.analysis.statistics import bootstrap_mean_ci, wilson_interval
+from attitude_rl.analysis.statistics import bootstrap_mean_ci, mcnemar_exact_p, wilson_interval
 
 
 def _f(r, k):
@@ -21,6 +21,21 @@ def _f(r, k):
 
 
 REFERENCE = "pid-oracle"  # the cases it fails are reported apart as infeasible
+PAIRED_REFERENCE = "pid-fdir"  # every controller's successes are also compared with it case by case
+
+
+def paired_success(rows: list[dict], controller: str, reference: str = PAIRED_REFERENCE) -> tuple[int, int, float]:
+    """Case by case against ``reference`` (the same cases flown by both): cases ``controller`` succeeds in and
+    ``reference`` fails (wins), the reverse (losses), and the exact McNemar p-value of that split; NaN p (and
+    zero counts) when either was not flown."""
+    ok = {c: {str(r["case"]): str(r["success"]) == "True" for r in rows if r["controller"] == c}
+          for c in (controller, reference)}
+    common = ok[controller].keys() & ok[reference].keys()
+    if not common or controller == reference:
+        return 0, 0, float("nan")
+    wins = sum(ok[controller][k] and not ok[reference][k] for k in common)
+    losses = sum(ok[reference][k] and not ok[controller][k] for k in common)
+    return wins, losses, mcnemar_exact_p(wins, losses)
 
 
 def feasible_cases(rows: list[dict], reference: str = REFERENCE) -> set[str] | None:
@@ -31,11 +46,14 @@ def feasible_cases(rows: list[dict], reference: str = REFERENCE) -> set[str] | N
     return {str(r["case"]) for r in ref if str(r["success"]) == "True"}
 
 
-def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE) -> list[dict]:
+def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE,
+                       paired_reference: str = PAIRED_REFERENCE) -> list[dict]:
     """Per controller: runs, success rate with its Wilson 95 % interval, mean RMS / max post-fault error,
     effort and torque total variation with bootstrap 95 % intervals, median settle time of the successful runs;
     when ``reference`` (``pid-oracle``) was flown, the success rate over the cases it solves (``feasible``) and
-    the number of cases it fails (``infeasible``: reported apart)."""
+    the number of cases it fails (``infeasible``: reported apart); against ``paired_reference`` (``pid-fdir``),
+    the cases only this controller solves, only the reference solves, and the McNemar p of that split
+    (:func:`paired_success`)."""
     feasible = feasible_cases(rows, reference)
     table = []
     for ctrl in controllers:
@@ -62,7 +80,9 @@ def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE
                       "effort_mean_nms": eff[0], "effort_ci_low": eff[1], "effort_ci_high": eff[2],
                       "torque_tv_mean_nm_per_s": tv[0], "torque_tv_ci_low": tv[1], "torque_tv_ci_high": tv[2],
                       "settle_post_median_s": float(np.median(settle)) if settle else float("nan"),
-                      "diverged": sum(bool(r.get("error")) for r in rs)})
+                      "diverged": sum(bool(r.get("error")) for r in rs),
+                      **dict(zip(("paired_wins", "paired_losses", "paired_mcnemar_p"),
+                                 paired_success(rows, ctrl, paired_reference), strict=True))})
     return table
 
 

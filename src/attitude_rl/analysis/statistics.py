@@ -28,3 +28,14 @@ def bootstrap_mean_ci(x, n_boot: int = 2000, seed: int = 0) -> tuple[float, floa
     means = x[rng.integers(0, len(x), (n_boot, len(x)))].mean(axis=1)
     lo, hi = np.percentile(means, [2.5, 97.5])
     return float(x.mean()), float(lo), float(hi)
+
+
+def mcnemar_exact_p(wins: int, losses: int) -> float:
+    """Two-sided exact McNemar test of paired successes: the probability, if both controllers were equally
+    likely to be the one that succeeds in a case where only one does, of a split at least as uneven as
+    ``wins : losses`` (binomial with p = 1/2 over the discordant cases). 1 when there are none."""
+    n = wins + losses
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(wins, losses) + 1)) / 2.0**n
+    return min(1.0, 2.0 * tail)

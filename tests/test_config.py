@@ -307,3 +307,17 @@ def test_deeply_nested_policy_manifest_is_refused(tmp_path):
     proc = _cli(["evaluate", "-c", str(tmp_path / "deep.npz"), "-s", str(PAPER)])
     out = proc.stderr + proc.stdout
     assert proc.returncode == 2 and "Traceback" not in out and "nested too deeply" in out, out
+
+
+@pytest.mark.parametrize("args,words", [
+    (["sweep", "--algos", "td3", "--seeds=-1", "--steps", "10"], "--seeds"),
+    (["sweep", "--algos", "td3", "--seeds", "zero", "--steps", "10"], "--seeds"),
+    (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--seeds=-1", "--runs", "1"], "--seeds"),
+    (["train", "--algo", "td3", "--steps=-5"], "--steps"),  # was: 0 steps trained, and success printed
+    (["train", "--algo", "td3", "--seed=-1", "--steps", "10"], "--seed"),
+])
+def test_cli_numbers_out_of_range_are_refused(tmp_path, args, words):
+    res = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "out")])
+    assert res.exit_code == 2 and words in res.output, res.output
+    assert res.exception is None or isinstance(res.exception, SystemExit)  # no other exception escaped
+    assert not (tmp_path / "out" / "manifest.json").exists()

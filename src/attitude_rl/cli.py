@@ -88,6 +88,25 @@ def _writable(path: Path | None, option: str, folder: bool = False) -> None:
         _fail(f"{option} {path}: cannot write there ({exc.strerror or exc})")
 
 
+MAX_SEED = 2**32 - 1  # numpy's and SB3's seeds
+
+
+def _seeds(values: list[str], option: str = "--seeds") -> list[int]:
+    """Seeds from comma-separated or repeated ``values``, each a whole number in [0, 2**32 - 1], or exit 2."""
+    out = []
+    for v in _split(values):
+        try:
+            seed = int(v)
+        except ValueError:
+            _fail(f"{option}: whole numbers from 0 to {MAX_SEED} expected, got {v!r}")
+        if not 0 <= seed <= MAX_SEED:
+            _fail(f"{option}: whole numbers from 0 to {MAX_SEED} expected, got {seed}")
+        out.append(seed)
+    if not out:
+        _fail(f"{option}: at least one seed expected")
+    return out
+
+
 def _scenario_path(path) -> Path:
     """``path``, or for a bare name such as ``paper.yaml`` that is no file here, the shipped scenario's path."""
     from attitude_rl.resources import SCENARIO_DIR, locate
@@ -205,8 +224,9 @@ Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the c
 def train(
     algo: Algo = typer.Option(..., "--algo", help="algorithm"),
     config: Path | None = typer.Option(None, "--config", help="training config YAML (default configs/ALGO.yaml)"),
-    seed: int = typer.Option(0, "--seed"),
-    steps: int | None = typer.Option(None, "--steps", help="total env steps (default: the config's)"),
+    seed: int = typer.Option(0, "--seed", min=0, max=2**32 - 1),
+    steps: int | None = typer.Option(None, "--steps", min=1, max=10**10, help="total env steps (default: the "
+                                                                              "config's)"),
     out: Path | None = typer.Option(None, "--out", help="output folder (default runs/ALGO-sSEED)"),
     resume: bool = typer.Option(False, "--resume", help="continue from the latest checkpoint in OUT"),
     no_her: bool = typer.Option(False, "--no-her", help="TD3-HD ablation: no HER (plain env)"),
@@ -297,11 +317,11 @@ def sweep(
             _fail(f"--algos: unknown algorithm {a!r}; allowed: {', '.join(ALGOS)}")
     _writable(out, "--out", folder=True)
     _writable(policies, "--policies", folder=True)
+    seed_list = _seeds(seeds)
     try:
-        seed_list = [int(s) for s in _split(seeds)]
         runs = plan(names, seed_list, out, steps, config)
     except ValueError as exc:
-        _fail(f"--seeds or --config: {exc}")
+        _fail(f"--config: {exc}")
     except ScenarioError as exc:
         _fail(str(exc))
 
@@ -368,10 +388,7 @@ def campaign(
                 type(sc.simulation).model_validate({**sc.simulation.model_dump(), "duration_s": duration_s})
             except ValidationError as exc:
                 _fail(f"--duration-s {duration_s:g} with {f}: {exc.errors()[0]['msg'].removeprefix('Value error, ')}")
-    try:
-        seed_list = tuple(int(s) for s in _split(seeds))
-    except ValueError:
-        _fail(f"--seeds: integers expected, got {seeds}")
+    seed_list = tuple(_seeds(seeds))
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
     _writable(out, "--out", folder=True)
     with Progress(TextColumn("[bold]campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),

@@ -3,6 +3,7 @@
 import copy
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -321,3 +322,20 @@ def test_cli_numbers_out_of_range_are_refused(tmp_path, args, words):
     assert res.exit_code == 2 and words in res.output, res.output
     assert res.exception is None or isinstance(res.exception, SystemExit)  # no other exception escaped
     assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "mkfifo"), reason="needs FIFOs (POSIX)")
+def test_files_that_never_end_or_block_are_refused(tmp_path):
+    """A FIFO (reading blocks until a writer comes) and a device like /dev/zero (never ends): exit 2 within
+    seconds, for scenarios and training configs."""
+    import os
+
+    fifo = tmp_path / "fifo.yaml"
+    os.mkfifo(fifo)
+    paths = [fifo] + ([Path("/dev/zero")] if Path("/dev/zero").exists() else [])
+    for p in paths:
+        train = ["train", "--algo", "td3", "--config", str(p), "--out", str(tmp_path / "r")]
+        for args in (["simulate", str(p)], train):
+            proc = _cli(args, timeout=30)
+            out = proc.stderr + proc.stdout
+            assert proc.returncode == 2 and "not a regular file" in out and "Traceback" not in out, (args, out)

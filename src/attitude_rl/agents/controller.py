@@ -176,7 +176,7 @@ def load_policy(path: str | Path):
     """``(model, manifest)``: the SB3 model of a trusted ``NAME.zip`` (or run folder's ``model.zip``)."""
     path = Path(path)
     zip_path = path / "model.zip" if path.is_dir() else path
-    if not zip_path.exists():
+    if not zip_path.is_file():
         raise PolicyError(f"{zip_path}: no such policy file")
     manifest = read_manifest(manifest_path(path))
     return load_trusted_zip(zip_path, manifest["algo"]), manifest

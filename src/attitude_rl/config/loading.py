@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import stat
 import typing
 from pathlib import Path
 from typing import Any
@@ -111,10 +112,19 @@ def read_yaml(path: str | Path, what: str = "scenario"):
     text, not valid YAML, duplicate keys, aliases."""
     path = Path(path)
     try:
-        size = path.stat().st_size
+        st = path.stat()
+        if stat.S_ISDIR(st.st_mode):
+            raise ScenarioError(str(path), ["cannot read file: Is a directory"], what)
+        if not stat.S_ISREG(st.st_mode):  # a FIFO would block, /dev/zero never end
+            raise ScenarioError(str(path), [f"not a regular file; a {what} file is YAML text"], what)
+        size = st.st_size
         if size > MAX_FILE_BYTES:
             raise ScenarioError(str(path), [f"{size} bytes; a {what} file is at most {MAX_FILE_BYTES} bytes"], what)
-        text = path.read_bytes().decode("utf-8")
+        with path.open("rb") as fh:
+            data = fh.read(MAX_FILE_BYTES + 1)  # bounded, should the file grow while it is read
+        if len(data) > MAX_FILE_BYTES:
+            raise ScenarioError(str(path), [f"over {MAX_FILE_BYTES} bytes; a {what} file is at most that"], what)
+        text = data.decode("utf-8")
     except OSError as exc:
         raise ScenarioError(str(path), [f"cannot read file: {exc.strerror}"], what) from None
     except UnicodeDecodeError as exc:

@@ -237,6 +237,27 @@ def test_bad_policy_files_are_refused(tmp_path):
         load_actor(other)
 
 
+def test_npz_declaring_huge_arrays_is_refused_before_allocation(tmp_path):
+    """A small .npz whose .npy header declares 3.2 GB (numpy would allocate it before reading the data):
+    refused from the header."""
+    import io
+    import zipfile
+
+    d = dict(np.load(policy_file("td3"), allow_pickle=False))
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False,
+                                                  "shape": (1, 20000, 20000)})
+    bomb = tmp_path / "bomb.npz"
+    with zipfile.ZipFile(bomb, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for key, value in d.items():
+            buf = io.BytesIO()
+            np.save(buf, value)
+            z.writestr(f"{key}.npy", header.getvalue() + bytes(1000) if key == "W0" else buf.getvalue())
+    assert bomb.stat().st_size < 2**20  # the other layers: a normal policy file
+    with pytest.raises(PolicyFileError, match="would take over"):
+        PolicyArrays.from_npz(bomb)
+
+
 SWITCHES = {"NUMBA_CPU_NAME": "haswell", "MKL_ENABLE_INSTRUCTIONS": "AVX2", "OPENBLAS_CORETYPE": "Prescott"}
 
 

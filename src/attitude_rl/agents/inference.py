@@ -47,6 +47,26 @@ class PolicyFileError(ValueError):
     """A policy file that is not one of this project's (names the file and what is wrong)."""
 
 
+def _check_array_sizes(path: Path) -> None:
+    """Refuse (``ValueError``) an ``.npz`` whose arrays would take more than ``MAX_FILE_BYTES`` in memory, from
+    the ``.npy`` headers alone, before numpy allocates them: a few MB of compressed zeros can declare tens of GB
+    (numpy allocates the declared shape before reading the data)."""
+    total = 0
+    with zipfile.ZipFile(path) as z:
+        for info in z.infolist():
+            with z.open(info) as fh:
+                version = np.lib.format.read_magic(fh)
+                if version not in ((1, 0), (2, 0)):
+                    raise ValueError(f"{info.filename}: .npy format version {version} is not read here")
+                read_header = (np.lib.format.read_array_header_1_0 if version == (1, 0)
+                               else np.lib.format.read_array_header_2_0)
+                shape, _, dtype = read_header(fh)
+            total += int(np.prod(shape, dtype=np.float64)) * dtype.itemsize
+            if total > MAX_FILE_BYTES:
+                raise ValueError(f"{info.filename}: its arrays would take over {MAX_FILE_BYTES // 2**20} MiB in "
+                                 "memory")
+
+
 @dataclass(frozen=True)
 class PolicyArrays:
     """The actor of a policy file (see the module docstring). ``layers``: ``(W, b, act)`` per layer."""
@@ -119,6 +139,7 @@ class PolicyArrays:
         if path.stat().st_size > MAX_FILE_BYTES:
             raise PolicyFileError(f"{path}: {path.stat().st_size} bytes, over the {MAX_FILE_BYTES} a policy may have")
         try:
+            _check_array_sizes(path)
             with np.load(path, allow_pickle=False) as z:
                 d = {k: z[k] for k in z.files}
         except (ValueError, OSError, zipfile.BadZipFile, EOFError, KeyError) as exc:

@@ -276,3 +276,23 @@ def test_policy_flown_under_other_cpu_switches_gives_identical_bytes(tmp_path):
         proc = subprocess.run([*cli, str(out)], env=env, capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stderr
         assert out.read_bytes() == ref.read_bytes(), f"{key}={value} changed the trajectory"
+
+
+def test_export_refuses_a_zip_whose_weights_unpack_too_large(tmp_path):
+    import zipfile
+
+    bomb = tmp_path / "bomb.zip"
+    with zipfile.ZipFile(bomb, "w", compression=zipfile.ZIP_DEFLATED) as z, z.open("policy.pth", "w",
+                                                                                   force_zip64=True) as fh:
+        for _ in range(80):
+            fh.write(bytes(2**20))  # 80 MiB of zeros, ~80 kB packed
+    bomb.with_suffix(".json").write_text(policy_file("td3").with_suffix(".json").read_text())
+    res = CliRunner().invoke(app, ["export", str(bomb)])
+    assert res.exit_code == 2 and "unpacks to over" in res.output, res.output
+    for name in ("no-pth.zip",):
+        other = tmp_path / name
+        with zipfile.ZipFile(other, "w") as z:
+            z.writestr("data", "{}")
+        other.with_suffix(".json").write_text(policy_file("td3").with_suffix(".json").read_text())
+        res = CliRunner().invoke(app, ["export", str(other)])
+        assert res.exit_code == 2 and "no policy.pth inside" in res.output and "plain state dict" not in res.output

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.inference import FORMAT, PolicyArrays, PolicyFileError, file_sha256
+from attitude_rl.agents.inference import FORMAT, MAX_FILE_BYTES, PolicyArrays, PolicyFileError, file_sha256
 from attitude_rl.files import write_atomic
 
 ACT_NAMES = {"ReLU": "relu", "Tanh": "tanh", "Identity": "identity"}
@@ -36,10 +36,15 @@ def build_model_from_weights(zip_path: Path, manifest: dict):
         with zipfile.ZipFile(zip_path) as z:
             if "policy.pth" not in z.namelist():
                 raise PolicyFileError(f"{zip_path}: not an SB3 model (no policy.pth inside)")
+            if z.getinfo("policy.pth").file_size > MAX_FILE_BYTES:  # as unpacked: a few MB compress to little
+                raise PolicyFileError(f"{zip_path}: its policy.pth unpacks to over {MAX_FILE_BYTES // 2**20} MiB; "
+                                      "a policy of this project is a few MB")
             with z.open("policy.pth") as fh:
                 state = th.load(fh, map_location="cpu", weights_only=True)
     except (zipfile.BadZipFile, OSError) as exc:
         raise PolicyFileError(f"{zip_path}: not an SB3 model zip ({exc})") from None
+    except PolicyFileError:
+        raise
     except Exception as exc:  # torch's safe unpickler refuses anything but tensors: say so, never run it
         raise PolicyFileError(f"{zip_path}: its policy.pth is not a plain state dict ({type(exc).__name__}: "
                               f"{str(exc)[:200]})") from None

@@ -38,6 +38,9 @@ BAD = {
     "wheels-do-not-span": (lambda d: d["wheels"].update(backup=[0, 1]), "wheels", "span 3 axes"),
     "coplanar-wheels": (lambda d: d["wheels"].update(spin_axes=[[1, 0, 0], [0, 1, 0], [0.6, 0.8, 0]],
                                                      initial_speed_rpm=[0, 0, 0]), "wheels", "span 3 axes"),
+    "too-many-wheels": (lambda d: d["wheels"].update(spin_axes=[[float(i % 3 == k) for k in range(3)]
+                                                                for i in range(9)],
+                                                     initial_speed_rpm=[0] * 9), "wheels.spin_axes", "at most 6"),
     "unknown-controller": (lambda d: d["controller"].update(kind="lqr"), "controller.kind", "'pd-fdir'"),
     "degraded-without-factor": (lambda d: d.update(faults=[{"wheel": 0, "kind": "degraded", "start_s": 1}]),
                                 "faults.0", "factor"),

@@ -23,6 +23,7 @@ PositiveFloat = Annotated[float, Field(gt=0.0)]
 NonNegFloat = Annotated[float, Field(ge=0.0)]
 
 MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
+MAX_WHEELS = 6  # compile-time width of the truth model's wheel loops (unused slots: inert wheels)
 FaultKind = Literal["unresponsive", "degraded", "stuck_torque", "friction"]
 FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)  # the one list of fault kinds
 ControllerKind = Literal["pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle"]
@@ -98,6 +99,8 @@ class WheelsConfig(StrictModel):
         axes = np.asarray(v, dtype=float)
         if len(axes) < 3:
             raise ValueError(f"at least 3 wheels are needed, got {len(axes)}")
+        if len(axes) > MAX_WHEELS:
+            raise ValueError(f"at most {MAX_WHEELS} wheels are supported, got {len(axes)}")
         norms = np.linalg.norm(axes, axis=1)
         for i, n in enumerate(norms):
             if abs(n - 1.0) > 1e-6:

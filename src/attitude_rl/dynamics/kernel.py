@@ -27,9 +27,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from attitude_rl.config.scenario import MAX_FAULTS
+from attitude_rl.config.scenario import MAX_FAULTS, MAX_WHEELS
 
-MAX_WHEELS = 6  # compile-time width of the wheel loops (unused slots are padded with inert wheels)
 SIGMA, OMEGA, R, V, WHEEL = 0, 3, 6, 9, 12
 NX = WHEEL + MAX_WHEELS
 OMEGA_LIMIT_CYCLE = 1.0e-4  # rad/s, Basilisk's RWConfigPayload.omegaLimitCycle default

@@ -14,7 +14,7 @@ from rich.text import Text
 
 from attitude_rl.config import ScenarioError, load_scenario
 from attitude_rl.config.scenario import CONTROLLER_KINDS
-from attitude_rl.config.train import ALGOS
+from attitude_rl.config.train import ALGOS, MAX_STEPS
 from attitude_rl.resources import CONFIG_DIR
 
 app = typer.Typer(add_completion=False, no_args_is_help=True,
@@ -224,9 +224,9 @@ Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the c
 def train(
     algo: Algo = typer.Option(..., "--algo", help="algorithm"),
     config: Path | None = typer.Option(None, "--config", help="training config YAML (default configs/ALGO.yaml)"),
-    seed: int = typer.Option(0, "--seed", min=0, max=2**32 - 1),
-    steps: int | None = typer.Option(None, "--steps", min=1, max=10**10, help="total env steps (default: the "
-                                                                              "config's)"),
+    seed: int = typer.Option(0, "--seed", min=0, max=MAX_SEED),
+    steps: int | None = typer.Option(None, "--steps", min=1, max=MAX_STEPS, help="total env steps (default: the "
+                                                                                 "config's)"),
     out: Path | None = typer.Option(None, "--out", help="output folder (default runs/ALGO-sSEED)"),
     resume: bool = typer.Option(False, "--resume", help="continue from the latest checkpoint in OUT"),
     no_her: bool = typer.Option(False, "--no-her", help="TD3-HD ablation: no HER (plain env)"),

@@ -41,6 +41,10 @@ BAD = {
     "too-many-wheels": (lambda d: d["wheels"].update(spin_axes=[[float(i % 3 == k) for k in range(3)]
                                                                 for i in range(9)],
                                                      initial_speed_rpm=[0] * 9), "wheels.spin_axes", "at most 6"),
+    "same-time-retargets": (lambda d: d.update(target={"sigma_RN": [0, 0, 0], "schedule": [
+        {"t_s": 100, "sigma_RN": [0.1, 0, 0]}, {"t_s": 100, "sigma_RN": [0, 0.1, 0]}]}), "target", "t_s = 100"),
+    "too-many-retargets": (lambda d: d.update(target={"sigma_RN": [0, 0, 0], "schedule": [
+        {"t_s": t, "sigma_RN": [0.1, 0, 0]} for t in range(2000)]}), "target.schedule", "at most 1000"),
     "unknown-controller": (lambda d: d["controller"].update(kind="lqr"), "controller.kind", "'pd-fdir'"),
     "degraded-without-factor": (lambda d: d.update(faults=[{"wheel": 0, "kind": "degraded", "start_s": 1}]),
                                 "faults.0", "factor"),
@@ -90,6 +94,7 @@ def test_bad_scenario_message(tmp_path, name):
     assert str(path) in msg
     assert f"{key}:" in msg or f"{key}." in msg
     assert words in msg
+    assert len(msg) < 1000  # the offending input is quoted, not echoed whole
 
 
 @pytest.mark.parametrize("name", list(BAD_FILES))

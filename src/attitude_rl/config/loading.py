@@ -36,6 +36,12 @@ def _submodel(model: type[BaseModel] | None, key: Any) -> type[BaseModel] | None
     return None
 
 
+def _short(value: Any, limit: int = 80) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a message should not echo a list of thousands of entries)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text):,} characters)"
+
+
 def _describe(err: dict, root: type[BaseModel]) -> str:
     # pydantic adds union-branch tags ('list[...]', 'constrained-float'); keep only real keys and indices
     loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or "-" in p))]
@@ -49,11 +55,11 @@ def _describe(err: dict, root: type[BaseModel]) -> str:
         return f"{dotted}: unknown key; allowed keys here: {', '.join(allowed)}"
     if kind == "literal_error":
         expected = err.get("ctx", {}).get("expected", "")
-        return f"{dotted}: got {err.get('input')!r}; allowed values: {expected}"
+        return f"{dotted}: got {_short(err.get('input'))}; allowed values: {expected}"
     if kind == "missing":
         return f"{dotted}: required key is missing"
     msg = err["msg"].removeprefix("Value error, ")
-    text = f"{msg} (got {err.get('input')!r})" if kind != "value_error" else msg
+    text = f"{msg} (got {_short(err.get('input'))})" if kind != "value_error" else msg
     return f"{dotted}: {text}" if dotted else text
 
 

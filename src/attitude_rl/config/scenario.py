@@ -178,11 +178,25 @@ class RetargetConfig(StrictModel):
     sigma_RN: Vec3
 
 
+MAX_RETARGETS = 1000  # guidance looks the schedule up at every control step
+
+
 class TargetConfig(StrictModel):
-    """Inertially fixed reference attitude, optionally re-targeted at given times (piecewise constant)."""
+    """Inertially fixed reference attitude, optionally re-targeted at given times (piecewise constant). Two
+    re-targets at the same time are refused (which one holds would depend on their order in the list)."""
 
     sigma_RN: Vec3 = [0.0, 0.0, 0.0]
-    schedule: list[RetargetConfig] = []
+    schedule: Annotated[list[RetargetConfig], Field(max_length=MAX_RETARGETS)] = []
+
+    @model_validator(mode="after")
+    def _distinct_times(self):
+        seen: dict[float, int] = {}
+        for i, r in enumerate(self.schedule):
+            if r.t_s in seen:
+                raise ValueError(f"schedule.{seen[r.t_s]} and schedule.{i} both re-target at t_s = {r.t_s:g}; give "
+                                 "each time once")
+            seen[r.t_s] = i
+        return self
 
 
 class FaultConfig(StrictModel):

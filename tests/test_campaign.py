@@ -149,3 +149,16 @@ def test_paired_success_counts_cases_won_and_lost():
     assert math.isnan(paired_success(rows, "x", reference="pid-oracle")[2])  # reference not flown
     table = summarize_campaign([{**r, "rms_post_deg": 1.0} for r in rows], ["x"])
     assert (table[0]["paired_wins"], table[0]["paired_losses"]) == (9, 2)
+
+
+def test_campaign_folder_in_use_is_refused(tmp_path):
+    """A second campaign into the same folder (both would append every case to one campaign.csv): refused."""
+    from attitude_rl.experiments.checkpoints import RunLock, RunLocked
+
+    out = tmp_path / "c"
+    spec = CampaignSpec(("pd",), (SLEW,), (0,), runs=1, duration_s=300.0)
+    with RunLock(out, "a campaign"), pytest.raises(RunLocked, match="a campaign is already using"):
+        run_campaign(spec, out)
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", SLEW, "--runs", "1",
+                                   "--duration-s", "300", "--out", str(out)])
+    assert res.exit_code == 0, res.output  # free again once the first is done

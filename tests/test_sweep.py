@@ -78,3 +78,13 @@ def test_progress_shows_the_latest_periodic_evaluation(tmp_path):
     assert progress._latest_eval() is None  # no evaluation yet
     evaluator.last = {"rms_post_fault_deg": 0.0123}
     assert progress._latest_eval() == 0.0123
+
+
+def test_sweep_folder_in_use_is_refused(tmp_path):
+    from attitude_rl.experiments.checkpoints import RunLock
+
+    out = tmp_path / "sweep"
+    with RunLock(out, "a sweep"):
+        res = CliRunner().invoke(app, ["sweep", "--algos", "td3", "--seeds", "0", "--steps", "100", "--out", str(out)])
+    assert res.exit_code == 2 and "a sweep is already using" in res.output, res.output
+    assert not (out / "td3-s0").exists()  # nothing started

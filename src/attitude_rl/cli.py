@@ -308,6 +308,7 @@ def sweep(
     unfinished ones from their checkpoints; then ship each algorithm's best seed."""
     from rich.live import Live
 
+    from attitude_rl.experiments.checkpoints import RunLock, RunLocked
     from attitude_rl.experiments.sweep import plan, run_sweep, ship_all
     from attitude_rl.experiments.workers import RayUnavailable
 
@@ -336,8 +337,9 @@ def sweep(
 
     with Live(console=err_console, auto_refresh=False) as live:
         try:
-            final = run_sweep(runs, address, on_progress=lambda rs, pr: live.update(table(pr), refresh=True))
-        except RayUnavailable as exc:
+            with RunLock(out, "a sweep"):  # (each run's folder is locked by its training task too)
+                final = run_sweep(runs, address, on_progress=lambda rs, pr: live.update(table(pr), refresh=True))
+        except (RayUnavailable, RunLocked) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
             _say("interrupted", "yellow", f"checkpoints are in {out}/*/checkpoints; rerun the same command to resume")
@@ -369,6 +371,7 @@ def campaign(
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
     from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE, plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
+    from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
     from attitude_rl.experiments.workers import RayUnavailable
 
@@ -397,7 +400,7 @@ def campaign(
         try:
             rows = run_campaign(spec, out, address,
                                 progress=lambda done, total: bar.update(task, completed=done, total=total))
-        except (CampaignMismatch, RayUnavailable) as exc:
+        except (CampaignMismatch, RayUnavailable, RunLocked) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
             err_console.print(f"[yellow]interrupted[/]: finished runs are in {out / 'campaign.csv'}; rerun the same "

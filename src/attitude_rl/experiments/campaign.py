@@ -30,6 +30,7 @@ from attitude_rl.config import load_scenario
 from attitude_rl.config.scenario import FAULT_KINDS, FaultConfig, Scenario
 from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 from attitude_rl.envs.episodes import fault_parameters
+from attitude_rl.experiments.checkpoints import RunLock
 from attitude_rl.experiments.workers import start_ray
 from attitude_rl.files import write_atomic
 
@@ -205,9 +206,14 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
                  batch_size: int = BATCH_SIZE) -> list[dict]:
     """Run (or resume) the campaign into ``out``; returns every row of ``campaign.csv``. Each Ray task flies
     one controller on a batch of cases (:func:`run_cases`); each batch's rows are appended as it finishes."""
+    out.mkdir(parents=True, exist_ok=True)
+    with RunLock(out, "a campaign"):  # two processes appending to one campaign.csv would run every case twice
+        return _run_campaign(spec, out, address, progress, batch_size)
+
+
+def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, batch_size: int) -> list[dict]:
     import ray
 
-    out.mkdir(parents=True, exist_ok=True)
     spec_file, csv_file = out / "campaign.json", out / "campaign.csv"
     if spec_file.exists():
         try:

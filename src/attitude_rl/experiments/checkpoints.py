@@ -122,14 +122,16 @@ class CheckpointCallback(BaseCallback):
 
 
 class RunLocked(RuntimeError):
-    """Another process is training into the same folder."""
+    """Another process is using the same output folder (training, a sweep or a campaign)."""
 
 
 class RunLock:
-    """An exclusive, non-blocking ``flock`` on ``out/.lock`` (released on exit or when the process dies)."""
+    """An exclusive, non-blocking ``flock`` on ``out/.lock`` (released on exit or when the process dies);
+    ``what`` names the job in the refusal a second process gets."""
 
-    def __init__(self, out: Path):
+    def __init__(self, out: Path, what: str = "a training run"):
         self.path = Path(out) / ".lock"
+        self.what = what
         self._fh = None
 
     def __enter__(self) -> RunLock:
@@ -143,7 +145,7 @@ class RunLock:
             fh.seek(0)
             holder = fh.read().strip() or "another process"
             fh.close()
-            raise RunLocked(f"{self.path.parent}: a training run is already using this folder ({holder}); wait "
+            raise RunLocked(f"{self.path.parent}: {self.what} is already using this folder ({holder}); wait "
                             "for it to finish or use another --out") from None
         fh.seek(0)
         fh.truncate()

@@ -8,9 +8,11 @@ the batched simulator), seeds side by side in one run.
     .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd-paper.yaml,configs/td3hd.yaml]
         [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--steps N] [--out docs/results/learn]
 
-Validation runs every ``--validate-every-s`` seconds of training and is not counted in the time to the bar
-(its own wall time is reported). A run that does not reach the bar within ``--max-minutes`` of training is
-reported as not reached, with its best validation. Each run: one process, one torch thread.
+Validation runs every ``--validate-every-s`` seconds of training (or, with ``--validate-every-steps``, every that
+many env steps: then the validated policies, so the learning curves, are the same on any machine) and is not
+counted in the time to the bar (its own wall time is reported). A run that does not reach the bar within
+``--max-minutes`` of training is reported as not reached, with its best validation. Each run: one process, one
+torch thread.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ def run_one(job) -> dict:
     from attitude_rl.experiments.validation import validate, validation_scenarios
     from attitude_rl.experiments.workers import use_one_core
 
-    config, seed, max_minutes, every_s, bar, steps = job
+    config, seed, max_minutes, every_s, bar, steps, every_steps = job
     use_one_core()  # torch and numba (the batched plant's threads): one core per run
     cfg = load_train_config(config)
     steps = steps or cfg.training.steps
@@ -53,14 +55,20 @@ def run_one(job) -> dict:
             self.reached = None
             self._t = time.perf_counter()
             self._next = every_s
+            self._next_steps = every_steps or 0
 
         def _on_step(self) -> bool:
             now = time.perf_counter()
             self.train_s += now - self._t
             self._t = now
-            if self.train_s < self._next:
-                return True
-            self._next += every_s
+            if every_steps:  # a grid of env steps: the same policies validated on any machine (a reproducible curve)
+                if self.num_timesteps < self._next_steps:
+                    return self.train_s < max_minutes * 60.0
+                self._next_steps += every_steps
+            else:  # a grid of training seconds: the time to the bar resolved to every_s
+                if self.train_s < self._next:
+                    return True
+                self._next += every_s
             v = validate(model, cfg, scs)
             self._t = time.perf_counter()
             self.val_s += self._t - now
@@ -87,6 +95,9 @@ def main() -> None:
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--max-minutes", type=float, default=8.0)
     ap.add_argument("--validate-every-s", type=float, default=60.0)
+    ap.add_argument("--validate-every-steps", type=int, default=None,
+                    help="validate on a grid of env steps instead (the same policies on any machine: learning "
+                         "curves that reproduce; the time to the bar is then resolved to the grid)")
     ap.add_argument("--bar", type=float, default=0.1)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--steps", type=int, default=None,
@@ -96,7 +107,8 @@ def main() -> None:
     args = ap.parse_args()
     configs = [c for c in args.configs.split(",") if c]
     seeds = [int(s) for s in args.seeds.split(",") if s]
-    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps) for s in seeds for c in configs]
+    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps)
+            for s in seeds for c in configs]
     print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
     out = Path(args.out) if args.out else None

@@ -522,8 +522,7 @@ def main() -> None:
     try:
         app()
     except OSError as exc:
-        where = f"{exc.filename}: " if exc.filename else ""
-        err_console.print(f"[bold red]error[/]: {where}{exc.strerror or exc}", highlight=False)
+        _say("error", "bold red", f"{exc.filename}: {exc.strerror or exc}" if exc.filename else str(exc))
         raise SystemExit(2) from None
 
 

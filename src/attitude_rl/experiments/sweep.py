@@ -76,7 +76,7 @@ def status(run: SweepRun) -> str:
             m = json.loads(man.read_text())
             if isinstance(m, dict) and m.get("num_timesteps") == run.final_timesteps:
                 return "done"
-        except (json.JSONDecodeError, UnicodeDecodeError, RecursionError, OSError):
+        except (ValueError, RecursionError, OSError):  # (JSONDecodeError and UnicodeDecodeError are ValueErrors)
             pass
     return "resume" if latest_checkpoint(out / "checkpoints") is not None else "new"
 

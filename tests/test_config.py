@@ -50,7 +50,20 @@ BAD = {
                                 "faults.0", "factor"),
     "nan-value": (lambda d: d["initial"].update(omega_BN_B_rads=[float("nan"), 0, 0]), "initial.omega_BN_B_rads",
                   "finite"),
+    # a value of another kind, which pydantic would convert without a word (wheel true -> 1, '3000' -> 3000.0)
+    "boolean-wheel": (lambda d: d.update(faults=[{"wheel": True, "kind": "unresponsive", "start_s": 1}]),
+                      "faults.0.wheel", "a number expected, got a boolean (true)"),
+    "quoted-number": (lambda d: d.update(faults=[{"wheel": 0, "kind": "unresponsive", "start_s": "3000"}]),
+                      "faults.0.start_s", "without quotes"),
+    "boolean-in-vector": (lambda d: d["initial"].update(sigma_BN=[0.1, False, 0.0]), "initial.sigma_BN",
+                          "got a boolean (false)"),
+    "number-for-switch": (lambda d: d["disturbances"].update(gravity_gradient=1), "disturbances.gravity_gradient",
+                          "a boolean expected, got a number"),
+    "text-for-switch": (lambda d: d["disturbances"].update(gravity_gradient="yes please"),
+                        "disturbances.gravity_gradient", "a boolean expected, got text"),
     # runs that cannot finish or fit in memory: refused before anything runs
+    "shorter-than-a-control-step": (lambda d: d["simulation"].update(duration_s=0.5), "simulation",
+                                    "at least control_period_s"),
     "absurd-dt": (lambda d: d["simulation"].update(dt_s=1e-12), "simulation", "dt_s"),
     "absurd-duration": (lambda d: d["simulation"].update(duration_s=1e12), "simulation", "duration_s"),
     "absurd-log-rows": (lambda d: d["simulation"].update(duration_s=1e7, dt_s=1.0, log_period_s=1.0),
@@ -255,7 +268,26 @@ BAD_TRAIN_CONFIGS = {
     "overridden-kwargs": ("algo: td3hd\nhyperparameters: {replay_buffer_kwargs: {n_sampled_goal: 8}}\n",
                           "her section"),
     "huge-steps": ("algo: td3hd\ntraining: {steps: 100000000000000}\n", "training.steps"),
+    "boolean-steps": ("algo: td3hd\ntraining: {steps: true}\n", "training.steps"),
+    "boolean-her": ("algo: td3hd\nher: {enabled: 1}\n", "her.enabled"),
 }
+
+
+def test_yaml_floats_without_a_dot_are_numbers(tmp_path):
+    """``3e-4`` is text to PyYAML (YAML 1.1 wants a dot), a number to any reader and to YAML 1.2: read it as one,
+    in training configs and scenarios alike; a whole float is accepted where an integer is expected."""
+    from attitude_rl.config.train import load_train_config
+
+    path = tmp_path / "t.yaml"
+    path.write_text("algo: td3hd\nhyperparameters: {learning_rate: 3e-4, buffer_size: 1e5, tau: 5E-3}\n"
+                    "training: {steps: 2e4}\n")
+    cfg = load_train_config(path)
+    assert cfg.hyperparameters == {"learning_rate": 3e-4, "buffer_size": 100_000, "tau": 5e-3}
+    assert type(cfg.hyperparameters["buffer_size"]) is int and cfg.training.steps == 20_000
+    scen = tmp_path / "s.yaml"
+    scen.write_text(PAPER_TEXT.replace("max_torque_nm: 0.005", "max_torque_nm: 5e-3"))
+    assert load_scenario(scen).wheels.max_torque_nm == 0.005
+    assert yaml.safe_load("a: 3e-4") == {"a": "3e-4"}  # PyYAML's own loaders are left as they are
 
 
 @pytest.mark.parametrize("name", list(BAD_TRAIN_CONFIGS))
@@ -324,6 +356,18 @@ def test_deeply_nested_policy_manifest_is_refused(tmp_path):
     (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--seeds=-1", "--runs", "1"], "--seeds"),
     (["train", "--algo", "td3", "--steps=-5"], "--steps"),  # was: 0 steps trained, and success printed
     (["train", "--algo", "td3", "--seed=-1", "--steps", "10"], "--seed"),
+    # lists whose entries count (a repeated one would count its cases twice, or train one run folder twice)
+    (["sweep", "--algos", "td3,td3", "--steps", "10"], "--algos: td3 given twice"),
+    (["sweep", "--algos", "td3", "--seeds", "1,01", "--steps", "10"], "--seeds: seed 1 given twice"),
+    (["sweep", "--algos", ",", "--steps", "10"], "--algos: at least one entry"),
+    (["campaign", "--controllers", "pd,pd", "--scenarios", "paper.yaml", "--runs", "1"], "pd given twice"),
+    (["campaign", "--controllers", "", "--scenarios", "paper.yaml", "--runs", "1"], "--controllers: at least one"),
+    (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml,paper.yaml", "--runs", "1"], "--scenarios"),
+    (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--runs", "1000000000"], "--runs"),
+    (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--runs", "1", "--success-window-s", "nan"],
+     "--success-window-s"),
+    (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--runs", "1", "--success-window-s", "-1"],
+     "--success-window-s"),
 ])
 def test_cli_numbers_out_of_range_are_refused(tmp_path, args, words):
     res = CliRunner().invoke(app, [*args, "--out", str(tmp_path / "out")])

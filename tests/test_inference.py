@@ -15,9 +15,9 @@ import pytest
 from conftest import ROOT
 from typer.testing import CliRunner
 
-from attitude_rl.agents.controller import PolicyError, TorchActor, load_actor, load_trusted_zip
+from attitude_rl.agents.controller import PolicyController, PolicyError, TorchActor, load_actor, load_trusted_zip
 from attitude_rl.agents.export import export_policy
-from attitude_rl.agents.inference import CompiledPolicy, PolicyArrays, PolicyFileError
+from attitude_rl.agents.inference import CompiledPolicy, PolicyArrays, PolicyFileError, file_sha256
 from attitude_rl.cli import app
 from attitude_rl.experiments.evaluate import LEARNED, policy_file
 
@@ -235,6 +235,52 @@ def test_bad_policy_files_are_refused(tmp_path):
     other.with_suffix(".json").write_text(json.dumps(man))
     with pytest.raises(PolicyError, match="sha256"):
         load_actor(other)
+
+
+def _with_manifest(path: Path, arrays_of: Path) -> Path:
+    """``path``'s manifest: that of ``arrays_of`` with ``path``'s sha256 (a crafted file that passes the check)."""
+    man = json.loads(arrays_of.with_suffix(".json").read_text())
+    man["policy_file"]["sha256"] = file_sha256(path)
+    path.with_suffix(".json").write_text(json.dumps(man))
+    return path
+
+
+def test_policy_settings_that_would_be_reinterpreted_are_refused(tmp_path):
+    """A NaN or negative observation clip (the clip then lets everything through, or flips every feature) and
+    action bounds other than the env's -1..1 (the action layer would map them to other torques): refused,
+    naming the key, even with a manifest that matches the file."""
+    from attitude_rl.config import load_scenario
+
+    sc = load_scenario(ROOT / "scenarios" / "paper.yaml")
+    for algo, key, value, words in (("td3hd", "obs_clip", np.array(np.nan), "obs_clip"),
+                                    ("td3hd", "obs_clip", np.array(-1.0), "obs_clip"),
+                                    ("td3hd", "obs_clip", np.array(3.0), "obs_clip"),
+                                    ("td3", "action_low", np.full(4, -1e308), "action bounds"),
+                                    ("td3", "action_high", np.full(4, np.inf), "action bounds")):
+        good = policy_file(algo)
+        d = dict(np.load(good, allow_pickle=False))
+        bad = tmp_path / f"{algo}-{key}.npz"
+        np.savez(bad, **{**d, key: value})
+        with pytest.raises(PolicyError, match=words):
+            PolicyController.from_file(_with_manifest(bad, good), sc)
+
+
+def test_policy_whose_action_overflows_is_stopped_with_the_time(tmp_path):
+    """Finite weights whose sums overflow (inf - inf = NaN): the flight software refuses the action, naming the
+    time and the spacecraft, before it reaches a wheel."""
+    from attitude_rl.experiments.simulate import run_closed_loop
+
+    good = policy_file("td3")
+    d = dict(np.load(good, allow_pickle=False))
+    bad = tmp_path / "overflow.npz"
+    np.savez(bad, **{**d, "W0": d["W0"] * 1e300, "W1": d["W1"] * 1e300})
+    short = tmp_path / "short.yaml"
+    short.write_text((ROOT / "scenarios" / "paper.yaml").read_text().replace("duration_s: 8000", "duration_s: 5"))
+    from attitude_rl.config import load_scenario
+
+    sc = load_scenario(short)
+    with pytest.raises(PolicyError, match=r"not finite .* at t = 0.000 s in spacecraft 0"):
+        run_closed_loop(sc, PolicyController.from_file(_with_manifest(bad, good), sc))
 
 
 def test_npz_declaring_huge_arrays_is_refused_before_allocation(tmp_path):

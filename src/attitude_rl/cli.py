@@ -101,6 +101,8 @@ def _seeds(values: list[str], option: str = "--seeds") -> list[int]:
             _fail(f"{option}: whole numbers from 0 to {MAX_SEED} expected, got {v!r}")
         if not 0 <= seed <= MAX_SEED:
             _fail(f"{option}: whole numbers from 0 to {MAX_SEED} expected, got {seed}")
+        if seed in out:  # the same cases counted twice, or one run folder trained twice
+            _fail(f"{option}: seed {seed} given twice; give each once")
         out.append(seed)
     if not out:
         _fail(f"{option}: at least one seed expected")
@@ -312,7 +314,7 @@ def sweep(
     from attitude_rl.experiments.sweep import plan, run_sweep, ship_all
     from attitude_rl.experiments.workers import RayUnavailable
 
-    names = _split(algos)
+    names = _names(algos, "--algos")
     for a in names:
         if a not in ALGOS:
             _fail(f"--algos: unknown algorithm {a!r}; allowed: {', '.join(ALGOS)}")
@@ -354,13 +356,47 @@ def _split(values: list[str]) -> list[str]:
     return [v.strip() for item in values for v in item.split(",") if v.strip()]
 
 
+def _names(values: list[str], option: str) -> list[str]:
+    """The comma-separated or repeated entries of ``option``, or exit 2 if there are none or one is given twice
+    (a campaign would count its cases twice, a sweep train one run folder twice)."""
+    names = _split(values)
+    if not names:
+        _fail(f"{option}: at least one entry expected")
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        _fail(f"{option}: {', '.join(twice)} given twice; give each once")
+    return names
+
+
+MAX_CAMPAIGN_RUNS = 100_000  # cases per seed (each flown by every controller); 100 take minutes on two cores
+
+
+def _campaign_names(controllers: list[str], scenarios: list[Path], success_window_s: float):
+    """The campaign's controllers and scenario paths (as its cases read them), or exit 2."""
+    from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
+
+    ctrls = _names(controllers, "--controllers")
+    files = [str(_scenario_path(p)) for p in _names([str(s) for s in scenarios], "--scenarios")]
+    if len(set(files)) < len(files):
+        _fail("--scenarios: a scenario file is given twice (its cases would count twice); give each once")
+    if not (math.isfinite(success_window_s) and success_window_s > 0):
+        _fail(f"--success-window-s: a positive number of seconds expected, got {success_window_s:g}")
+    for c in ctrls:
+        if c not in controller_names() and not c.endswith(".npz"):
+            _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
+        if (c in SHIPPED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
+            _fail(f"--controllers: no policy file for {c!r}")
+    return ctrls, files
+
+
 @app.command()
 def campaign(
     controllers: list[str] = typer.Option(["pd", "pd-fdir", "pid-fdir", "pid-oracle", "td3hd"], "--controllers",
                                           help="controllers (comma-separated or repeated)"),
     scenarios: list[Path] = typer.Option(..., "--scenarios", help="scenario files (comma-separated or repeated)"),
     seeds: list[str] = typer.Option(["0"], "--seeds", help="Monte Carlo seeds (comma-separated or repeated)"),
-    runs: int = typer.Option(100, "--runs", min=1, help="Monte Carlo cases; every controller flies each"),
+    runs: int = typer.Option(100, "--runs", min=1, max=MAX_CAMPAIGN_RUNS,
+                             help="Monte Carlo cases; every controller flies each"),
     address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
     out: Path = typer.Option(Path("out/campaign"), "--out", help="output folder (campaign.csv, figure)"),
     duration_s: float | None = typer.Option(None, "--duration-s", help="horizon of each run (default: the "
@@ -372,16 +408,9 @@ def campaign(
     from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE, plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
     from attitude_rl.experiments.checkpoints import RunLocked
-    from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
     from attitude_rl.experiments.workers import RayUnavailable
 
-    ctrls = _split(controllers)
-    files = [str(_scenario_path(p)) for p in _split([str(s) for s in scenarios])]  # the paths the cases read
-    for c in ctrls:
-        if c not in controller_names() and not c.endswith(".npz"):
-            _fail(f"--controllers: unknown controller {c!r}; allowed: {', '.join(controller_names())} or NAME.npz")
-        if (c in SHIPPED and not policy_file(c).exists()) or (c.endswith(".npz") and not Path(c).exists()):
-            _fail(f"--controllers: no policy file for {c!r}")
+    ctrls, files = _campaign_names(controllers, scenarios, success_window_s)
     scs = [_load(f) for f in files]
     if duration_s is not None:
         from pydantic import ValidationError

@@ -30,6 +30,7 @@ from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
+from attitude_rl.envs.spaces import OBS_CLIP
 from attitude_rl.envs.task import build_observation, pid_base
 from attitude_rl.units import RPM
 
@@ -219,6 +220,15 @@ class PolicyController:
         n_act = actor.action_dim
         if n_act != w.n_wheels:
             raise PolicyError(f"the policy commands {n_act} wheels; the scenario {sc.name!r} has {w.n_wheels}")
+        if isinstance(actor, CompiledActor):  # what the file says of its spaces must be what its env had
+            arrays = actor.policy.arrays
+            if not (np.all(arrays.action_low == -1.0) and np.all(arrays.action_high == 1.0)):
+                raise PolicyError(f"the policy file's action bounds are {arrays.action_low.tolist()} to "
+                                  f"{arrays.action_high.tolist()}; the env's action space is -1 to 1 per wheel "
+                                  "(the file was not exported from a policy of this project)")
+            if arrays.obs_clip != OBS_CLIP:
+                raise PolicyError(f"the policy file's key 'obs_clip' is {arrays.obs_clip}; the env clips its "
+                                  f"observation to +-{OBS_CLIP}")
         self.max_torque_nm = w.per_wheel("max_torque_nm")
         self.max_speed_rads = w.per_wheel("max_speed_rpm") * RPM
         self.backup = list(w.backup)
@@ -288,7 +298,13 @@ class PolicyController:
             self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
         err = self.guidance.error(m.t_s, sigma, omega)
         obs = self.observe(m, err)
-        a, u = self.action_layer(self._act(obs), self.fdir.failed, Omega, err.sigma_BR, omega, m.t_s, u_base,
+        action = self._act(obs)
+        if not np.all(np.isfinite(action)):  # flight software does not command what it cannot read
+            k = int(np.flatnonzero(~np.all(np.isfinite(action), axis=1))[0])
+            raise PolicyError(f"{self.name}: the policy's action is not finite ({action[k].tolist()}) at t = "
+                              f"{float(np.atleast_1d(m.t_s)[0]):.3f} s in spacecraft {k}; its weights overflow "
+                              "(a policy file of this project gives finite actions for every observation)")
+        a, u = self.action_layer(action, self.fdir.failed, Omega, err.sigma_BR, omega, m.t_s, u_base,
                                  None if self.pid_base is None else self.pid_base.available)
         self.fdir.commanded(u)
         u = np.asarray(u, float)

@@ -110,13 +110,20 @@ class PolicyArrays:
             if not (np.all(np.isfinite(W)) and np.all(np.isfinite(b))):
                 bad(f"layer {i}: non-finite weights")
             dim = W.shape[2]
+        self._validate_settings(bad)
+        return self
+
+    def _validate_settings(self, bad) -> None:
         n = self.action_dim
         if self.action_low.shape != (n,) or self.action_high.shape != (n,) or np.any(
                 ~(self.action_low < self.action_high)):
             bad(f"action bounds must be {n} finite pairs with low < high")
+        if not (np.all(np.isfinite(self.action_low)) and np.all(np.isfinite(self.action_high))):
+            bad("action bounds must be finite")
         if not (np.isfinite(self.sigma_resolution) and self.sigma_resolution > 0):
             bad("key 'sigma_resolution' must be a positive number")
-        return self
+        if not (np.isfinite(self.obs_clip) and self.obs_clip > 0):
+            bad(f"key 'obs_clip' is {self.obs_clip!r}; it must be a positive number")
 
     # --- file ------------------------------------------------------------------------------------------------
     def to_npz(self, path: str | Path) -> Path:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import stat
 import typing
 from pathlib import Path
@@ -111,6 +112,14 @@ class StrictLoader(yaml.SafeLoader):
                                            key_node.start_mark)
             seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
+
+
+# YAML 1.2 floats: PyYAML follows YAML 1.1, where a float needs a dot, so ``learning_rate: 3e-4`` or ``steps: 1e5``
+# would be read as text; read them as the numbers they are (ints keep their own resolver, which is checked first).
+StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
 
 
 def read_yaml(path: str | Path, what: str = "scenario"):

@@ -248,6 +248,9 @@ class SimulationConfig(StrictModel):
         self.check_size()
         if self.dt_s > self.control_period_s:
             raise ValueError(f"dt_s ({self.dt_s}) must not exceed control_period_s ({self.control_period_s})")
+        if self.duration_s < self.control_period_s:  # not one control step: nothing to fly or to measure
+            raise ValueError(f"duration_s ({self.duration_s:g}) must be at least control_period_s "
+                             f"({self.control_period_s:g})")
         for name in ("control_period_s", "log_period_s"):
             ratio = getattr(self, name) / self.dt_s
             if abs(ratio - round(ratio)) > 1e-9 * ratio:

@@ -81,6 +81,8 @@ class TrainConfig(StrictModel):
                                  "not here")
             if key in HYPERPARAMETER_INTS:
                 low, top = HYPERPARAMETER_INTS[key]
+                if isinstance(v, float) and v.is_integer() and abs(v) <= MAX_STEPS:  # `buffer_size: 1e6`
+                    v = self.hyperparameters[key] = int(v)  # as pydantic reads a whole float for an int key
                 if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= top or (
                         key == "gradient_steps" and v == 0):
                     raise ValueError(f"hyperparameters.{key}: a whole number from {low} to {top:,} expected"

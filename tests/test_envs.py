@@ -166,6 +166,26 @@ def test_no_nan_over_random_actions_and_every_fault_kind():
         dummy.step(np.random.default_rng().uniform(-1, 1, (1, 4)).astype(np.float32))
 
 
+def test_non_finite_or_misshapen_actions_are_refused_by_name():
+    """A NaN action (a diverged network) is refused at the step with the time, before it reaches a wheel as a NaN
+    torque (the truth model would then diverge and blame the simulation); a wrong-sized one names both sizes."""
+    env = gym.make("attitude_rl/RWFault-v0")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"spacecraft 0 at t = 0.000 s is not finite"):
+        env.step(np.array([0.0, np.nan, 0.0, 0.0], np.float32))
+    with pytest.raises(ValueError, match=r"one entry per wheel \(4\).*shape \(3,\)"):
+        env.step(np.zeros(3, np.float32))
+    venv = make_vec(3)
+    venv.reset()
+    bad = np.zeros((3, 4), np.float32)
+    bad[2, 1] = np.inf
+    venv.step_async(bad)
+    with pytest.raises(ValueError, match="spacecraft 2"):
+        venv.step_wait()
+    env.reset(seed=0)
+    assert np.isfinite(env.step(np.zeros(4, np.float32))[0]).all()  # and the env is usable after a refusal
+
+
 def test_vec_env_matches_single_env_and_autoresets():
     """Env i of the vec env, seeded seed + i, follows the single env seeded the same way, reset included."""
     n, seed = 4, 10

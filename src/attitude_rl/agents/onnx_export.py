@@ -113,9 +113,6 @@ def build_onnx(arrays: PolicyArrays):
 
 
 def write_onnx(arrays: PolicyArrays, path: str | Path) -> Path:
-    import onnx
+    from attitude_rl.files import write_atomic
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    onnx.save(build_onnx(arrays), str(path))
-    return path
+    return write_atomic(path, build_onnx(arrays).SerializeToString())  # onnx.save's bytes, never half a file

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import math
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import numpy as np
 
 from attitude_rl.analysis.metrics import SETTLE_THRESHOLD_DEG
 from attitude_rl.analysis.statistics import bootstrap_mean_ci, mcnemar_exact_p, wilson_interval
+from attitude_rl.files import savefig_atomic, write_csv_atomic
 
 
 def _f(r, k):
@@ -87,11 +87,7 @@ def summarize_campaign(rows: list[dict], controllers, reference: str = REFERENCE
 
 
 def write_summary(summary: list[dict], path: Path) -> Path:
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(summary[0]))
-        w.writeheader()
-        w.writerows(summary)
-    return path
+    return write_csv_atomic(path, summary)
 
 
 def plot_campaign(rows: list[dict], controllers, path: Path, success_window_s: float):
@@ -116,6 +112,6 @@ def plot_campaign(rows: list[dict], controllers, path: Path, success_window_s: f
     a2.set_ylabel(f"success rate (< {SETTLE_THRESHOLD_DEG} deg within {success_window_s:g} s, held)")
     fig.suptitle(f"fault campaign: {len(rows)} runs (95 % intervals)")
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    savefig_atomic(fig, path, dpi=100)
     plt.close(fig)
     return path

@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from attitude_rl.files import savefig_atomic
+
 
 def _mark_faults(ax, traj):
     for tf in traj.fault_times_s:
@@ -44,8 +46,7 @@ def plot_trajectory(traj, path: str | Path | None = None):
         _mark_faults(ax, traj)
     fig.tight_layout()
     if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=110)
+        savefig_atomic(fig, path, dpi=110)
         plt.close(fig)
     return fig
 
@@ -71,8 +72,7 @@ def render_history(history, max_torque_nm) -> np.ndarray:
 
 def _save(fig, path):
     if path is not None:
-        Path(path).parent.mkdir(parents=True, exist_ok=True)
-        fig.savefig(path, dpi=100)
+        savefig_atomic(fig, path, dpi=100)
         plt.close(fig)
     return fig
 

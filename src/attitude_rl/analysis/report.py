@@ -10,6 +10,8 @@ from pathlib import Path
 
 import yaml
 
+from attitude_rl.files import write_text_atomic
+
 _CSS = """body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}
 table{border-collapse:collapse;font-size:13px}td,th{border:1px solid #bbb;padding:3px 7px;text-align:right}
 th{background:#eee}td:first-child{text-align:left}img{max-width:100%}pre{background:#f6f6f6;padding:8px;
@@ -131,5 +133,5 @@ def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], qu
                          + html.escape(json.dumps(r.manifest, indent=1, default=str)) + "</pre>")
     parts.append("</body></html>")
     path = Path(path)
-    path.write_text("\n".join(parts))
+    write_text_atomic(path, "\n".join(parts))
     return path

@@ -40,7 +40,9 @@ class AttitudeEnv(gym.Env):
 
     ## Action Space
     ``Box(-1, 1, (n_wheels,), float32)``: wheel motor torque ``a_i * max_torque_nm``, held for one control
-    period (1 s). With ``env.redistribution`` the paper's eq. 7 weights are applied first.
+    period (1 s). With ``env.redistribution`` the paper's eq. 7 weights are applied first. Entries outside
+    [-1, 1] are clipped to it (as the flight software's action layer does); a non-finite entry, or an action of
+    another size, raises ``ValueError`` at that step.
 
     ## Observation Space
     ``Box(-1.5, 1.5, (6 + extras,), float32)``: ``[sigma_BR, omega_BR]`` log-scaled so that 0.01 deg and 90 deg

@@ -174,7 +174,15 @@ class AttitudeTask:
     def step(self, action: np.ndarray):
         """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
         m = self._meas
-        a, u = self.action_layer(np.asarray(action, np.float32).reshape(self.n, self.n_wheels), self.fdir.failed,
+        action = np.asarray(action, np.float32)
+        if action.size != self.n * self.n_wheels:
+            raise ValueError(f"an action is one entry per wheel ({self.n_wheels}) for each of the {self.n} "
+                             f"spacecraft; got an array of shape {action.shape}")
+        action = action.reshape(self.n, self.n_wheels)
+        if not np.isfinite(action).all():  # it would reach the wheels as a NaN torque and the truth model diverge
+            k = int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])
+            raise ValueError(f"the action of spacecraft {k} at t = {m.t_s:.3f} s is not finite: {action[k].tolist()}")
+        a, u = self.action_layer(action, self.fdir.failed,
                                  self._Omega, self._meas_sigma_BR, m.omega_BN_B, m.t_s, self._u_base,
                                  None if self.pid is None else self.pid.available)
         self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)

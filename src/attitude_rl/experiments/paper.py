@@ -35,6 +35,7 @@ from attitude_rl.experiments.ensemble import (
 from attitude_rl.experiments.evaluate import SHIPPED, make_any_controller, policy_file, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
+from attitude_rl.files import write_csv_atomic, write_text_atomic
 from attitude_rl.resources import PAPER_SCENARIO
 
 PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *SHIPPED)
@@ -200,7 +201,6 @@ def metrics_rows(results: list[ControllerResult]) -> list[dict]:
 
 def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quick: bool = False) -> dict:
     """Figures, metrics.csv, metrics.json and report.html into ``out``; returns the paths."""
-    import csv
 
     from attitude_rl.analysis.plots import plot_comparison
     from attitude_rl.analysis.report import write_report
@@ -213,22 +213,16 @@ def write_outputs(results: list[ControllerResult], out: Path, sc: Scenario, quic
     plot_comparison([r.trajectory for r in results], comparison,
                     title=f"{sc.name}: error angle of all controllers ({sc.simulation.duration_s:g} s)")
     rows = metrics_rows(results)
-    with (out / "metrics.csv").open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
+    write_csv_atomic(out / "metrics.csv", rows)  # atomic: a kill mid-write leaves no half table to be read
     ens, pairs = ensemble_rows(results), paired_rows(results)
     for name, table in (("ensemble.csv", ens), ("ensemble_paired.csv", pairs)):
         if table:
-            with (out / name).open("w", newline="") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(table[0]))
-                w.writeheader()
-                w.writerows(table)
+            write_csv_atomic(out / name, table)
     doc = {"scenario": sc.name, "duration_s": sc.simulation.duration_s, "quick": quick,
            "controllers": [{k: json_safe(v) for k, v in row.items()} for row in rows],
            "ensemble": [{k: json_safe(v) for k, v in row.items()} for row in ens],
            "ensemble_paired": [{k: json_safe(v) for k, v in row.items()} for row in pairs]}
-    (out / "metrics.json").write_text(json.dumps(doc, indent=2))
+    write_text_atomic(out / "metrics.json", json.dumps(doc, indent=2))
     report = write_report(out / "report.html", results, comparison, sc, rows, quick, PAIRED_REFERENCE)
     files = {"comparison": comparison, "metrics_csv": out / "metrics.csv", "metrics_json": out / "metrics.json",
              "report": report}

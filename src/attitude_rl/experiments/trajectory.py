@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import csv
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from attitude_rl.files import write_text_atomic
 
 
 @dataclass
@@ -56,15 +59,13 @@ class Trajectory:
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
-        path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
         cols = self.columns()
-        with path.open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow(cols)
-            for row in zip(*cols.values(), strict=True):
-                w.writerow([repr(float(x)) for x in row])
-        return path
+        buf = io.StringIO()
+        w = csv.writer(buf)
+        w.writerow(cols)
+        for row in zip(*cols.values(), strict=True):
+            w.writerow([repr(float(x)) for x in row])
+        return write_text_atomic(path, buf.getvalue())  # a kill mid-write leaves no half telemetry
 
     @classmethod
     def from_csv(cls, path: str | Path) -> Trajectory:

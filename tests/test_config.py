@@ -59,6 +59,8 @@ BAD = {
                           "got a boolean (false)"),
     "number-for-switch": (lambda d: d["disturbances"].update(gravity_gradient=1), "disturbances.gravity_gradient",
                           "a boolean expected, got a number"),
+    "boolean-fault-kind": (lambda d: d.update(faults=[{"wheel": 0, "kind": True, "start_s": 1}]), "faults.0.kind",
+                           "allowed values: 'unresponsive'"),
     "text-for-switch": (lambda d: d["disturbances"].update(gravity_gradient="yes please"),
                         "disturbances.gravity_gradient", "a boolean expected, got text"),
     # runs that cannot finish or fit in memory: refused before anything runs

@@ -54,6 +54,13 @@ def _kinds_of_hashable(annotation: Any) -> frozenset[str]:
     return frozenset().union(*(_kinds(a) for a in args if a is not type(None)))
 
 
+def _literals(annotation: Any) -> list:
+    """The values of every ``Literal`` inside ``annotation`` (for the message: the allowed values)."""
+    if typing.get_origin(annotation) is typing.Literal:
+        return list(typing.get_args(annotation))
+    return [v for a in typing.get_args(annotation) for v in _literals(a)]
+
+
 def _kind_of(value: Any) -> str:
     if isinstance(value, bool) or type(value).__name__ == "bool_":  # numpy's bool is no int subclass
         return _BOOL
@@ -97,6 +104,8 @@ class StrictModel(BaseModel):
             if kind != _OTHER and kind not in accepted:
                 want = " or ".join(sorted(accepted))
                 hint = " (write it without quotes)" if kind == _TEXT and _NUMBER in accepted else ""
+                if allowed := _literals(field.annotation):
+                    hint += "; allowed values: " + ", ".join(map(repr, allowed))
                 shown = str(leaf).lower() if kind == _BOOL else repr(leaf)  # as YAML writes it
                 raise ValueError(f"{want} expected, got {kind} ({shown}){hint}"[:300])
         return value

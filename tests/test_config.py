@@ -275,6 +275,15 @@ BAD_TRAIN_CONFIGS = {
 }
 
 
+def test_evaluation_horizon_shorter_than_a_control_step_is_refused(tmp_path):
+    path = tmp_path / "short-eval.yaml"
+    path.write_text("algo: td3\ntraining: {eval_duration_s: 0.01}\n")
+    res = CliRunner().invoke(app, ["train", "--algo", "td3", "--config", str(path), "--steps", "10", "--out",
+                                   str(tmp_path / "run")])
+    assert res.exit_code == 2 and "training.eval_duration_s" in res.output and "control_period_s" in res.output
+    assert not (tmp_path / "run" / "manifest.json").exists()
+
+
 def test_yaml_floats_without_a_dot_are_numbers(tmp_path):
     """``3e-4`` is text to PyYAML (YAML 1.1 wants a dot), a number to any reader and to YAML 1.2: read it as one,
     in training configs and scenarios alike; a whole float is accepted where an integer is expected."""

@@ -15,6 +15,7 @@ from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.agents.her import SharedInfoHerReplayBuffer
 from attitude_rl.agents.policies import PerWheelMlpPolicy, PerWheelMultiInputPolicy
 from attitude_rl.agents.td3hd import TD3HD, FastTD3
+from attitude_rl.config.loading import ScenarioError
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv, make_vec
 from attitude_rl.envs.attitude_env import resolve_scenario
@@ -49,8 +50,15 @@ def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0
              eval_duration_s: float | None = None) -> VecEnv:
     """The training (or evaluation: the scenario's own fault case) environment as an SB3 VecEnv."""
     sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, evaluation))
-    if evaluation and eval_duration_s is not None:
-        sc = sc.model_copy(update={"simulation": sc.simulation.model_copy(update={"duration_s": eval_duration_s})})
+    if evaluation and eval_duration_s is not None:  # validated as the scenario's own horizon would be
+        from pydantic import ValidationError
+
+        try:
+            sim = type(sc.simulation).model_validate({**sc.simulation.model_dump(), "duration_s": eval_duration_s})
+        except ValidationError as exc:
+            raise ScenarioError(f"{cfg.scenario} with training.eval_duration_s = {eval_duration_s:g}",
+                                [exc.errors()[0]["msg"].removeprefix("Value error, ")], "evaluation") from None
+        sc = sc.model_copy(update={"simulation": sim})
     if not evaluation and (cfg.algo in ("ppo", "a2c") or cfg.n_envs > 1):  # parallel episodes, one batched task
         return make_vec(cfg.n_envs, scenario=sc, seed=seed, goal=uses_goal_env(cfg, ablations))
     cls = AttitudeGoalEnv if uses_goal_env(cfg, ablations) else AttitudeEnv

@@ -43,6 +43,10 @@ def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "evaluate", "-c", "td3hd", "-s", str(short)],
                           cwd=work, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0 and "td3hd" in proc.stdout, proc.stderr
+    # the installed package's shipped policies are not a default destination of `ship`
+    proc = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "ship", "--algo", "td3", str(work)],
+                          cwd=work, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2 and "--policies" in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
 
 
 def test_data_is_found_through_the_package_not_the_working_directory():

@@ -274,14 +274,19 @@ def train(
 def ship(
     algo: Algo = typer.Option(..., "--algo", help="algorithm of the runs"),
     runs: list[Path] = typer.Argument(..., help="training run folders (one per seed)"),
-    policies: Path | None = typer.Option(None, "--policies", help="destination (default: the repo's policies/)"),
+    policies: Path | None = typer.Option(None, "--policies",
+                                         help="destination (default, in a source checkout only: its policies/)"),
 ) -> None:
     """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.experiments.evaluate import POLICY_DIR
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.ship import ship as ship_runs
+    from attitude_rl.resources import IN_CHECKOUT
 
+    if policies is None and not IN_CHECKOUT:
+        _fail(f"--policies: give the destination folder; the default is the installed package's own {POLICY_DIR}, "
+              "whose shipped policies `evaluate` and `paper` fly (ship into it from a source checkout)")
     _writable(policies or POLICY_DIR, "--policies", folder=True)
     try:
         man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR)

@@ -13,6 +13,9 @@ SCENARIO_DIR = DATA_DIR / "scenarios"
 CONFIG_DIR = DATA_DIR / "configs"
 POLICY_DIR = DATA_DIR / "policies"
 PAPER_SCENARIO = SCENARIO_DIR / "paper.yaml"
+# a source checkout (src/attitude_rl/data beside pyproject.toml, an editable install too), not an installed copy in
+# site-packages, whose shipped policies `ship` must not overwrite by default
+IN_CHECKOUT = DATA_DIR.parents[1].name == "src" and (DATA_DIR.parents[2] / "pyproject.toml").is_file()
 
 
 def locate(path: str | Path, folder: Path) -> Path:

@@ -173,3 +173,20 @@ def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
     assert man["policy_file"]["sha256"] == file_sha256(tmp_path / "policies" / "td3.npz")
     with pytest.raises(ValueError, match="not td3hd"):
         ship("td3hd", runs, sc, policies=tmp_path / "policies")
+
+
+@pytest.mark.parametrize("controller", ["pid-fdir", "td3hd"])
+def test_ensemble_flown_in_batches_gives_the_same_metrics(monkeypatch, controller):
+    """A large ensemble is flown batch after batch (memory of one batch, whatever --ensemble is): the paper case's
+    metrics and every member's are those of one batch of all, bit for bit."""
+    import attitude_rl.experiments.paper as paper_mod
+    from attitude_rl.experiments.ensemble import EnsembleSpec, ensemble_scenarios
+
+    sc = paper_mod.paper_scenario(quick=True)
+    scs = [sc, *ensemble_scenarios(sc, EnsembleSpec(size=4))]
+    _, tr_all, s_all, m_all, _ = paper_mod._run_one((controller, scs, None))
+    monkeypatch.setattr(paper_mod, "MEMBERS_PER_BATCH", 2)
+    _, tr_parts, s_parts, m_parts, _ = paper_mod._run_one((controller, scs, None))
+    assert s_parts == s_all and np.array_equal(tr_parts.err_deg, tr_all.err_deg)
+    assert m_parts.keys() == m_all.keys() and all(np.array_equal(m_parts[k], m_all[k], equal_nan=True)
+                                                   for k in m_all)

@@ -71,6 +71,13 @@ def paper_scenario(quick: bool = False) -> Scenario:
     return sc
 
 
+# Spacecraft flown at once by one worker: the paper case and up to 63 members share one batch (the default ensemble
+# of 32 is one batch); a larger ensemble is flown batch after batch, each reduced to its metrics, so memory stays
+# that of one batch (its telemetry is ~2 MB per member over 8000 s) whatever --ensemble is. A member's trajectory does
+# not depend on the batch it is in (tests/test_batch.py).
+MEMBERS_PER_BATCH = 64
+
+
 def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, np.ndarray], dict[str, Path]]:
     """The paper case and its ensemble for one controller, one batch; only the paper case's trajectory is
     returned (the ensemble's are reduced to their metrics here); with ``figures_dir``, its two figures are drawn
@@ -79,11 +86,16 @@ def _run_one(args) -> tuple[str, Trajectory, PointingSummary, dict[str, np.ndarr
     from attitude_rl.experiments.workers import use_one_core
 
     use_one_core()
-    trs = run_closed_loop_batch(scs, make_any_controller(name, scs))
-    members = ensemble_values([summarize_run(tr, s) for tr, s in zip(trs[1:], scs[1:], strict=True)]) \
-        if len(scs) > 1 else {}
-    figures = _controller_figures(name, trs[0], figures_dir) if figures_dir is not None else {}
-    return name, trs[0], summarize_run(trs[0], scs[0]), members, figures
+    paper_tr, summaries = None, []
+    for i in range(0, len(scs), MEMBERS_PER_BATCH):  # each batch reduced to its metrics before the next is flown
+        part = scs[i:i + MEMBERS_PER_BATCH]
+        trs = run_closed_loop_batch(part, make_any_controller(name, part))
+        paper_tr = trs[0] if paper_tr is None else paper_tr
+        summaries += [summarize_run(tr, s) for tr, s in zip(trs, part, strict=True)]
+        del trs
+    members = ensemble_values(summaries[1:]) if len(scs) > 1 else {}
+    figures = _controller_figures(name, paper_tr, figures_dir) if figures_dir is not None else {}
+    return name, paper_tr, summaries[0], members, figures
 
 
 def _controller_figures(name: str, tr: Trajectory, out: Path) -> dict[str, Path]:

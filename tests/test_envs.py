@@ -266,3 +266,16 @@ def test_td3_her_trains_on_goal_env():
                 learning_starts=200, batch_size=64, policy_kwargs={"net_arch": [64, 64]}, seed=0, verbose=0)
     model.learn(total_timesteps=2000)
     assert model.num_timesteps == 2000
+
+
+@pytest.mark.parametrize("goal", [False, True])
+def test_batched_env_builds_without_warnings(goal):
+    """SB3's VecEnv asks every env for ``render_mode``; the batched env answers (None) instead of a warning
+    printed on every training run."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        venv = make_vec(2, goal=goal)
+        venv.reset()
+    assert venv.render_mode is None

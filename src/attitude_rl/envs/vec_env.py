@@ -17,6 +17,8 @@ class AttitudeVecEnv(VecEnv):
     ``infos[i]["TimeLimit.truncated"]`` set on truncation. Env ``i`` draws its episodes from its own generator,
     seeded ``seed + i`` by :meth:`seed`."""
 
+    render_mode = None  # the batched env does not render (SB3 warned on every training run that it was undefined)
+
     def __init__(self, n: int, scenario=None, env: dict | None = None):
         self.scenario = resolve_scenario(scenario, env)
         self.task = AttitudeTask(self.scenario, n=n)

@@ -211,6 +211,24 @@ def test_a_run_folder_is_locked_while_in_use(tmp_path):
     assert not (tmp_path / "model.zip").exists()
 
 
+def test_a_new_run_never_overwrites_a_previous_one(tmp_path):
+    """Without --resume, a folder holding a run is refused (its model would be overwritten and its checkpoints
+    mixed with the new run's, so that a later --resume could continue the wrong one); --resume continues it."""
+    from typer.testing import CliRunner
+
+    from attitude_rl.cli import app
+    from attitude_rl.experiments.train import run_training
+
+    run_training(small_cfg(), tmp_path, seed=0, steps=200, progress=False)
+    before = (tmp_path / "model.zip").read_bytes()
+    with pytest.raises(ValueError, match="holds a previous run .*checkpoint.*--resume continues it"):
+        run_training(small_cfg(), tmp_path, seed=1, steps=200, progress=False)
+    res = CliRunner().invoke(app, ["train", "--algo", "td3hd", "--steps", "200", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "previous run" in res.output, res.output
+    assert (tmp_path / "model.zip").read_bytes() == before
+    assert run_training(small_cfg(), tmp_path, seed=0, steps=300, resume=True, progress=False)["num_timesteps"] == 300
+
+
 @pytest.mark.parametrize("ablation", ["no_her", "no_dwc", "shared_actor", "no_redistribution"])
 def test_ablation_switches_build_and_train(ablation):
     cfg = small_cfg(learning_starts=100)

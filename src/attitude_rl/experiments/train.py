@@ -66,8 +66,21 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
     """
     out = Path(out)
     with RunLock(out):
+        if not resume and (found := _previous_run(out)):
+            raise ValueError(f"{out} holds a previous run ({found}): --resume continues it, another --out starts a "
+                             "new one (a new run here would overwrite its model and mix its checkpoints with "
+                             "those of the old one)")
         return _run_training(cfg, out, seed, steps or cfg.training.steps, resume, ablations, config_file, progress,
                              callback)
+
+
+def _previous_run(out: Path) -> str:
+    """What of an earlier run ``out`` holds (its final model, manifest, checkpoints), or ``""``."""
+    found = [p.name for p in (out / "manifest.json", out / "model.zip", out / "policy.npz") if p.exists()]
+    ckpts = list((out / "checkpoints").glob("ckpt_*_steps.zip")) if (out / "checkpoints").is_dir() else []
+    if ckpts:
+        found.append(f"{len(ckpts)} checkpoint{'s' if len(ckpts) > 1 else ''}")
+    return ", ".join(found)
 
 
 def _shipped_config_name(path: Path) -> str:

@@ -44,6 +44,7 @@ def test_train_command_each_algo(tmp_path, algo):
     n_envs = load_train_config(ROOT / "configs" / f"{algo}.yaml").n_envs
     final = 2000 - 2000 % n_envs
     assert manifest["num_timesteps"] == final and manifest["algo"] == algo and manifest["seed"] == 0
+    assert (f"2000 steps asked, {final} in the run" in res.output) == (final != 2000)  # said, when it differs
     assert set(manifest["versions"]) >= {"torch", "stable_baselines3", "python"}
     assert any((out / "tb").rglob("events.out.tfevents.*"))
     assert (out / "checkpoints" / f"ckpt_{final}_steps.zip").exists() and (out / "model.zip").exists()

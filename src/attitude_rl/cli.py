@@ -267,6 +267,10 @@ def train(
         _say("warning", "yellow", f"--resume skipped {skipped['file']}: {skipped['reason']}")
     ev = manifest["eval"]
     console.print(f"{algo.value}: {manifest['num_timesteps']} steps in {manifest['wall_time_s']:.1f} s -> {out}")
+    asked = steps or cfg.training.steps
+    if manifest["num_timesteps"] != asked:  # said, not silently: steps come in batches of the parallel episodes
+        _say("note", "yellow", f"{asked} steps asked, {manifest['num_timesteps']} in the run (steps come in "
+                               f"batches of the config's {cfg.n_envs} parallel episodes)")
     console.print("evaluation on the fault case: " + ", ".join(f"{k} = {v:.4g}" for k, v in ev.items()))
 
 

@@ -281,7 +281,7 @@ class SensorsConfig(StrictModel):
     star_tracker_noise_arcsec: NonNegFloat = 0.0
     gyro_noise_rad_s: NonNegFloat = 0.0
     gyro_bias_rad_s: Vec3 = [0.0, 0.0, 0.0]
-    seed: int = 0
+    seed: Annotated[int, Field(ge=0)] = 0  # numpy seeds are non-negative
 
     @property
     def ideal(self) -> bool:

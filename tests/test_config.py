@@ -63,6 +63,8 @@ BAD = {
                            "allowed values: 'unresponsive'"),
     "text-for-switch": (lambda d: d["disturbances"].update(gravity_gradient="yes please"),
                         "disturbances.gravity_gradient", "a boolean expected, got text"),
+    "wheel-starts-over-its-limit": (lambda d: d["wheels"].update(initial_speed_rpm=[9000, 0, 0, 0]), "wheels",
+                                    "beyond max_speed_rpm"),
     "negative-seed": (lambda d: d.update(sensors={"star_tracker_noise_arcsec": 10.0, "seed": -5}), "sensors.seed",
                       "greater than or equal to 0"),
     # runs that cannot finish or fit in memory: refused before anything runs

@@ -142,6 +142,12 @@ class WheelsConfig(StrictModel):
             )
         if np.any(self.per_wheel("min_torque_nm") >= self.per_wheel("max_torque_nm")):
             raise ValueError("min_torque_nm must be below max_torque_nm")
+        if self.initial_speed_rpm is not None:  # a wheel cannot start beyond the speed it is limited to
+            over = np.flatnonzero(np.abs(self.initial_speed_rpm) > self.per_wheel("max_speed_rpm"))
+            if len(over):
+                k = int(over[0])
+                raise ValueError(f"initial_speed_rpm[{k}] = {self.initial_speed_rpm[k]:g} is beyond max_speed_rpm "
+                                 f"({self.per_wheel('max_speed_rpm')[k]:g})")
         return self
 
 

@@ -422,13 +422,11 @@ def campaign(
     ctrls, files = _campaign_names(controllers, scenarios, success_window_s)
     scs = [_load(f) for f in files]
     if duration_s is not None:
-        from pydantic import ValidationError
-
         for f, sc in zip(files, scs, strict=True):
             try:
-                type(sc.simulation).model_validate({**sc.simulation.model_dump(), "duration_s": duration_s})
-            except ValidationError as exc:
-                _fail(f"--duration-s {duration_s:g} with {f}: {exc.errors()[0]['msg'].removeprefix('Value error, ')}")
+                sc.simulation.with_duration(duration_s)
+            except ValueError as exc:
+                _fail(f"--duration-s {duration_s:g} with {f}: {exc}")
     seed_list = tuple(_seeds(seeds))
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
     _writable(out, "--out", folder=True)

@@ -32,11 +32,11 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
     return write_atomic(path, text.encode("utf-8"))
 
 
-def write_csv_atomic(path: str | Path, rows: list[dict]) -> Path:
-    """A CSV of ``rows`` (the first row's keys as the header), written atomically; the bytes of ``csv.DictWriter``
-    on a file opened with ``newline=""``."""
+def write_csv_atomic(path: str | Path, rows: list[dict], fieldnames: list[str] | None = None) -> Path:
+    """A CSV of ``rows`` (header: ``fieldnames``, else the first row's keys), written atomically; the bytes of
+    ``csv.DictWriter`` on a file opened with ``newline=""``."""
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(rows[0]))
+    w = csv.DictWriter(buf, fieldnames=fieldnames if fieldnames is not None else list(rows[0]))
     w.writeheader()
     w.writerows(rows)
     return write_text_atomic(path, buf.getvalue())

@@ -51,13 +51,11 @@ def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0
     """The training (or evaluation: the scenario's own fault case) environment as an SB3 VecEnv."""
     sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, evaluation))
     if evaluation and eval_duration_s is not None:  # validated as the scenario's own horizon would be
-        from pydantic import ValidationError
-
         try:
-            sim = type(sc.simulation).model_validate({**sc.simulation.model_dump(), "duration_s": eval_duration_s})
-        except ValidationError as exc:
-            raise ScenarioError(f"{cfg.scenario} with training.eval_duration_s = {eval_duration_s:g}",
-                                [exc.errors()[0]["msg"].removeprefix("Value error, ")], "evaluation") from None
+            sim = sc.simulation.with_duration(eval_duration_s)
+        except ValueError as exc:
+            raise ScenarioError(f"{cfg.scenario} with training.eval_duration_s = {eval_duration_s:g}", [str(exc)],
+                                "evaluation") from None
         sc = sc.model_copy(update={"simulation": sim})
     if not evaluation and (cfg.algo in ("ppo", "a2c") or cfg.n_envs > 1):  # parallel episodes, one batched task
         return make_vec(cfg.n_envs, scenario=sc, seed=seed, goal=uses_goal_env(cfg, ablations))

@@ -12,7 +12,7 @@ import typing
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, ValidationError, field_validator, model_validator
 
 from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
@@ -262,6 +262,14 @@ class SimulationConfig(StrictModel):
             if abs(ratio - round(ratio)) > 1e-9 * ratio:
                 raise ValueError(f"{name} must be a whole number of dt_s steps")
         return self
+
+    def with_duration(self, duration_s: float) -> SimulationConfig:
+        """This configuration over another horizon, validated as a file's would be (``ValueError`` with the
+        reason otherwise)."""
+        try:
+            return type(self).model_validate({**self.model_dump(), "duration_s": duration_s})
+        except ValidationError as exc:
+            raise ValueError(exc.errors()[0]["msg"].removeprefix("Value error, ")) from None
 
     def check_size(self) -> None:
         """Refuse, before anything runs, a run that cannot finish or whose telemetry cannot fit in memory."""

@@ -14,7 +14,6 @@ Success: the error falls below 0.25 deg within ``success_window_s`` after the fa
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 import time
@@ -32,7 +31,7 @@ from attitude_rl.dynamics.mrp import mrp_add, mrp_from_axis_angle
 from attitude_rl.envs.episodes import fault_parameters
 from attitude_rl.experiments.checkpoints import RunLock
 from attitude_rl.experiments.workers import start_ray
-from attitude_rl.files import write_atomic
+from attitude_rl.files import write_atomic, write_csv_atomic
 
 __all__ = ["CampaignSpec", "bootstrap_mean_ci", "plot_campaign", "run_campaign", "summarize_campaign",
            "wilson_interval", "write_summary"]
@@ -187,12 +186,8 @@ def read_done(path: Path) -> list[dict]:
 
 
 def _write_rows(path: Path, rows: list[dict]) -> None:
-    """``campaign.csv`` with exactly ``rows``, atomically (:func:`~attitude_rl.files.write_atomic`)."""
-    text = io.StringIO(newline="")
-    w = csv.DictWriter(text, fieldnames=COLUMNS)
-    w.writeheader()
-    w.writerows(rows)
-    write_atomic(path, text.getvalue().encode())
+    """``campaign.csv`` with exactly ``rows``, atomically."""
+    write_csv_atomic(path, rows, COLUMNS)
 
 
 class CampaignMismatch(ValueError):

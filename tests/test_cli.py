@@ -57,3 +57,20 @@ def test_train_command_bad_config(tmp_path):
     assert res.exit_code == 2 and "training.stepz" in res.output
     res = CliRunner().invoke(app, ["train", "--algo", "ppo", "--no-dwc", "--steps", "10", "--out", str(tmp_path)])
     assert res.exit_code == 2
+
+
+def test_usage_errors_and_help_do_not_depend_on_the_terminal():
+    """Typer's rich panels are laid out for the terminal: a usage error read differently at 40 columns (the
+    option's name broken across lines, inside a box). Now plain text, the message on one line, every width."""
+    paper = str(PAPER)
+    cases = [["simulate", paper, "--no-such-option-with-a-rather-long-name"],
+             ["simulate", paper, "--controller", "a-controller-that-does-not-exist"],
+             ["simulate"], ["campaign", "--help"]]
+    for args in cases:
+        outs = [CliRunner().invoke(app, args, env={"COLUMNS": c}) for c in ("40", "300")]
+        assert outs[0].output == outs[1].output and outs[0].exit_code == outs[1].exit_code, args
+        assert "╭" not in outs[0].output and "│" not in outs[0].output
+    res = CliRunner().invoke(app, cases[0], env={"COLUMNS": "40"})
+    assert res.exit_code == 2 and "Error: No such option: --no-such-option-with-a-rather-long-name\n" in res.output
+    res = CliRunner().invoke(app, cases[1], env={"COLUMNS": "40"})
+    assert res.exit_code == 2 and "'a-controller-that-does-not-exist' is not one of 'pd', 'pd-fdir'" in res.output

@@ -17,11 +17,14 @@ from attitude_rl.config.scenario import CONTROLLER_KINDS
 from attitude_rl.config.train import ALGOS, MAX_STEPS
 from attitude_rl.resources import CONFIG_DIR
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
-                  help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
 # the same output whatever the terminal: tables laid out for a fixed width (not COLUMNS, not tty or pipe),
-# messages never wrapped
+# messages never wrapped; usage errors and help as plain text laid out for HELP_WIDTH columns (Typer's rich
+# panels are laid out for the terminal, so one mistake read differently in another window)
 WIDTH = 260
+HELP_WIDTH = 100
+app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
+                  context_settings={"terminal_width": HELP_WIDTH, "max_content_width": HELP_WIDTH},
+                  help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
 console = Console(width=WIDTH, soft_wrap=True)
 err_console = Console(stderr=True, width=WIDTH, soft_wrap=True)
 

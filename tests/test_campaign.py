@@ -62,7 +62,13 @@ def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
     rows = run_campaign(spec, out)
     assert len(rows) == 6 and {r["controller"] for r in rows} == {"pd", "pd-fdir"}
     path = out / "campaign.csv"
-    lines = path.read_text().splitlines()
+
+    def without_wall_time(text):
+        return [line.rsplit(",", 1)[0] for line in text.splitlines()]
+
+    first_text = path.read_text()
+    assert ",None," not in first_text  # an unresponsive fault has no parameter: an empty field, as on a resume
+    lines = first_text.splitlines()
     path.write_text("\n".join(lines[:3]) + "\n" + lines[3][:25])  # interrupted after two runs, in a third's row
     calls = []
     rows2 = run_campaign(spec, out, progress=lambda done, total: calls.append((done, total)))
@@ -74,6 +80,7 @@ def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
     for r in again:  # the recomputed runs equal the first ones (deterministic cases)
         assert r["rms_post_deg"] == str(first[key(r)]["rms_post_deg"])
     assert len(rows2) == 6
+    assert without_wall_time(path.read_text()) == without_wall_time(first_text)  # resumed = uninterrupted
     # the finished file is in case order, then controller as listed, whatever order the Ray tasks finished in
     assert [(r["case"], r["controller"]) for r in again] == [(str(k), c) for k in range(3) for c in ("pd", "pd-fdir")]
     table = summarize_campaign(rows2, ["pd", "pd-fdir"])

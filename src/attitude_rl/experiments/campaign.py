@@ -245,7 +245,7 @@ def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, 
                 ready, pending = ray.wait(pending, num_returns=1)
                 for row in ray.get(ready[0]):
                     writer.writerow(row)
-                    rows.append({k: str(v) for k, v in row.items()})
+                    rows.append({k: "" if v is None else str(v) for k, v in row.items()})  # as csv writes it
                 fh.flush()
                 if progress is not None:
                     progress(len(rows), len(done) + len(todo))

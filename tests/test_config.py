@@ -353,6 +353,11 @@ def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path):
         out = proc.stderr + proc.stdout
         assert proc.returncode == 2 and "Traceback" not in out and f"{option} " in out, (args, out)
         assert "cannot write there" in " ".join(out.split()), out
+    # a figure format matplotlib does not write: refused before the run (it raised ValueError after it)
+    proc = _cli(["simulate", str(short), "-c", "pd", "--plot", str(tmp_path / "figure.xyz")])
+    out = proc.stderr + proc.stdout
+    assert proc.returncode == 2 and "Traceback" not in out and "--plot" in out and ".svg" in out, out
+    assert not (tmp_path / "figure.xyz").exists()
 
 
 def test_deeply_nested_policy_manifest_is_refused(tmp_path):

@@ -91,6 +91,19 @@ def _writable(path: Path | None, option: str, folder: bool = False) -> None:
         _fail(f"{option} {path}: cannot write there ({exc.strerror or exc})")
 
 
+def _figure_format(path: Path | None, option: str) -> None:
+    """Exit 2 unless matplotlib can write a figure named ``path`` (its suffix names the format; none: PNG),
+    checked before the run, not after it."""
+    if path is None or not Path(path).suffix:
+        return
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    formats = sorted(FigureCanvasAgg.get_supported_filetypes())
+    if Path(path).suffix.lstrip(".").lower() not in formats:
+        _fail(f"{option} {path}: matplotlib cannot write {Path(path).suffix!r} figures; allowed suffixes: "
+              + ", ".join(f".{f}" for f in formats))
+
+
 MAX_SEED = 2**32 - 1  # numpy's and SB3's seeds
 
 
@@ -138,7 +151,8 @@ def simulate(
     controller: ControllerKind | None = typer.Option(None, "--controller", "-c",
                                                      help="override the scenario's controller.kind"),
     csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
-    plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
+    plot: Path | None = typer.Option(None, "--plot",
+                                      help="write a figure here (PNG; the suffix picks another: .svg, .pdf, ...)"),
 ) -> None:
     """Run SCENARIO in closed loop with a classical controller; print the pointing summary."""
     sc = _load(scenario)
@@ -152,6 +166,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
 
     _writable(csv, "--csv")
     _writable(plot, "--plot")
+    _figure_format(plot, "--plot")
 
     duration = sc.simulation.duration_s
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
@@ -184,7 +199,8 @@ def evaluate(
                                         "folder"),
     scenario: Path = typer.Option(..., "--scenario", "-s", help="scenario YAML file"),
     csv: Path | None = typer.Option(None, "--csv", help="write the telemetry CSV here"),
-    plot: Path | None = typer.Option(None, "--plot", help="write a PNG figure here"),
+    plot: Path | None = typer.Option(None, "--plot",
+                                      help="write a figure here (PNG; the suffix picks another: .svg, .pdf, ...)"),
     trust_policy_file: bool = typer.Option(False, "--trust-policy-file",
                                            help="fly an SB3 NAME.zip as it is: SB3's loader unpickles it, which "
                                                 "can run code from the file (prefer `attitude-rl export`)"),

@@ -1,0 +1,160 @@
+"""Time to a quality bar, not steps per second: wall time until a training run's policy reaches post-fault RMS
+<= ``--bar`` deg (default 0.1) on the paper case and in the mean over 16 validation episodes
+(:mod:`attitude_rl.experiments.validation`: unresponsive faults on random wheels at random times, initial errors
+up to 30 deg), measured with the project's metrics, for the old path (``configs/td3hd-paper.yaml``: SB3's one env,
+rounds of 100 steps + 100 gradient steps) and the new one (``configs/td3hd.yaml``: 64 parallel episodes of
+the batched simulator), seeds side by side in one run.
+
+    .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd-paper.yaml,configs/td3hd.yaml]
+        [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--steps N] [--out docs/results/learn]
+
+Validation runs every ``--validate-every-s`` seconds of training (or, with ``--validate-every-steps``, every that
+many env steps: then the validated policies, so the learning curves, are the same on any machine) and is not
+counted in the time to the bar (its own wall time is reported). A run that does not reach the bar within
+``--max-minutes`` of training is reported as not reached, with its best validation. Each run: one process, one
+torch thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+sys.path.insert(0, '/work/wt/benchmarks')
+from _timing import cpu_name  # noqa: E402
+
+from attitude_rl.files import write_atomic  # noqa: E402
+
+
+def run_one(job) -> dict:
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    from attitude_rl.agents.factory import make_env, make_model
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.paper import paper_scenario
+    from attitude_rl.experiments.validation import validate, validation_scenarios
+    from attitude_rl.experiments.workers import use_one_core
+
+    config, seed, max_minutes, every_s, bar, steps, every_steps = job
+    use_one_core()  # torch and numba (the batched plant's threads): one core per run
+    cfg = load_train_config(config)
+    steps = steps or cfg.training.steps
+    scs = validation_scenarios(paper_scenario())
+    model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=steps)
+    history: list[dict] = []
+
+    class Clock(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.train_s = 0.0
+            self.val_s = 0.0
+            self.reached = None
+            self.reached_target = None
+            self._t = time.perf_counter()
+            self._next = every_s
+            self._next_steps = every_steps or 0
+
+        def _on_step(self) -> bool:
+            now = time.perf_counter()
+            self.train_s += now - self._t
+            self._t = now
+            if every_steps:  # a grid of env steps: the same policies validated on any machine (a reproducible curve)
+                if self.num_timesteps < self._next_steps:
+                    return self.train_s < max_minutes * 60.0
+                self._next_steps += every_steps
+            else:  # a grid of training seconds: the time to the bar resolved to every_s
+                if self.train_s < self._next:
+                    return True
+                self._next += every_s
+            v = validate(model, cfg, scs)
+            online = model.policy.actor
+            model.policy.actor = model.policy.actor_target
+            try:
+                vt = validate(model, cfg, scs)
+            finally:
+                model.policy.actor = online
+            self._t = time.perf_counter()
+            self.val_s += self._t - now
+            history.append({"train_s": self.train_s, "steps": int(self.num_timesteps),
+                            "paper_rms_post_deg": v.paper_rms_post_deg,
+                            "episodes_rms_post_mean_deg": v.episodes_rms_post_mean_deg,
+                            "target_paper_rms_post_deg": vt.paper_rms_post_deg,
+                            "target_episodes_rms_post_mean_deg": vt.episodes_rms_post_mean_deg})
+            if vt.reaches(bar) and self.reached_target is None:
+                self.reached_target = self.train_s
+            if v.reaches(bar) and self.reached is None:
+                self.reached = self.train_s
+            if self.reached is not None and self.reached_target is not None:
+                return False
+            return self.train_s < max_minutes * 60.0
+
+    clock = Clock()
+    model.learn(steps, callback=clock)
+    best = min(history, key=lambda h: max(h["paper_rms_post_deg"], h["episodes_rms_post_mean_deg"]), default={})
+    return {"config": str(config), "seed": seed, "n_envs": cfg.n_envs, "steps": int(model.num_timesteps),
+            "train_s": clock.train_s, "validation_s": clock.val_s,
+            "env_steps_per_s": model.num_timesteps / max(clock.train_s, 1e-9),
+            "reached_bar_s": clock.reached, "reached_bar_target_s": clock.reached_target, "best": best, "history": history}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--configs", default="configs/td3hd-paper.yaml,configs/td3hd.yaml")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--max-minutes", type=float, default=8.0)
+    ap.add_argument("--validate-every-s", type=float, default=60.0)
+    ap.add_argument("--validate-every-steps", type=int, default=None,
+                    help="validate on a grid of env steps instead (the same policies on any machine: learning "
+                         "curves that reproduce; the time to the bar is then resolved to the grid)")
+    ap.add_argument("--bar", type=float, default=0.1)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--steps", type=int, default=None,
+                    help="training steps per run (default: each config's own; the paper config's 50,000 end a "
+                         "one-env run at ~7 min here, so give more to let --max-minutes be the limit)")
+    ap.add_argument("--out", default=None, help="folder for results.json")
+    args = ap.parse_args()
+    configs = [c for c in args.configs.split(",") if c]
+    seeds = [int(s) for s in args.seeds.split(",") if s]
+    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps)
+            for s in seeds for c in configs]
+    print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
+          f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
+    out = Path(args.out) if args.out else None
+    results: list[dict] = []
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        futures = [pool.submit(run_one, j) for j in jobs]
+        for fut in as_completed(futures):  # each finished run printed and saved at once (a long run can be cut)
+            r = fut.result()
+            results.append(r)
+            print(f"finished: {Path(r['config']).name} seed {r['seed']}: {r['env_steps_per_s']:,.0f} env-steps/s, "
+                  f"to the bar {r['reached_bar_s']} s, target actor {r['reached_bar_target_s']} s", flush=True)
+            if out is not None:
+                out.mkdir(parents=True, exist_ok=True)
+                write_atomic(out / "results.json", json.dumps(
+                    {"cpu": cpu_name(), "args": vars(args), "runs": results}, indent=1, default=str).encode())
+    results.sort(key=lambda r: (r["seed"], configs.index(r["config"])))
+    print(f"\n{'config':28s} {'seed':>4s} {'env-steps/s':>12s} {'steps':>10s} {'to bar (min)':>13s} "
+          f"{'best paper / val mean (deg)':>28s} {'validation (s)':>15s}")
+    for r in results:
+        to_bar = f"{r['reached_bar_s'] / 60:.1f}" if r["reached_bar_s"] is not None else \
+            f"> {r['train_s'] / 60:.1f}"
+        b = r["best"]
+        nan = float("nan")
+        best = f"{b.get('paper_rms_post_deg', nan):.3g} / {b.get('episodes_rms_post_mean_deg', nan):.3g}"
+        print(f"{Path(r['config']).name:28s} {r['seed']:4d} {r['env_steps_per_s']:12,.0f} {r['steps']:10,d} "
+              f"{to_bar:>13s} {best:>28s} {r['validation_s']:15.0f}")
+    for c in configs:
+        rs = [r for r in results if r["config"] == c]
+        rate = sorted(r["env_steps_per_s"] for r in rs)[len(rs) // 2]
+        reached = sum(r["reached_bar_s"] is not None for r in rs)
+        print(f"{Path(c).name}: median {rate:,.0f} env-steps/s; reached the bar in {reached}/{len(rs)} runs")
+    if out is not None:
+        print(f"written: {out / 'results.json'}")
+
+
+if __name__ == "__main__":
+    main()

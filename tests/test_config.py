@@ -375,6 +375,7 @@ def test_deeply_nested_policy_manifest_is_refused(tmp_path):
     (["sweep", "--algos", "td3", "--seeds", "zero", "--steps", "10"], "--seeds"),
     (["campaign", "--controllers", "pd", "--scenarios", "paper.yaml", "--seeds=-1", "--runs", "1"], "--seeds"),
     (["train", "--algo", "td3", "--steps=-5"], "--steps"),  # was: 0 steps trained, and success printed
+    (["sweep", "--algos", "td3", "--seeds", "0", "--steps", "99999999999999"], "--steps"),  # was: trained, forever
     (["train", "--algo", "td3", "--seed=-1", "--steps", "10"], "--seed"),
     # lists whose entries count (a repeated one would count its cases twice, or train one run folder twice)
     (["sweep", "--algos", "td3,td3", "--steps", "10"], "--algos: td3 given twice"),

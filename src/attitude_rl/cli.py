@@ -325,7 +325,8 @@ def ship(
 def sweep(
     algos: list[str] = typer.Option(["td3hd", "td3"], "--algos", help="algorithms (comma-separated or repeated)"),
     seeds: list[str] = typer.Option(["0", "1", "2"], "--seeds", help="training seeds (comma-separated or repeated)"),
-    steps: int | None = typer.Option(None, "--steps", min=1, help="env steps per run (default: the config's)"),
+    steps: int | None = typer.Option(None, "--steps", min=1, max=MAX_STEPS,
+                                     help="env steps per run (default: the config's)"),
     config: Path | None = typer.Option(None, "--config",
                                        help="training config file (a sweep of one algorithm) or a folder of ALGO.yaml "
                                             "files"),

@@ -1,4 +1,8 @@
-"""Time to a quality bar, not steps per second: wall time until a training run's policy reaches post-fault RMS
+"""Session 7 probe: a copy of ``benchmarks/bench_learn.py`` that validates, at every validation point, both the
+online actor and TD3's Polyak-averaged target actor (results: ``target-actor-results.json`` beside it). From here
+the original's text:
+
+Time to a quality bar, not steps per second: wall time until a training run's policy reaches post-fault RMS
 <= ``--bar`` deg (default 0.1) on the paper case and in the mean over 16 validation episodes
 (:mod:`attitude_rl.experiments.validation`: unresponsive faults on random wheels at random times, initial errors
 up to 30 deg), measured with the project's metrics, for the old path (``configs/td3hd-paper.yaml``: SB3's one env,
@@ -24,7 +28,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-sys.path.insert(0, '/work/wt/benchmarks')
+sys.path.insert(0, str(Path(__file__).resolve().parents[4] / "benchmarks"))  # _timing
 from _timing import cpu_name  # noqa: E402
 
 from attitude_rl.files import write_atomic  # noqa: E402
@@ -98,7 +102,8 @@ def run_one(job) -> dict:
     return {"config": str(config), "seed": seed, "n_envs": cfg.n_envs, "steps": int(model.num_timesteps),
             "train_s": clock.train_s, "validation_s": clock.val_s,
             "env_steps_per_s": model.num_timesteps / max(clock.train_s, 1e-9),
-            "reached_bar_s": clock.reached, "reached_bar_target_s": clock.reached_target, "best": best, "history": history}
+            "reached_bar_s": clock.reached, "reached_bar_target_s": clock.reached_target, "best": best,
+            "history": history}
 
 
 def main() -> None:

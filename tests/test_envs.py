@@ -186,6 +186,22 @@ def test_non_finite_or_misshapen_actions_are_refused_by_name():
     assert np.isfinite(env.step(np.zeros(4, np.float32))[0]).all()  # and the env is usable after a refusal
 
 
+def test_reset_options_are_refused_not_ignored():
+    """The envs take no reset options (the episode distribution is the config's): one given is refused by name
+    rather than ignored (``options={"initial_angle_deg": 5}`` drew the usual random episode)."""
+    for env_id in ("attitude_rl/RWFault-v0", "attitude_rl/RWFaultGoal-v0"):
+        env = gym.make(env_id)
+        with pytest.raises(ValueError, match=r"reset options \['initial_angle_deg'\]: this environment takes none"):
+            env.reset(seed=0, options={"initial_angle_deg": 5})
+        env.reset(seed=0, options={})  # none given: fine
+    venv = make_vec(2)
+    venv.set_options({"fault_wheel": 1})
+    with pytest.raises(ValueError, match="fault_wheel"):
+        venv.reset()
+    venv.set_options(None)
+    assert venv.reset().shape[0] == 2
+
+
 def test_vec_env_matches_single_env_and_autoresets():
     """Env i of the vec env, seeded seed + i, follows the single env seeded the same way, reset included."""
     n, seed = 4, 10

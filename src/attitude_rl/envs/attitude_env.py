@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from attitude_rl.config import Scenario, load_scenario, scenario_from_dict
-from attitude_rl.envs.spaces import OBS_CLIP
+from attitude_rl.envs.spaces import OBS_CLIP, refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
 from attitude_rl.resources import PAPER_SCENARIO as DEFAULT_SCENARIO
 
@@ -96,6 +96,7 @@ class AttitudeEnv(gym.Env):
         return info
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        refuse_reset_options(options)
         super().reset(seed=seed)
         self.task.reset(np.array([0]), [self.np_random])
         self._history = [(0.0, float(self.task.e_prev_deg[0]), np.zeros(self.task.n_wheels))]

@@ -8,7 +8,7 @@ from gymnasium import spaces
 
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.rewards import compute_reward
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
+from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch, refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
 
 GOAL_DIM = 9  # [sigma_BN at the step start (3), sigma_BN now (3), omega_BN_B now (3)]
@@ -110,6 +110,7 @@ class AttitudeGoalEnv(gym.Env):
         return self.reward(achieved_goal, desired_goal, info)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
+        refuse_reset_options(options)
         super().reset(seed=seed)
         self.task.reset(np.array([0]), [self.np_random])
         self._sigma_prev = self.task.measurement.sigma_BN[0].copy()

@@ -27,3 +27,11 @@ def mrp_sub_batch(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
     out = np.empty_like(a)
     mrp_sub_rows(a, b, out)
     return out.reshape(shape)
+
+
+def refuse_reset_options(options: dict | None) -> None:
+    """``reset(options=...)``: these environments take none (the episode distribution is the config's
+    ``env.episode``), so an option is refused rather than ignored without a word."""
+    if options:
+        raise ValueError(f"reset options {sorted(map(str, options))}: this environment takes none; the episodes it "
+                         "draws are set by its config (env.episode: initial errors, fault kinds and probability)")

@@ -7,7 +7,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from attitude_rl.envs.attitude_env import resolve_scenario
-from attitude_rl.envs.spaces import OBS_CLIP
+from attitude_rl.envs.spaces import OBS_CLIP, refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
 
 
@@ -34,6 +34,7 @@ class AttitudeVecEnv(VecEnv):
             if s is not None:
                 self._rngs[i] = np.random.default_rng(s)
         self._reset_seeds()
+        refuse_reset_options({k: v for o in self._options for k, v in (o or {}).items()})
         self._reset_options()
         self.task.reset(self._all, self._rngs)
         return self._after_reset()

@@ -1,6 +1,7 @@
 """Scenario validation: every kind of bad file gets a message naming the file and the key; CLI exits 2."""
 
 import copy
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -358,6 +359,27 @@ def test_outputs_that_cannot_be_written_are_refused_before_the_run(tmp_path):
     out = proc.stderr + proc.stdout
     assert proc.returncode == 2 and "Traceback" not in out and "--plot" in out and ".svg" in out, out
     assert not (tmp_path / "figure.xyz").exists()
+
+
+def test_ship_refuses_folders_that_are_not_finished_runs(tmp_path):
+    """`ship` given a folder without a run's manifest, or with one that is not a JSON object / lacks its keys:
+    exit 2 naming the folder or file (a `{}` manifest ended with KeyError, `[1]` with TypeError)."""
+    run = tmp_path / "run"
+    run.mkdir()
+    cases = [(None, "not a finished training run"), ("{}", "key 'algo'"), ("[1]", "JSON object"),
+             ('{"algo": "td3"}', "key 'config'"), ("\ufffe{", "not a JSON manifest")]
+    for text, words in cases:
+        if text is not None:
+            (run / "manifest.json").write_text(text)
+        res = CliRunner().invoke(app, ["ship", "--algo", "td3", str(run), "--policies", str(tmp_path / "p")])
+        assert res.exit_code == 2 and words in res.output and str(run) in res.output, (text, res.output)
+        assert res.exception is None or isinstance(res.exception, SystemExit), (text, res.exception)
+    good = json.loads((ROOT / "policies" / "td3.json").read_text())  # a shipped manifest has the run's keys
+    del good["seed"]
+    (run / "manifest.json").write_text(json.dumps(good))
+    res = CliRunner().invoke(app, ["ship", "--algo", "td3", str(run), "--policies", str(tmp_path / "p")])
+    assert res.exit_code == 2 and "key 'seed'" in res.output, res.output
+    assert not any((tmp_path / "p").iterdir())  # nothing shipped
 
 
 def test_deeply_nested_policy_manifest_is_refused(tmp_path):

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.controller import PolicyController, load_actor
+from attitude_rl.agents.controller import PolicyController, PolicyError, load_actor, manifest_path, read_manifest
 from attitude_rl.agents.export import export_policy
 from attitude_rl.analysis.metrics import json_safe
 from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
@@ -49,6 +49,25 @@ def retrain_command(manifest: dict, run: Path) -> str:
                          manifest.get("config_file"), Ablations(**manifest.get("ablations", {})))
 
 
+RUN_KEYS = {"seed": int, "steps": int, "wall_time_s": (int, float)}
+
+
+def read_run_manifest(run: Path) -> dict:
+    """The manifest ``attitude-rl train`` writes into a finished run folder, validated as a policy manifest
+    (:func:`~attitude_rl.agents.controller.read_manifest`) plus the run's own keys; else :class:`PolicyError`
+    naming the file and the key."""
+    path = manifest_path(run)
+    if not path.is_file():
+        raise PolicyError(f"{run}: not a finished training run (no {path.name}: `attitude-rl train` writes it at "
+                          "the end)")
+    man = read_manifest(path)
+    for key, kind in RUN_KEYS.items():
+        if not isinstance(man.get(key), kind) or isinstance(man.get(key), bool):
+            raise PolicyError(f"{path}: key {key!r} is {man.get(key)!r}: not the manifest of a training run "
+                              "(`attitude-rl train` writes it)")
+    return man
+
+
 def _key(m: dict) -> float:
     v = m["metrics"].get("rms_post_deg")
     return float("inf") if v in (None, "inf") else float(v)
@@ -56,7 +75,7 @@ def _key(m: dict) -> float:
 
 def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
     for r in runs:
-        man = json.loads((Path(r) / "manifest.json").read_text())
+        man = read_run_manifest(Path(r))
         if man["algo"] != algo:
             raise ValueError(f"{r}: a {man['algo']} run, not {algo}")
     evals = [evaluate_run(Path(r), sc) for r in runs]

@@ -39,7 +39,7 @@ def run_one(job) -> dict:
     from attitude_rl.experiments.validation import validate, validation_scenarios
     from attitude_rl.experiments.workers import use_one_core
 
-    config, seed, max_minutes, every_s, bar, steps, every_steps = job
+    config, seed, max_minutes, every_s, bar, steps, every_steps, target_actor = job
     use_one_core()  # torch and numba (the batched plant's threads): one core per run
     cfg = load_train_config(config)
     steps = steps or cfg.training.steps
@@ -53,6 +53,7 @@ def run_one(job) -> dict:
             self.train_s = 0.0
             self.val_s = 0.0
             self.reached = None
+            self.reached_target = None  # with target_actor: when TD3's Polyak-averaged actor reached the bar
             self._t = time.perf_counter()
             self._next = every_s
             self._next_steps = every_steps or 0
@@ -70,13 +71,26 @@ def run_one(job) -> dict:
                     return True
                 self._next += every_s
             v = validate(model, cfg, scs)
+            point = {"train_s": self.train_s, "steps": int(self.num_timesteps),
+                     "paper_rms_post_deg": v.paper_rms_post_deg,
+                     "episodes_rms_post_mean_deg": v.episodes_rms_post_mean_deg}
+            if target_actor:  # the same validation of the target actor, flown in the online actor's place
+                online = model.policy.actor
+                model.policy.actor = model.policy.actor_target
+                try:
+                    vt = validate(model, cfg, scs)
+                finally:
+                    model.policy.actor = online
+                point.update(target_paper_rms_post_deg=vt.paper_rms_post_deg,
+                             target_episodes_rms_post_mean_deg=vt.episodes_rms_post_mean_deg)
+                if vt.reaches(bar) and self.reached_target is None:
+                    self.reached_target = self.train_s
             self._t = time.perf_counter()
             self.val_s += self._t - now
-            history.append({"train_s": self.train_s, "steps": int(self.num_timesteps),
-                            "paper_rms_post_deg": v.paper_rms_post_deg,
-                            "episodes_rms_post_mean_deg": v.episodes_rms_post_mean_deg})
-            if v.reaches(bar):
+            history.append(point)
+            if v.reaches(bar) and self.reached is None:
                 self.reached = self.train_s
+            if self.reached is not None and (not target_actor or self.reached_target is not None):
                 return False
             return self.train_s < max_minutes * 60.0
 
@@ -86,7 +100,8 @@ def run_one(job) -> dict:
     return {"config": str(config), "seed": seed, "n_envs": cfg.n_envs, "steps": int(model.num_timesteps),
             "train_s": clock.train_s, "validation_s": clock.val_s,
             "env_steps_per_s": model.num_timesteps / max(clock.train_s, 1e-9),
-            "reached_bar_s": clock.reached, "best": best, "history": history}
+            "reached_bar_s": clock.reached, "reached_bar_target_s": clock.reached_target, "best": best,
+            "history": history}
 
 
 def main() -> None:
@@ -104,11 +119,14 @@ def main() -> None:
                     help="training steps per run (default: each config's own; the paper config's 50,000 end a "
                          "one-env run at ~7 min here, so give more to let --max-minutes be the limit)")
     ap.add_argument("--out", default=None, help="folder for results.json")
+    ap.add_argument("--also-target-actor", action="store_true",
+                    help="validate TD3's Polyak-averaged target actor too at every point (a run then stops when "
+                         "both have reached the bar; docs/performance.md, session 7)")
     args = ap.parse_args()
     configs = [c for c in args.configs.split(",") if c]
     seeds = [int(s) for s in args.seeds.split(",") if s]
-    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps)
-            for s in seeds for c in configs]
+    jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps,
+             args.also_target_actor) for s in seeds for c in configs]
     print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
     out = Path(args.out) if args.out else None
@@ -119,7 +137,8 @@ def main() -> None:
             r = fut.result()
             results.append(r)
             print(f"finished: {Path(r['config']).name} seed {r['seed']}: {r['env_steps_per_s']:,.0f} env-steps/s, "
-                  f"to the bar {r['reached_bar_s']} s", flush=True)
+                  f"to the bar {r['reached_bar_s']} s"
+                  + (f", target actor {r['reached_bar_target_s']} s" if args.also_target_actor else ""), flush=True)
             if out is not None:
                 out.mkdir(parents=True, exist_ok=True)
                 write_atomic(out / "results.json", json.dumps(

@@ -12,22 +12,19 @@ script measures (deterministic path, one process):
    body): how much the post-fault RMS moves with the wheel speeds at the fault, nothing else changed;
 4. the paper case with the fault moved to each other wheel (same kind and time): whether the seeds' order holds
    when another wheel fails;
-5. with ``--null-space-gain K`` (N m s), each failing wheel again with the seeds flown with Basilisk
-   ``rwNullSpace`` damping in their action layer (``env.null_space_gain_nms``; they were not trained with it):
-   what is left of the differences once the flight software removes the null-space momentum a slew leaves;
-   and the same with the damping in ``pid-fdir`` itself (``controller.pid.null_space_gain_nms``), for
-   ``pid-fdir`` and for the seeds flown over it.
+5. with ``--null-space-gain K`` (N m s), each failing wheel again with ``pid-fdir``'s momentum management
+   (``controller.pid.null_space_gain_nms``, default 1e-5) set to K, for ``pid-fdir`` and for the seeds flown over
+   it: ``--null-space-gain 0`` shows what the differences were before the flight software removed the
+   null-space momentum a slew leaves.
 
-    .venv/bin/python scripts/post_fault_by_seed.py runs/flight2/td3hd-s0 runs/flight2/td3hd-s1 runs/flight2/td3hd-s2 \
-        [--null-space-gain 2e-5] [--out docs/results/flight/post_fault_by_seed.json]
+    .venv/bin/python scripts/post_fault_by_seed.py runs/flight3/td3hd-s0 runs/flight3/td3hd-s1 runs/flight3/td3hd-s2 \
+        [--null-space-gain 0] [--out docs/results/flight/post_fault_by_seed.json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -89,44 +86,32 @@ def main() -> None:
         offsets[str(k)] = {"rms_post_deg": float(summarize_run(tr, s).rms_post_deg),
                            "Omega_at_fault_rad_s": [float(v) for v in tr.Omega[i]]}
     other_wheels = by_wheel(sc, names, range(1, sc.wheels.n_wheels))
-    damped, both = {}, {}
-    if args.null_space_gain:
-        with tempfile.TemporaryDirectory() as tmp:
-            damped_names = {"pid-fdir": "pid-fdir"}
-            for r in args.runs:
-                d = Path(tmp) / Path(r).name
-                d.mkdir()
-                shutil.copy(Path(r) / "policy.npz", d / "policy.npz")
-                man = json.loads((Path(r) / "policy.json").read_text())
-                man["config"]["env"]["null_space_gain_nms"] = args.null_space_gain
-                (d / "policy.json").write_text(json.dumps(man))
-                damped_names[Path(r).name] = str(d / "policy.npz")
-            damped = by_wheel(sc, damped_names, range(sc.wheels.n_wheels))
+    both = {}
+    if args.null_space_gain is not None:
         c = sc.controller
         sc_ns = sc.model_copy(update={"controller": c.model_copy(update={"pid": c.pid.model_copy(
             update={"null_space_gain_nms": args.null_space_gain})})})
         both = by_wheel(sc_ns, names, range(sc.wheels.n_wheels))
-    result = {"pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
+    result = {"null_space_gain_nms": sc.controller.pid.null_space_gain_nms,
+              "pid_fdir": {"paper_rms_post_deg": float(rms["pid-fdir"][0]),
                            "ensemble_rms_post_mean_deg": float(rms["pid-fdir"][1:].mean()),
                            "Omega_at_fault_rad_s": omega_at_fault["pid-fdir"]},
               "seeds": seeds, "pid_fdir_null_space_offset_rpm": offsets, "fault_on_another_wheel": other_wheels,
-              "seeds_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": damped},
               "pid_fdir_with_null_space_damping": {"gain_nms": args.null_space_gain, "by_failing_wheel": both}}
-    print(f"pid-fdir: paper {rms['pid-fdir'][0]:.4e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
+    print(f"pid-fdir: paper {rms['pid-fdir'][0]:.6e} deg, Omega at the fault {np.round(omega_at_fault['pid-fdir'], 2)}")
     for label, r in seeds.items():
         p = r["ensemble_paired"]
-        print(f"{label}: paper {r['paper_rms_post_deg']:.4e} ({100 * r['paper_rel_to_pid_fdir']:+.2f} %), ensemble "
-              f"paired {100 * p['mean_rel']:+.2f} % [{100 * p['ci95_rel'][0]:+.2f}, {100 * p['ci95_rel'][1]:+.2f}], "
+        print(f"{label}: paper {r['paper_rms_post_deg']:.6e} (relative {r['paper_rel_to_pid_fdir']:+.2e}), ensemble "
+              f"paired {p['mean_rel']:+.2e} [{p['ci95_rel'][0]:+.2e}, {p['ci95_rel'][1]:+.2e}], "
               f"lower on {p['members_lower']}/{p['members']}; Omega at the fault "
               f"{np.round(r['Omega_at_fault_rad_s'], 2)}")
     for k, r in offsets.items():
         print(f"pid-fdir, null-space offset {k:>5s} rpm: post-fault RMS {r['rms_post_deg']:.4e} deg, RW0 at the "
               f"fault {r['Omega_at_fault_rad_s'][0]:.2f} rad/s")
-    damped_title = f" (seeds with null-space damping {args.null_space_gain} N m s)"
     both_title = f" (pid-fdir with controller.pid.null_space_gain_nms {args.null_space_gain}, seeds over it)"
-    for title, table in (("", other_wheels), (damped_title, damped), (both_title, both)):
+    for title, table in (("", other_wheels), (both_title, both)):
         for wheel, r in table.items():
-            print(f"fault on {wheel}{title}: " + ", ".join(f"{label} {100 * v['rel_to_pid_fdir']:+.3f} %"
+            print(f"fault on {wheel}{title}: " + ", ".join(f"{label} {v['rel_to_pid_fdir']:+.2e}"
                                                           for label, v in r.items() if label != "pid-fdir")
                   + f" (pid-fdir {r['pid-fdir']['rms_post_deg']:.4e} deg)")
     if args.out:

@@ -9,6 +9,9 @@ case; the score is the success rate (below 0.25 deg within 300 s of the fault, h
 post-fault RMS. Candidates: attitude/rate gain pairs at a damping ratio near 0.9 for the smallest principal
 inertia, each with two integral gains; the gate, limits and estimator settings are fixed at their defaults.
 Writes ``tuning.csv`` (one row per candidate and case) and prints the ranking.
+
+``--null-space-gains 0,5e-6,...``: the same procedure for the momentum-management gain
+(``controller.pid.null_space_gain_nms``) with the attitude gains at their defaults; writes ``null_space.csv``.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ def main() -> None:
     ap.add_argument("--seeds", default="100,101,102")
     ap.add_argument("--runs", type=int, default=27)
     ap.add_argument("--out", type=Path, default=Path("docs/results/tuning"))
+    ap.add_argument("--null-space-gains", default="", help="comma-separated null_space_gain_nms candidates")
     args = ap.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
     spec = CampaignSpec(controllers=("pid-fdir",), scenarios=tuple(f"scenarios/{s}.yaml" for s in SCENARIOS),
@@ -54,44 +58,58 @@ def main() -> None:
                 s = summarize_run(tr, sc)
                 ok.append(succeeded(s, spec.success_window_s))
         print(f"reference {ref}: success {np.mean(ok):.3f}", flush=True)
-    for K, P in GAINS:
-        for Ki in KI:
-            t0 = time.perf_counter()
-            ok, rms = [], []
-            for group in by_file.values():
-                scs = []
-                for c in group:
-                    sc = case_scenario(c)
-                    ctl = sc.controller.model_copy(update={
-                        "pid": sc.controller.pid.model_copy(update={"K_nm": K, "P_nms": P, "Ki": Ki})})
-                    scs.append(sc.model_copy(update={"controller": ctl}))
-                trs = run_closed_loop_batch(scs, "pid-fdir")
-                for c, sc, tr in zip(group, scs, trs, strict=True):
-                    s = summarize_run(tr, sc)
-                    success = succeeded(s, spec.success_window_s)
-                    ok.append(success)
-                    rms.append(s.rms_post_deg)
-                    rows.append({"K_nm": K, "P_nms": P, "Ki": Ki, "case": c.case, "seed": c.seed,
-                                 "scenario": sc.name, "fault_kind": c.fault.kind, "success": success,
-                                 "rms_post_deg": s.rms_post_deg, "max_post_deg": s.max_post_deg})
-            ranking.append((float(np.mean(ok)), float(np.mean(rms)), K, P, Ki))
-            print(f"K {K:<5} P {P:<5} Ki {Ki:<4} success {np.mean(ok):.3f}  mean RMS post {np.mean(rms):.4g} deg "
-                  f"({time.perf_counter() - t0:.0f} s)", flush=True)
-    with (args.out / "tuning.csv").open("w", newline="") as f:
+    if args.null_space_gains:
+        candidates = [{"null_space_gain_nms": float(g)} for g in args.null_space_gains.split(",")]
+        key = ("null_space_gain_nms",)
+    else:
+        candidates = [{"K_nm": K, "P_nms": P, "Ki": Ki} for K, P in GAINS for Ki in KI]
+        key = ("K_nm", "P_nms", "Ki")
+    for cand in candidates:
+        t0 = time.perf_counter()
+        mine = fly_candidate(cand, by_file, spec.success_window_s)
+        rows += mine
+        ranking.append((float(np.mean([r["success"] for r in mine])), 0.0, cand))
+        print(f"{_name(cand)} success {ranking[-1][0]:.3f}  mean RMS post "
+              f"{np.mean([r['rms_post_deg'] for r in mine]):.4g} deg, effort "
+              f"{np.mean([r['effort_nms'] for r in mine]):.4g} N m s, torque TV "
+              f"{np.mean([r['torque_tv_nm_per_s'] for r in mine]):.4g} N m/s "
+              f"({time.perf_counter() - t0:.0f} s)", flush=True)
+    csv_name = "null_space.csv" if args.null_space_gains else "tuning.csv"
+    with (args.out / csv_name).open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
     # ties in success broken by the mean post-fault RMS over the cases every candidate solves (paired)
     solved = {r["case"] for r in rows} - {r["case"] for r in rows if not r["success"]}
-    for i, (succ, _, K, P, Ki) in enumerate(ranking):
-        mine = [r["rms_post_deg"] for r in rows if (r["K_nm"], r["P_nms"], r["Ki"]) == (K, P, Ki)
-                and r["case"] in solved]
-        ranking[i] = (succ, float(np.mean(mine)) if mine else math.inf, K, P, Ki)
+    for i, (succ, _, cand) in enumerate(ranking):
+        mine = [r["rms_post_deg"] for r in rows if all(r[k] == cand[k] for k in key) and r["case"] in solved]
+        ranking[i] = (succ, float(np.mean(mine)) if mine else math.inf, cand)
     ranking.sort(key=lambda r: (-r[0], r[1]))
-    for r in ranking:
-        print("K {2:<5} P {3:<5} Ki {4:<4} success {0:.3f}, mean RMS post over the {n} cases all solve {1:.4g} deg"
-              .format(*r, n=len(solved)))
-    print("best: K {2} P {3} Ki {4}".format(*ranking[0]))
+    for succ, rms, cand in ranking:
+        print(f"{_name(cand)} success {succ:.3f}, mean RMS post over the {len(solved)} cases all solve {rms:.4g} deg")
+    print(f"best: {_name(ranking[0][2])}")
+
+
+def fly_candidate(cand: dict, by_file: dict, success_window_s: float) -> list[dict]:
+    """``pid-fdir`` with ``controller.pid`` updated by ``cand`` over every case: one row per case."""
+    rows = []
+    for group in by_file.values():
+        scs = []
+        for c in group:
+            sc = case_scenario(c)
+            ctl = sc.controller.model_copy(update={"pid": sc.controller.pid.model_copy(update=cand)})
+            scs.append(sc.model_copy(update={"controller": ctl}))
+        for c, sc, tr in zip(group, scs, run_closed_loop_batch(scs, "pid-fdir"), strict=True):
+            s = summarize_run(tr, sc)
+            rows.append({**cand, "case": c.case, "seed": c.seed, "scenario": sc.name, "fault_kind": c.fault.kind,
+                         "success": succeeded(s, success_window_s), "rms_post_deg": s.rms_post_deg,
+                         "max_post_deg": s.max_post_deg, "effort_nms": s.effort_nms,
+                         "torque_tv_nm_per_s": s.torque_tv_nm_per_s, "peak_wheel_speed_rpm": s.peak_wheel_speed_rpm})
+    return rows
+
+
+def _name(cand: dict) -> str:
+    return " ".join(f"{k} {v:<6g}" for k, v in cand.items())
 
 
 if __name__ == "__main__":

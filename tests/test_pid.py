@@ -127,7 +127,8 @@ def test_pid_fdir_on_another_vehicle_uses_the_scenario_gains():
 
 def test_null_space_momentum_management_makes_a_fault_independent_of_the_wheels_null_space_speed():
     """``controller.pid.null_space_gain_nms``: without it, wheels started +-100 rpm along the pyramid's null
-    space (no body torque) meet the fault with other speeds and point differently after it (> 1 %); with it,
+    space (no body torque) meet the fault with other speeds and point differently after it (> 1 %); with it (on
+    by default, the tuned 1e-5 N m s),
     the null-space part has decayed by the fault and the post-fault RMS is the same to 1e-4; the body never sees
     the null torque (the pointing before the fault stays within 1 %), and the wheels end with no null-space speed."""
     base = _short(load_scenario(PAPER), 3600.0)
@@ -143,7 +144,9 @@ def test_null_space_momentum_management_makes_a_fault_independent_of_the_wheels_
         return summarize_run(tr, sc), tr
 
     (off_lo, _), (off_hi, _) = fly(-100.0, 0.0), fly(100.0, 0.0)
-    (on_lo, tr_lo), (on_hi, _) = fly(-100.0, 2e-5), fly(100.0, 2e-5)
+    default = base.controller.pid.null_space_gain_nms
+    assert default > 0
+    (on_lo, tr_lo), (on_hi, _) = fly(-100.0, default), fly(100.0, default)
     assert abs(off_hi.rms_post_deg / off_lo.rms_post_deg - 1.0) > 0.01
     assert on_hi.rms_post_deg == pytest.approx(on_lo.rms_post_deg, rel=1e-4)
     assert on_lo.rms_pre_deg == pytest.approx(off_lo.rms_pre_deg, rel=0.01)

@@ -325,10 +325,11 @@ class PidConfig(StrictModel):
     kept with its estimated gain. ``persistence_s``: the FDIR's persistence for these controllers.
     ``bias_time_s``: time constant of the estimate of the torque a faulty wheel
     delivers beyond ``gain x command`` (a stuck torque, extra friction), fed forward to the other wheels.
-    ``null_space_gain_nms``: Basilisk ``rwNullSpace`` momentum management over the wheels in use (0: off, the
-    default): ``-K N Omega`` added to the commands damps the wheel speeds' null-space part with time constant
-    ``J_s / K`` and no body torque, so the momentum state at a later fault no longer depends on how earlier slews
-    (their saturated, not minimum-norm, commands) left it (docs/controllers.md).
+    ``null_space_gain_nms``: Basilisk ``rwNullSpace`` momentum management over the wheels in use (0: off):
+    ``-K N Omega`` added to the commands damps the wheel speeds' null-space part with time constant ``J_s / K``
+    and no body torque, so the momentum state at a later fault no longer depends on how earlier slews (their
+    saturated, not minimum-norm, commands, or a flight-mode residual) left it. Default 1e-5 N m s (47 s for these
+    wheels): ``scripts/tune_pid.py --null-space-gains`` on the tuning seeds (docs/controllers.md).
     """
 
     K_nm: PositiveFloat = 0.08
@@ -342,7 +343,7 @@ class PidConfig(StrictModel):
     # the FDIR's persistence for these kinds (the scenario's controller.fdir otherwise): a stuck wheel's torque
     # acts on the body unopposed until it is declared, so isolation time costs pointing directly
     persistence_s: NonNegFloat = 2.0
-    null_space_gain_nms: NonNegFloat = 0.0
+    null_space_gain_nms: NonNegFloat = 1e-5
 
 
 class ControllerConfig(StrictModel):

@@ -10,8 +10,9 @@
 # the star tracker's noise: fine pointing stays pid-fdir's, which is at the sensors' limit there; an ungated residual
 # measured 0.003-0.004 deg post-fault RMS on the paper case against pid-fdir's 7e-05, docs/controllers.md), all of it
 # above 0.2 deg. The reward charges the applied residual itself (effort 0.1 mean(a^2), action rate 1.0 mean(da^2):
-# CAPS-style smoothness), not the base's torques. No null-space damping and no eq. 7: pid-fdir allocates over the
-# wheels its FDIR keeps.
+# CAPS-style smoothness), not the base's torques. No action-layer null-space damping and no eq. 7: pid-fdir
+# allocates over the wheels its FDIR keeps, and its own momentum management (controller.pid.null_space_gain_nms,
+# 1e-5 N m s by default since session 8) damps whatever null-space wheel speed the residual leaves.
 # Learner settings as configs/td3hd.yaml (64 parallel episodes, batch 128, UTD 1/16); learning_starts 13,440 (HER
 # needs a finished 200-step episode of every env).
 algo: td3hd

@@ -20,30 +20,28 @@ import argparse
 import csv
 import math
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.experiments.campaign import CampaignSpec, case_scenario, draw_case, succeeded
+from attitude_rl.experiments.campaign import TUNING_SEEDS, case_scenario, draw_case, succeeded, tuning_spec
 from attitude_rl.experiments.evaluate import summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 
-SCENARIOS = ("fault-mid-slew-30", "fault-mid-slew-90", "rw1-fault", "rw2-fault", "rw3-fault", "rw0-degraded-50",
-             "rw0-stuck-torque", "disturbances-x3", "sensor-noise")
 GAINS = ((0.01, 0.045), (0.02, 0.07), (0.04, 0.1), (0.04, 0.15), (0.08, 0.2), (0.08, 0.3), (0.16, 0.4))
 KI = (0.1, 0.3)
 
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", default="100,101,102")
+    ap.add_argument("--seeds", default=",".join(map(str, TUNING_SEEDS)))
     ap.add_argument("--runs", type=int, default=27)
     ap.add_argument("--out", type=Path, default=Path("docs/results/tuning"))
     ap.add_argument("--null-space-gains", default="", help="comma-separated null_space_gain_nms candidates")
     args = ap.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
-    spec = CampaignSpec(controllers=("pid-fdir",), scenarios=tuple(f"scenarios/{s}.yaml" for s in SCENARIOS),
-                        seeds=seeds, runs=args.runs, duration_s=1500.0)
+    spec = replace(tuning_spec(args.runs, ("pid-fdir",)), seeds=seeds)
     cases = [draw_case(spec, k) for k in range(args.runs)]
     args.out.mkdir(parents=True, exist_ok=True)
     rows, ranking = [], []

@@ -15,6 +15,7 @@ from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import load_train_config
 from attitude_rl.experiments.evaluate import FLIGHT, LEARNED, SHIPPED, evaluate, policy_file, summarize_run
+from attitude_rl.experiments.ship import SELECTIONS
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
 SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]
@@ -44,11 +45,19 @@ def test_shipped_policy_and_manifest(name):
     assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
     seeds = man["seeds"]
     assert len({s["seed"] for s in seeds}) >= 3 and man["seed"] in {s["seed"] for s in seeds}
-    # ship chose the seed with the lowest post-fault RMS (as measured then); its entry now holds the metrics of
-    # the exported file, flown by the deterministic path
-    at_selection = [s.get("metrics_at_selection", s["metrics"])["rms_post_deg"] for s in seeds]
     shipped = next(s for s in seeds if s["seed"] == man["seed"])
-    assert shipped.get("metrics_at_selection", shipped["metrics"])["rms_post_deg"] == min(at_selection)
+    if man["selection"] == SELECTIONS["validation"]:
+        # ship chose the seed with the highest success on the tuning cases, ties by the RMS over the common ones
+        score = [(-s["validation"]["success_rate"], s["validation"]["rms_post_mean_deg_solved_by_every_seed"])
+                 for s in seeds]
+        assert (-shipped["validation"]["success_rate"],
+                shipped["validation"]["rms_post_mean_deg_solved_by_every_seed"]) == min(score)
+    else:
+        # ship chose the seed with the lowest post-fault RMS (as measured then); its entry now holds the metrics of
+        # the exported file, flown by the deterministic path
+        assert man["selection"] == SELECTIONS["paper"]
+        at_selection = [s.get("metrics_at_selection", s["metrics"])["rms_post_deg"] for s in seeds]
+        assert shipped.get("metrics_at_selection", shipped["metrics"])["rms_post_deg"] == min(at_selection)
     assert shipped["metrics"] == man["paper_metrics"]
 
 
@@ -60,6 +69,20 @@ def test_shipped_td3hd_reproduces_its_manifest_metrics(name):
     got = summarize_run(evaluate(name, sc), sc).as_dict()
     for k in ("rms_pre_deg", "rms_post_deg", "max_post_deg", "effort_nms"):
         assert got[k] == man["paper_metrics"][k], k  # exactly: the deterministic path, on any x86-64 CPU
+
+
+def test_every_flight_seed_points_no_worse_than_pid_fdir_after_the_paper_fault():
+    """Issue 11: each flight-mode seed's paper-case post-fault RMS (its manifest entry, flown by the deterministic
+    path when shipped) is at or below ``pid-fdir``'s, flown now; and its effort and torque total variation are
+    within 2x ``pid-fdir``'s."""
+    man = json.loads(policy_file("td3hd-flight").with_suffix(".json").read_text())
+    sc = load_scenario(PAPER)
+    pid = summarize_run(evaluate("pid-fdir", sc), sc)
+    assert len(man["seeds"]) >= 3
+    for s in man["seeds"]:
+        m = s["metrics"]
+        assert m["rms_post_deg"] <= pid.rms_post_deg, s["seed"]
+        assert m["effort_nms"] <= 2 * pid.effort_nms and m["torque_tv_nm_per_s"] <= 2 * pid.torque_tv_nm_per_s
 
 
 def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
@@ -173,6 +196,32 @@ def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
     assert man["policy_file"]["sha256"] == file_sha256(tmp_path / "policies" / "td3.npz")
     with pytest.raises(ValueError, match="not td3hd"):
         ship("td3hd", runs, sc, policies=tmp_path / "policies")
+    # on the tuning cases instead (4 of them here): every seed's summary recorded, the rule's pick shipped
+    man = ship("td3", runs, sc, policies=tmp_path / "validation", selection="validation", validation_runs=4)
+    assert man["selection"] == SELECTIONS["validation"]
+    v = [s["validation"] for s in man["seeds"]]
+    assert all(x["cases"] == 4 for x in v)
+    assert man["seed"] == min((0, 1), key=lambda i: (-v[i]["success_rate"],
+                                                     v[i]["rms_post_mean_deg_solved_by_every_seed"] or 0.0))
+    with pytest.raises(ValueError, match="allowed: paper, validation"):
+        ship("td3", runs, sc, policies=tmp_path / "validation", selection="best")
+
+
+def test_validation_selection_ranks_success_first_then_the_rms_of_the_common_cases():
+    from attitude_rl.experiments.ship import select_on_validation
+
+    def rows(success, rms):
+        return [{"case": k, "success": ok, "rms_post_deg": r, "effort_nms": 0.1, "torque_tv_nm_per_s": 1e-5}
+                for k, (ok, r) in enumerate(zip(success, rms, strict=True))]
+
+    a = rows([True, True, False], [0.1, 0.1, 9.0])  # solves 2 of 3, best RMS
+    b = rows([True, True, True], [0.3, 0.3, 0.3])  # solves all: wins on success
+    c = rows([True, True, True], [0.2, 0.2, 5.0])  # as b, lower RMS on the cases every seed solves: wins the tie
+    assert select_on_validation([a, b])[0] == 1
+    best, summary = select_on_validation([a, b, c])
+    assert best == 2 and summary[2]["cases_solved_by_every_seed"] == 2
+    assert summary[2]["rms_post_mean_deg_solved_by_every_seed"] == pytest.approx(0.2)
+    assert summary[0]["success_rate"] == pytest.approx(2 / 3)
 
 
 @pytest.mark.parametrize("controller", ["pid-fdir", "td3hd"])

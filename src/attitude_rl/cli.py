@@ -238,6 +238,9 @@ def export(
 
 
 Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the config's algorithm names
+Selection = Enum("Selection", {"paper": "paper", "validation": "validation"}, type=str)
+SELECT_HELP = ("how the shipped seed is chosen: paper (lowest post-fault RMS on the paper case) or validation "
+               "(highest success on the campaign's tuning cases, seeds 100-102, never reported)")
 
 
 
@@ -299,6 +302,7 @@ def ship(
     runs: list[Path] = typer.Argument(..., help="training run folders (one per seed)"),
     policies: Path | None = typer.Option(None, "--policies",
                                          help="destination (default, in a source checkout only: its policies/)"),
+    select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
 ) -> None:
     """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
@@ -312,12 +316,17 @@ def ship(
               "whose shipped policies `evaluate` and `paper` fly (ship into it from a source checkout)")
     _writable(policies or POLICY_DIR, "--policies", folder=True)
     try:
-        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR)
+        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR, select.value)
     except (PolicyError, ValueError, FileNotFoundError) as exc:
         _fail(str(exc))
     for e in man["seeds"]:
+        v = e.get("validation")
         console.print(f"seed {e['seed']}: RMS post {_fmt(e['metrics']['rms_post_deg'])} deg, "
-                      f"RMS pre {_fmt(e['metrics']['rms_pre_deg'])} deg ({e['run']})")
+                      f"RMS pre {_fmt(e['metrics']['rms_pre_deg'])} deg"
+                      + (f"; tuning cases: success {v['success_rate']:.3f}, RMS post over the "
+                         f"{v['cases_solved_by_every_seed']} solved by every seed "
+                         f"{_fmt(v['rms_post_mean_deg_solved_by_every_seed'])} deg" if v else "")
+                      + f" ({e['run']})")
     console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.npz')}")
 
 
@@ -334,6 +343,7 @@ def sweep(
     address: str | None = typer.Option(None, "--address", help="Ray cluster address (default: local Ray)"),
     policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),
     ship_runs: bool = typer.Option(True, "--ship/--no-ship", help="ship each algorithm's best seed at the end"),
+    select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
 ) -> None:
     """Train algorithms x seeds as Ray tasks (one core each), resumable: a rerun skips finished runs and resumes
     unfinished ones from their checkpoints; then ship each algorithm's best seed."""
@@ -377,7 +387,7 @@ def sweep(
             raise typer.Exit(code=130) from None
     console.print(table(final))
     if ship_runs:
-        for algo, man in ship_all(runs, policies or out / "policies").items():
+        for algo, man in ship_all(runs, policies or out / "policies", selection=select.value).items():
             console.print(f"{algo}: shipped seed {man['seed']} -> {(policies or out / 'policies') / (algo + '.npz')}")
 
 

@@ -159,6 +159,33 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
     return rows
 
 
+# The nine scenario files of the reported campaign (README, docs/results/campaign/) and of the tuning. Seeds 0 and 1
+# are the reported campaign's; the tuning seeds are never reported: gains (scripts/tune_pid.py) and a flight seed
+# (`ship --select validation`) are chosen on them.
+CAMPAIGN_SCENARIOS = ("fault-mid-slew-30", "fault-mid-slew-90", "rw1-fault", "rw2-fault", "rw3-fault",
+                      "rw0-degraded-50", "rw0-stuck-torque", "disturbances-x3", "sensor-noise")
+TUNING_SEEDS = (100, 101, 102)
+
+
+def tuning_spec(runs: int = 54, controllers: tuple[str, ...] = ()) -> CampaignSpec:
+    """The tuning campaign: the nine files, seeds 100-102, 1500 s per case (54 cases in docs/controllers.md)."""
+    from attitude_rl.resources import SCENARIO_DIR
+
+    return CampaignSpec(controllers=controllers, seeds=TUNING_SEEDS, runs=runs, duration_s=1500.0,
+                        scenarios=tuple(str(SCENARIO_DIR / f"{s}.yaml") for s in CAMPAIGN_SCENARIOS))
+
+
+def fly_cases(spec: CampaignSpec, controller: str) -> list[dict]:
+    """Every case of ``spec`` flown by ``controller`` in this process, one batch per scenario file; rows in case
+    order (the columns of ``campaign.csv``)."""
+    groups: dict[str, list[Case]] = {}
+    for k in range(spec.runs):
+        c = draw_case(spec, k)
+        groups.setdefault(c.scenario_file, []).append(c)
+    rows = [r for g in groups.values() for r in run_cases(g, controller, spec.success_window_s)]
+    return sorted(rows, key=lambda r: r["case"])
+
+
 def run_case(case: Case, controller: str, success_window_s: float) -> dict:
     """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
     return run_cases([case], controller, success_window_s)[0]

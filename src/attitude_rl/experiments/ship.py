@@ -4,8 +4,13 @@ artefact) and write ``policies/ALGO.json``: the training manifest of that run (i
 exact ``attitude-rl train`` command, config, seed, steps, wall time, library versions) plus every seed's
 evaluation (the spread that ``attitude-rl paper`` reports) and the commands that retrain all seeds.
 
-Selection: the lowest post-fault RMS pointing error on the full paper scenario. Choosing on the scenario that is
-also reported favours the shipped seed; the seeds' mean and spread, reported next to it, are not selected.
+Selection (``selection``): ``paper``, the lowest post-fault RMS pointing error on the full paper scenario (choosing
+on the scenario that is also reported favours the shipped seed; the seeds' mean and spread, reported next to it,
+are not selected); or ``validation``, the highest success rate over the campaign's tuning cases (seeds 100-102,
+never reported: :func:`~attitude_rl.experiments.campaign.tuning_spec`), ties broken by the mean post-fault RMS over
+the cases every seed solves, as the gains were tuned. The second is for policies whose paper-case numbers cannot
+tell seeds apart (flight mode: after the fault its residual is gated off, and the seeds' post-fault RMS on the
+paper case differs in the seventh digit).
 """
 
 from __future__ import annotations
@@ -22,7 +27,12 @@ from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.files import write_atomic
 
-SELECTION = "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)"
+SELECTIONS = {
+    "paper": "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)",
+    "validation": "highest success rate on the campaign's tuning cases (nine scenario files, seeds 100-102, 1500 s; "
+                  "never reported), ties: lowest mean rms_post_deg over the cases every seed solves",
+}
+VALIDATION_RUNS = 54
 
 
 def evaluate_run(run: Path, sc) -> dict:
@@ -73,17 +83,49 @@ def _key(m: dict) -> float:
     return float("inf") if v in (None, "inf") else float(v)
 
 
-def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR) -> dict:
+def validation_rows(run: Path, runs: int = VALIDATION_RUNS) -> list[dict]:
+    """The campaign rows of run ``run``'s exported policy over the first ``runs`` tuning cases."""
+    from attitude_rl.experiments.campaign import fly_cases, tuning_spec
+
+    return fly_cases(tuning_spec(runs), str(Path(run) / "policy.npz"))
+
+
+def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict]]:
+    """The index of the best seed by the ``validation`` rule, and each seed's summary (cases, success rate, mean
+    post-fault RMS over the cases every seed solves, mean effort and torque total variation)."""
+    solved = set.intersection(*({r["case"] for r in rows if r["success"]} for rows in rows_by_seed))
+    summaries = []
+    for rows in rows_by_seed:
+        common = [float(r["rms_post_deg"]) for r in rows if r["case"] in solved]
+        summaries.append({"cases": len(rows), "success_rate": float(np.mean([bool(r["success"]) for r in rows])),
+                          "cases_solved_by_every_seed": len(solved),
+                          "rms_post_mean_deg_solved_by_every_seed": float(np.mean(common)) if common else None,
+                          "effort_mean_nms": float(np.mean([float(r["effort_nms"]) for r in rows])),
+                          "torque_tv_mean_nm_per_s": float(np.mean([float(r["torque_tv_nm_per_s"]) for r in rows]))})
+    best = min(range(len(summaries)), key=lambda i: (-summaries[i]["success_rate"],
+                                                     summaries[i]["rms_post_mean_deg_solved_by_every_seed"] or 0.0))
+    return best, summaries
+
+
+def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR, selection: str = "paper",
+         validation_runs: int = VALIDATION_RUNS) -> dict:
+    if selection not in SELECTIONS:
+        raise ValueError(f"selection {selection!r}; allowed: {', '.join(SELECTIONS)}")
     for r in runs:
         man = read_run_manifest(Path(r))
         if man["algo"] != algo:
             raise ValueError(f"{r}: a {man['algo']} run, not {algo}")
     evals = [evaluate_run(Path(r), sc) for r in runs]
-    best_i = int(np.argmin([_key(e) for e in evals]))
+    if selection == "validation":
+        best_i, summaries = select_on_validation([validation_rows(Path(r), validation_runs) for r in runs])
+        for e, v in zip(evals, summaries, strict=True):
+            e["validation"] = v
+    else:
+        best_i = int(np.argmin([_key(e) for e in evals]))
     best = Path(runs[best_i])
     manifest = json.loads((best / "policy.json").read_text())
     manifest["command"] = evals[best_i]["command"]
-    manifest.update({"name": algo, "selection": SELECTION, "paper_metrics": evals[best_i]["metrics"],
+    manifest.update({"name": algo, "selection": SELECTIONS[selection], "paper_metrics": evals[best_i]["metrics"],
                      "seeds": evals, "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)
     # each file written atomically (a kill leaves the old file or the new one), the manifest last: it names the

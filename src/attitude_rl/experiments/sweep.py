@@ -176,9 +176,9 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
     return [read_progress(r) for r in runs]
 
 
-def ship_all(runs: list[SweepRun], policies: Path, scenario=None) -> dict[str, dict]:
-    """Ship each algorithm's finished runs (the best seed on ``scenario``, default the paper scenario) into
-    ``policies``."""
+def ship_all(runs: list[SweepRun], policies: Path, scenario=None, selection: str = "paper") -> dict[str, dict]:
+    """Ship each algorithm's finished runs (the best seed on ``scenario``, default the paper scenario, or on the
+    tuning cases: ``selection``, :func:`~attitude_rl.experiments.ship.ship`) into ``policies``."""
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.ship import ship
 
@@ -187,5 +187,5 @@ def ship_all(runs: list[SweepRun], policies: Path, scenario=None) -> dict[str, d
     for algo in dict.fromkeys(r.algo for r in runs):
         dirs = [Path(r.out) for r in runs if r.algo == algo and status(r) == "done"]
         if dirs:
-            out[algo] = ship(algo, dirs, sc, Path(policies))
+            out[algo] = ship(algo, dirs, sc, Path(policies), selection)
     return out

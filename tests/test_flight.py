@@ -200,3 +200,62 @@ def _rv(sc):
     from attitude_rl.dynamics.orbit import elements_to_rv
 
     return elements_to_rv(sc.orbit)
+
+
+class AlternatingActor(ConstantActor):
+    """A stand-in policy whose command flips sign every step: the oscillation the residual monitor is for."""
+
+    def act(self, obs):
+        self.value = -self.value
+        return super().act(obs)
+
+
+def test_residual_monitor_trips_on_an_oscillating_residual_and_rearms_near_the_target():
+    from attitude_rl.control.residual_monitor import ResidualMonitor
+
+    mon = ResidualMonitor(2, max_action_rate=0.15, time_s=10.0, control_period_s=1.0, rearm_deg=0.02)
+    for k in range(30):  # spacecraft 0: +-0.5 every step (rate 1.0); 1: a steady 0.5 (rate 0)
+        mon.update(float(k), np.array([[0.5 * (-1) ** k] * 4, [0.5] * 4]), np.array([1.0, 1.0]))
+    assert mon.tripped.tolist() == [True, False] and len(mon.trips[0]) == 1 and mon.trips[1] == []
+    assert 1.0 <= mon.trips[0][0] <= 3.0  # filter 1 - 0.9^k of the rate 1.0 crosses 0.15 at the second step
+    mon.update(30.0, np.zeros((2, 4)), np.array([0.5, 0.01]))  # far from the target: stays off
+    assert mon.tripped.tolist() == [True, False]
+    mon.update(31.0, np.zeros((2, 4)), np.array([0.01, 0.01]))  # back below the gate: re-armed, filter cleared
+    assert mon.tripped.tolist() == [False, False] and mon.level[0] == 0.0
+
+
+def _torque_tv(tr, t0, t1):
+    w = (tr.t_s >= t0) & (tr.t_s <= t1)
+    return float(np.abs(np.diff(tr.u_cmd[w], axis=0)).sum() / (t1 - t0))
+
+
+def test_tripped_monitor_withdraws_the_residual_in_the_closed_loop():
+    """An alternating +-1 residual over pid-fdir: with the monitor (the scenario's default) it trips within
+    seconds and the wheel commands are as smooth as pid-fdir's from then on; without it they chatter."""
+    sc = _short(PAPER, 300.0)
+    off = sc.model_copy(update={"controller": sc.controller.model_copy(update={
+        "residual_monitor": sc.controller.residual_monitor.model_copy(update={"max_action_rate": None})})})
+    on_ctl = PolicyController(AlternatingActor(1.0), _manifest(FLIGHT_ENV), sc)
+    on = run_closed_loop(sc, on_ctl)
+    chatter = run_closed_loop(off, PolicyController(AlternatingActor(1.0), _manifest(FLIGHT_ENV), off))
+    pid = run_closed_loop(sc, "pid-fdir")
+    assert len(on_ctl.monitor.trips[0]) == 1 and on_ctl.monitor.trips[0][0] < 5.0
+    assert _torque_tv(chatter, 10.0, 300.0) > 100 * _torque_tv(pid, 10.0, 300.0)
+    assert _torque_tv(on, 10.0, 300.0) < 2 * _torque_tv(pid, 10.0, 300.0)
+
+
+def test_shipped_flight_policy_is_quiet_after_a_stuck_wheel_saturates():
+    """rw0-stuck-torque: the stuck wheel reaches its speed limit ~70 s after the fault and its torque stops; the
+    shipped flight residual then cycles (+-1 mN m, 5 s period) unless the monitor withdraws it."""
+    from attitude_rl.experiments.evaluate import make_any_controller
+
+    sc = _short(ROOT / "scenarios" / "rw0-stuck-torque.yaml", 4000.0)
+    off = sc.model_copy(update={"controller": sc.controller.model_copy(update={
+        "residual_monitor": sc.controller.residual_monitor.model_copy(update={"max_action_rate": None})})})
+    ctl = make_any_controller("td3hd-flight", [sc])
+    on = run_closed_loop(sc, ctl)
+    cycling = run_closed_loop(off, make_any_controller("td3hd-flight", [off]))
+    pid = run_closed_loop(sc, "pid-fdir")
+    assert any(3000.0 < t < 3200.0 for t in ctl.monitor.trips[0])
+    assert _torque_tv(cycling, 3200.0, 4000.0) > 1e3 * _torque_tv(pid, 3200.0, 4000.0)
+    assert _torque_tv(on, 3200.0, 4000.0) < 10 * _torque_tv(pid, 3200.0, 4000.0)

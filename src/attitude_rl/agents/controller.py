@@ -28,6 +28,7 @@ from attitude_rl.control.controllers import active_wheels
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
+from attitude_rl.dynamics.mrp import error_angle_deg
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.goal_env import OMEGA_BOUND
 from attitude_rl.envs.spaces import OBS_CLIP
@@ -194,6 +195,18 @@ def _inference_objects(algo: str) -> dict:
             "replay_buffer_class": DictReplayBuffer if algo == "td3hd" else ReplayBuffer}
 
 
+def residual_monitor(sc, cfg, n: int):
+    """The flight-mode residual's :class:`~attitude_rl.control.residual_monitor.ResidualMonitor` for ``n``
+    spacecraft (``cfg``: the scenario's ``controller.residual_monitor``), None if it has no trip level."""
+    from attitude_rl.control.residual_monitor import ResidualMonitor
+
+    if cfg.max_action_rate is None:
+        return None
+    gate = sc.env.residual_gate_deg
+    rearm = cfg.rearm_deg if cfg.rearm_deg is not None else (gate[0] if gate is not None else 0.0)
+    return ResidualMonitor(n, cfg.max_action_rate, cfg.time_s, sc.simulation.control_period_s, rearm)
+
+
 class PolicyController:
     """:param actor: a :class:`CompiledActor` (or a trusted :class:`TorchActor`, or an SB3 model); :param manifest:
     its training manifest; :param sc: the scenario it flies, or a batch of them
@@ -240,6 +253,8 @@ class PolicyController:
         self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
         self.fdir = self.pid_base.fdir if self.pid_base is not None else WheelFaultDetector.from_scenario(self.sc,
                                                                                                          n=self.n)
+        self.monitor = residual_monitor(self.sc, scs[0].controller.residual_monitor, self.n) \
+            if self.pid_base is not None else None
         self.reset()
 
     @classmethod
@@ -252,6 +267,8 @@ class PolicyController:
         self.prev_action = np.zeros((self.n, len(self.max_torque_nm)), np.float32)
         self._sigma_prev: np.ndarray | None = None
         self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
+        if self.monitor is not None:
+            self.monitor.reset()
         if self.pid_base is not None:
             self.pid_base.reset()
             self.detections = self.pid_base.detections  # its declarations (and accommodations) are the policy's
@@ -304,8 +321,12 @@ class PolicyController:
             raise PolicyError(f"{self.name}: the policy's action is not finite ({action[k].tolist()}) at t = "
                               f"{float(np.atleast_1d(m.t_s)[0]):.3f} s in spacecraft {k}; its weights overflow "
                               "(a policy file of this project gives finite actions for every observation)")
+        if self.monitor is not None:  # a tripped monitor withdraws the residual: pid-fdir alone
+            action = np.where(self.monitor.enabled[:, None], action, np.float32(0.0))
         a, u = self.action_layer(action, self.fdir.failed, Omega, err.sigma_BR, omega, m.t_s, u_base,
                                  None if self.pid_base is None else self.pid_base.available)
+        if self.monitor is not None:
+            self.monitor.update(float(np.atleast_1d(m.t_s)[0]), a, error_angle_deg(err.sigma_BR))
         self.fdir.commanded(u)
         u = np.asarray(u, float)
         self.prev_action = a

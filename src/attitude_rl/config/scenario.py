@@ -346,6 +346,18 @@ class PidConfig(StrictModel):
     null_space_gain_nms: NonNegFloat = 1e-5
 
 
+class ResidualMonitorConfig(StrictModel):
+    """Runtime assurance of a flight-mode residual (:mod:`attitude_rl.control.residual_monitor`): the residual
+    over ``pid-fdir`` is withdrawn while its filtered action rate (mean over the wheels of ``|a_k - a_(k-1)|``,
+    first-order filter of ``time_s``) exceeds ``max_action_rate`` (None: no monitor), until the measured error is
+    below ``rearm_deg`` (None: the residual gate's lower angle). Default: ``scripts/tune_monitor.py`` on the
+    campaign's tuning cases (docs/controllers.md)."""
+
+    max_action_rate: PositiveFloat | None = 0.15
+    time_s: PositiveFloat = 10.0
+    rearm_deg: PositiveFloat | None = None
+
+
 class ControllerConfig(StrictModel):
     """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant (``pid``: the settings
     of the ``pid-*`` kinds)."""
@@ -357,6 +369,7 @@ class ControllerConfig(StrictModel):
     integral_limit: PositiveFloat = 1.0
     fdir: FdirConfig = FdirConfig()
     pid: PidConfig = PidConfig()
+    residual_monitor: ResidualMonitorConfig = ResidualMonitorConfig()
 
 
 class Scenario(StrictModel):

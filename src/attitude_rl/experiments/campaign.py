@@ -130,7 +130,8 @@ def _metrics(s, success_window_s: float) -> dict:
                 success=succeeded(s, success_window_s), error="")
 
 
-def run_cases(cases: list[Case], controller: str, success_window_s: float) -> list[dict]:
+def run_cases(cases: list[Case], controller: str, success_window_s: float,
+              controller_settings: dict | None = None) -> list[dict]:
     """One controller on a batch of cases of one scenario file, flown as one batch (the batched closed loop):
     a Ray task of the campaign. If a simulation diverges, each case of a batch is flown alone so the others keep
     their results; a diverged case alone is a failed run with its message. ``wall_s`` is the batch's wall time
@@ -142,7 +143,7 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
 
     use_one_core()
     t0 = time.perf_counter()
-    scs = [case_scenario(c) for c in cases]
+    scs = [_with_controller_settings(case_scenario(c), controller_settings) for c in cases]
     rows = [_row(c, sc, controller) for c, sc in zip(cases, scs, strict=True)]
     try:
         trs = run_closed_loop_batch(scs, make_any_controller(controller, scs))
@@ -150,7 +151,7 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float) -> li
             row.update(_metrics(summarize_run(tr, sc), success_window_s))
     except SimulationDiverged as exc:
         if len(cases) > 1:
-            return [run_case(c, controller, success_window_s) for c in cases]
+            return [run_cases([c], controller, success_window_s, controller_settings)[0] for c in cases]
         rows[0].update(success=False, error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
         return rows
     wall = (time.perf_counter() - t0) / len(cases)
@@ -175,15 +176,25 @@ def tuning_spec(runs: int = 54, controllers: tuple[str, ...] = ()) -> CampaignSp
                         scenarios=tuple(str(SCENARIO_DIR / f"{s}.yaml") for s in CAMPAIGN_SCENARIOS))
 
 
-def fly_cases(spec: CampaignSpec, controller: str) -> list[dict]:
+def fly_cases(spec: CampaignSpec, controller: str, controller_settings: dict | None = None) -> list[dict]:
     """Every case of ``spec`` flown by ``controller`` in this process, one batch per scenario file; rows in case
-    order (the columns of ``campaign.csv``)."""
+    order (the columns of ``campaign.csv``). ``controller_settings``: updates of each case's ``controller``
+    section, e.g. ``{"pid": {"Ki": 0.3}}`` (a candidate of a tuning)."""
     groups: dict[str, list[Case]] = {}
     for k in range(spec.runs):
         c = draw_case(spec, k)
         groups.setdefault(c.scenario_file, []).append(c)
-    rows = [r for g in groups.values() for r in run_cases(g, controller, spec.success_window_s)]
+    rows = [r for g in groups.values()
+            for r in run_cases(g, controller, spec.success_window_s, controller_settings)]
     return sorted(rows, key=lambda r: r["case"])
+
+
+def _with_controller_settings(sc: Scenario, settings: dict | None) -> Scenario:
+    if not settings:
+        return sc
+    c = sc.controller
+    update = {k: getattr(c, k).model_copy(update=v) if isinstance(v, dict) else v for k, v in settings.items()}
+    return sc.model_copy(update={"controller": c.model_copy(update=update)})
 
 
 def run_case(case: Case, controller: str, success_window_s: float) -> dict:

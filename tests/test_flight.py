@@ -256,6 +256,11 @@ def test_shipped_flight_policy_is_quiet_after_a_stuck_wheel_saturates():
     on = run_closed_loop(sc, ctl)
     cycling = run_closed_loop(off, make_any_controller("td3hd-flight", [off]))
     pid = run_closed_loop(sc, "pid-fdir")
+    from attitude_rl.dynamics.mrp import error_angle_deg
+
     assert any(3000.0 < t < 3200.0 for t in ctl.monitor.trips[0])
     assert _torque_tv(cycling, 3200.0, 4000.0) > 1e3 * _torque_tv(pid, 3200.0, 4000.0)
-    assert _torque_tv(on, 3200.0, 4000.0) < 10 * _torque_tv(pid, 3200.0, 4000.0)
+    assert _torque_tv(on, 3200.0, 4000.0) < 1e-3 * _torque_tv(cycling, 3200.0, 4000.0)
+    late = on.t_s >= 3500.0  # fine pointing back (pid-fdir: 7e-05 deg; the cycle: 0.4 deg)
+    assert float(np.max(error_angle_deg(on.sigma_BR[late]))) < 1e-3
+    assert float(np.max(error_angle_deg(cycling.sigma_BR[late]))) > 0.1

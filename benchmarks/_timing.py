@@ -5,6 +5,8 @@ from __future__ import annotations
 import statistics
 import time
 
+from attitude_rl.machine import cpu_name  # noqa: F401  (the benchmarks quote their CPU)
+
 
 def median_rate(fn, n_items: int, repeats: int) -> float:
     """Median over ``repeats`` runs of ``n_items / seconds`` for one call of ``fn()``."""
@@ -14,16 +16,3 @@ def median_rate(fn, n_items: int, repeats: int) -> float:
         fn()
         rates.append(n_items / (time.perf_counter() - t0))
     return statistics.median(rates)
-
-
-def cpu_name() -> str:
-    """The CPU's model name (as ``lscpu`` shows it), for quoting a figure with its machine."""
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    import platform
-
-    return platform.processor() or platform.machine()

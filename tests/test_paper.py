@@ -187,6 +187,8 @@ def test_ship_picks_the_best_seed_and_records_every_seed(tmp_path):
     sc = load_scenario(PAPER)
     sc = sc.model_copy(update={"faults": [sc.faults[0].model_copy(update={"start_s": 50.0})],
                                "simulation": sc.simulation.model_copy(update={"duration_s": 150.0})})
+    run_man = json.loads((runs[0] / "manifest.json").read_text())  # where it was trained (torch is not portable)
+    assert run_man["machine"]["cpu"] and run_man["machine"]["logical_cpus"] >= 1
     man = ship("td3", runs, sc, policies=tmp_path / "policies")
     rms = [s["metrics"]["rms_post_deg"] for s in man["seeds"]]
     assert [s["seed"] for s in man["seeds"]] == [0, 1] and man["seed"] == int(np.argmin(rms))

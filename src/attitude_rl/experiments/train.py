@@ -50,6 +50,12 @@ def _drop_unstored_step(model) -> None:
         model.num_timesteps = min(model.num_timesteps, buf.pos * buf.n_envs)
 
 
+def machine_info() -> dict:
+    from attitude_rl.machine import machine_info as info
+
+    return info()
+
+
 def library_versions() -> dict:
     pkgs = ("attitude_rl", "stable_baselines3", "torch", "gymnasium", "numpy", "numba")
     return {"python": platform.python_version(), **{p: version(p.replace("_", "-")) for p in pkgs}}
@@ -162,7 +168,8 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
         "skipped_checkpoints": [{"file": str(p), "reason": r} for p, r in skipped],
         # over every session of the run (None when a checkpoint it resumed from recorded none)
         "wall_time_s": prior + wall if prior is not None else None, "wall_time_this_session_s": wall,
-        "ablations": ablations.__dict__, "versions": library_versions(), "eval": final_eval,
+        "ablations": ablations.__dict__, "versions": library_versions(), "machine": machine_info(),
+        "eval": final_eval,
     }
     write_atomic(out / "manifest.json", json.dumps(manifest, indent=2, default=str).encode())
     from attitude_rl.agents.export import export_policy

@@ -224,6 +224,9 @@ def test_validation_selection_ranks_success_first_then_the_rms_of_the_common_cas
     assert best == 2 and summary[2]["cases_solved_by_every_seed"] == 2
     assert summary[2]["rms_post_mean_deg_solved_by_every_seed"] == pytest.approx(0.2)
     assert summary[0]["success_rate"] == pytest.approx(2 / 3)
+    diverged = [*b[:2], {"case": 2, "success": False, "error": "simulation diverged at t = 3.0 s"}]  # no metrics
+    best, summary = select_on_validation([diverged, c])
+    assert best == 1 and summary[0]["diverged"] == 1 and summary[0]["effort_mean_nms"] == pytest.approx(0.1)
 
 
 @pytest.mark.parametrize("controller", ["pid-fdir", "td3hd"])

@@ -90,6 +90,12 @@ def validation_rows(run: Path, runs: int = VALIDATION_RUNS) -> list[dict]:
     return fly_cases(tuning_spec(runs), str(Path(run) / "policy.npz"))
 
 
+def _finite_mean(rows: list[dict], key: str) -> float | None:
+    """Mean of ``key`` over the rows that have a finite value (a diverged case has no metrics)."""
+    xs = [float(r[key]) for r in rows if r.get(key) not in (None, "") and np.isfinite(float(r[key]))]
+    return float(np.mean(xs)) if xs else None
+
+
 def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict]]:
     """The index of the best seed by the ``validation`` rule, and each seed's summary (cases, success rate, mean
     post-fault RMS over the cases every seed solves, mean effort and torque total variation)."""
@@ -100,8 +106,9 @@ def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict
         summaries.append({"cases": len(rows), "success_rate": float(np.mean([bool(r["success"]) for r in rows])),
                           "cases_solved_by_every_seed": len(solved),
                           "rms_post_mean_deg_solved_by_every_seed": float(np.mean(common)) if common else None,
-                          "effort_mean_nms": float(np.mean([float(r["effort_nms"]) for r in rows])),
-                          "torque_tv_mean_nm_per_s": float(np.mean([float(r["torque_tv_nm_per_s"]) for r in rows]))})
+                          "effort_mean_nms": _finite_mean(rows, "effort_nms"),
+                          "torque_tv_mean_nm_per_s": _finite_mean(rows, "torque_tv_nm_per_s"),
+                          "diverged": sum(bool(r.get("error")) for r in rows)})
     best = min(range(len(summaries)), key=lambda i: (-summaries[i]["success_rate"],
                                                      summaries[i]["rms_post_mean_deg_solved_by_every_seed"] or 0.0))
     return best, summaries

@@ -1,6 +1,7 @@
 """Training throughput (env steps per second, learning included) of each algorithm with its committed config,
-in one run, and TD3-HD's overhead over plain TD3 (target: at most 25 %). Timing starts after a warm-up that
-fills ``learning_starts`` so that every timed step includes its gradient update.
+in one run, and TD3-HD's overhead over plain TD3 (target: at most 25 %), TD3 and TD3-HD timed in alternation
+(the median of the per-repeat ratios: a shared machine's slow spells fall on both). Timing starts after a warm-up
+that fills ``learning_starts`` so that every timed step includes its gradient update.
 
     .venv/bin/python benchmarks/bench_train.py [--steps 3000] [--repeats 3] [--paper]
 
@@ -17,11 +18,13 @@ from pathlib import Path
 
 from attitude_rl.agents.factory import make_env, make_model
 from attitude_rl.config.train import load_train_config
+from attitude_rl.machine import cpu_name
 
 CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 
-def bench(algo: str, steps: int, repeats: int, paper: bool = False) -> float:
+def warm_model(algo: str, steps: int, repeats: int, paper: bool = False):
+    """The model of ``algo``'s committed config, trained through its warm-up (buffer above ``learning_starts``)."""
     name = f"{algo}-paper" if paper and algo in ("td3", "td3hd") else algo
     cfg = load_train_config(CONFIGS / f"{name}.yaml")
     hp = dict(cfg.hyperparameters)
@@ -33,12 +36,30 @@ def bench(algo: str, steps: int, repeats: int, paper: bool = False) -> float:
     cfg = cfg.model_copy(update={"hyperparameters": hp})
     model = make_model(cfg, make_env(cfg, seed=0), seed=0, steps=steps * (repeats + 1) + warmup)
     model.learn(warmup)  # warm-up: buffer above learning_starts, compilation, allocation
-    rates = []
+    return model
+
+
+def timed_rate(model, steps: int) -> float:
+    t0 = time.perf_counter()
+    model.learn(steps, reset_num_timesteps=False)
+    return steps / (time.perf_counter() - t0)
+
+
+def bench(algo: str, steps: int, repeats: int, paper: bool = False) -> float:
+    model = warm_model(algo, steps, repeats, paper)
+    return statistics.median(timed_rate(model, steps) for _ in range(repeats))
+
+
+def bench_pair(steps: int, repeats: int, paper: bool = False) -> tuple[float, float, float]:
+    """TD3 and TD3-HD timed in alternation (a block of each per repeat), so that a shared machine's slow spells
+    fall on both: their median rates and the median of the per-repeat ratios (TD3-HD's overhead)."""
+    models = {a: warm_model(a, steps, repeats, paper) for a in ("td3", "td3hd")}
+    rates: dict[str, list[float]] = {"td3": [], "td3hd": []}
     for _ in range(repeats):
-        t0 = time.perf_counter()
-        model.learn(steps, reset_num_timesteps=False)
-        rates.append(steps / (time.perf_counter() - t0))
-    return statistics.median(rates)
+        for a, m in models.items():
+            rates[a].append(timed_rate(m, steps))
+    overhead = statistics.median(t / h - 1.0 for t, h in zip(rates["td3"], rates["td3hd"], strict=True))
+    return statistics.median(rates["td3"]), statistics.median(rates["td3hd"]), overhead
 
 
 def main() -> None:
@@ -52,12 +73,14 @@ def main() -> None:
         import torch
 
         torch.set_num_threads(args.torch_threads)
-    rates = {a: bench(a, args.steps, args.repeats, args.paper) for a in ("td3", "td3hd", "ppo", "a2c")}
+    td3, td3hd, overhead = bench_pair(args.steps, args.repeats, args.paper)
+    rates = {"td3": td3, "td3hd": td3hd, **{a: bench(a, args.steps, args.repeats) for a in ("ppo", "a2c")}}
+    print(f"CPU: {cpu_name()}")
     print(f"\n{'algorithm':10s} {'train env-steps/s':>18s}")
     for a, r in rates.items():
         print(f"{a:10s} {r:18,.0f}")
-    overhead = rates["td3"] / rates["td3hd"] - 1.0
-    print(f"\nTD3-HD overhead over TD3 (time per step): {100 * overhead:+.1f} % (target <= +25 %)")
+    print(f"\nTD3-HD overhead over TD3 (time per step, median of {args.repeats} alternated pairs): "
+          f"{100 * overhead:+.1f} % (target <= +25 %)")
 
 
 if __name__ == "__main__":

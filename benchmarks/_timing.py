@@ -5,8 +5,6 @@ from __future__ import annotations
 import statistics
 import time
 
-from attitude_rl.machine import cpu_name  # noqa: F401  (the benchmarks quote their CPU)
-
 
 def median_rate(fn, n_items: int, repeats: int) -> float:
     """Median over ``repeats`` runs of ``n_items / seconds`` for one call of ``fn()``."""

@@ -10,7 +10,6 @@ Prints the median over repeats of the mean time per call (microseconds) and the 
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -20,10 +19,8 @@ import numpy as np
 from attitude_rl.agents.controller import load_trusted_zip
 from attitude_rl.agents.export import export_policy
 from attitude_rl.agents.inference import CompiledPolicy
+from attitude_rl.machine import cpu_name
 from attitude_rl.resources import POLICY_DIR
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import cpu_name  # noqa: E402
 
 REPO_POLICIES = Path(__file__).resolve().parents[1] / "policies"
 

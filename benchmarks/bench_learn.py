@@ -19,15 +19,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _timing import cpu_name  # noqa: E402
-
-from attitude_rl.files import write_atomic  # noqa: E402
+from attitude_rl.files import write_atomic
+from attitude_rl.machine import cpu_name
 
 
 def run_one(job) -> dict:

@@ -8,8 +8,7 @@ Procedure (docs/controllers.md, "Runtime monitor"): as ``scripts/tune_pid.py``: 
 100-102, 1500 s per case; every candidate trip level flies every case with each of the given flight policies (all
 seeds of a training sweep: the level is chosen before a seed is, by ``ship --select validation`` with it); the
 score is the success rate over all (policy, case) pairs, ties broken by the mean post-fault RMS over the pairs every
-candidate solves. Also printed:
-mean effort and torque total variation. Writes ``monitor.csv``.
+candidate solves. Also printed: mean effort and torque total variation. Writes ``monitor.csv``.
 """
 
 from __future__ import annotations

@@ -25,9 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.experiments.campaign import TUNING_SEEDS, case_scenario, draw_case, succeeded, tuning_spec
-from attitude_rl.experiments.evaluate import summarize_run
-from attitude_rl.experiments.simulate import run_closed_loop_batch
+from attitude_rl.experiments.campaign import TUNING_SEEDS, fly_cases, tuning_spec
 
 GAINS = ((0.01, 0.045), (0.02, 0.07), (0.04, 0.1), (0.04, 0.15), (0.08, 0.2), (0.08, 0.3), (0.16, 0.4))
 KI = (0.1, 0.3)
@@ -41,21 +39,11 @@ def main() -> None:
     ap.add_argument("--null-space-gains", default="", help="comma-separated null_space_gain_nms candidates")
     args = ap.parse_args()
     seeds = tuple(int(s) for s in args.seeds.split(","))
-    spec = replace(tuning_spec(args.runs, ("pid-fdir",)), seeds=seeds)
-    cases = [draw_case(spec, k) for k in range(args.runs)]
+    spec = replace(tuning_spec(args.runs), seeds=seeds)
     args.out.mkdir(parents=True, exist_ok=True)
     rows, ranking = [], []
-    by_file: dict[str, list] = {}
-    for c in cases:
-        by_file.setdefault(c.scenario_file, []).append(c)
     for ref in ("pd-fdir", "pid-oracle"):  # references on the same cases (pid-oracle with the default gains)
-        ok = []
-        for group in by_file.values():
-            scs = [case_scenario(c) for c in group]
-            for sc, tr in zip(scs, run_closed_loop_batch(scs, ref), strict=True):
-                s = summarize_run(tr, sc)
-                ok.append(succeeded(s, spec.success_window_s))
-        print(f"reference {ref}: success {np.mean(ok):.3f}", flush=True)
+        print(f"reference {ref}: success {np.mean([r['success'] for r in fly_cases(spec, ref)]):.3f}", flush=True)
     if args.null_space_gains:
         candidates = [{"null_space_gain_nms": float(g)} for g in args.null_space_gains.split(",")]
         key = ("null_space_gain_nms",)
@@ -64,7 +52,7 @@ def main() -> None:
         key = ("K_nm", "P_nms", "Ki")
     for cand in candidates:
         t0 = time.perf_counter()
-        mine = fly_candidate(cand, by_file, spec.success_window_s)
+        mine = fly_candidate(spec, cand)
         rows += mine
         ranking.append((float(np.mean([r["success"] for r in mine])), 0.0, cand))
         print(f"{_name(cand)} success {ranking[-1][0]:.3f}  mean RMS post "
@@ -88,22 +76,13 @@ def main() -> None:
     print(f"best: {_name(ranking[0][2])}")
 
 
-def fly_candidate(cand: dict, by_file: dict, success_window_s: float) -> list[dict]:
-    """``pid-fdir`` with ``controller.pid`` updated by ``cand`` over every case: one row per case."""
-    rows = []
-    for group in by_file.values():
-        scs = []
-        for c in group:
-            sc = case_scenario(c)
-            ctl = sc.controller.model_copy(update={"pid": sc.controller.pid.model_copy(update=cand)})
-            scs.append(sc.model_copy(update={"controller": ctl}))
-        for c, sc, tr in zip(group, scs, run_closed_loop_batch(scs, "pid-fdir"), strict=True):
-            s = summarize_run(tr, sc)
-            rows.append({**cand, "case": c.case, "seed": c.seed, "scenario": sc.name, "fault_kind": c.fault.kind,
-                         "success": succeeded(s, success_window_s), "rms_post_deg": s.rms_post_deg,
-                         "max_post_deg": s.max_post_deg, "effort_nms": s.effort_nms,
-                         "torque_tv_nm_per_s": s.torque_tv_nm_per_s, "peak_wheel_speed_rpm": s.peak_wheel_speed_rpm})
-    return rows
+ROW_KEYS = ("case", "seed", "scenario", "fault_kind", "success", "rms_post_deg", "max_post_deg", "effort_nms",
+            "torque_tv_nm_per_s", "peak_wheel_speed_rpm")
+
+
+def fly_candidate(spec, cand: dict) -> list[dict]:
+    """``pid-fdir`` with ``controller.pid`` updated by ``cand`` over every case of ``spec``: one row per case."""
+    return [{**cand, **{k: r[k] for k in ROW_KEYS}} for r in fly_cases(spec, "pid-fdir", {"pid": cand})]
 
 
 def _name(cand: dict) -> str:

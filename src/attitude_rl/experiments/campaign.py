@@ -168,11 +168,11 @@ CAMPAIGN_SCENARIOS = ("fault-mid-slew-30", "fault-mid-slew-90", "rw1-fault", "rw
 TUNING_SEEDS = (100, 101, 102)
 
 
-def tuning_spec(runs: int = 54, controllers: tuple[str, ...] = ()) -> CampaignSpec:
+def tuning_spec(runs: int = 54) -> CampaignSpec:
     """The tuning campaign: the nine files, seeds 100-102, 1500 s per case (54 cases in docs/controllers.md)."""
     from attitude_rl.resources import SCENARIO_DIR
 
-    return CampaignSpec(controllers=controllers, seeds=TUNING_SEEDS, runs=runs, duration_s=1500.0,
+    return CampaignSpec(controllers=(), seeds=TUNING_SEEDS, runs=runs, duration_s=1500.0,
                         scenarios=tuple(str(SCENARIO_DIR / f"{s}.yaml") for s in CAMPAIGN_SCENARIOS))
 
 

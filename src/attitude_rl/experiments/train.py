@@ -29,6 +29,7 @@ from attitude_rl.experiments.checkpoints import (
     save_checkpoint,
     write_atomic,
 )
+from attitude_rl.machine import machine_info
 
 __all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
            "run_training", "save_checkpoint"]
@@ -48,12 +49,6 @@ def _drop_unstored_step(model) -> None:
     buf = getattr(model, "replay_buffer", None)
     if buf is not None and not buf.full:
         model.num_timesteps = min(model.num_timesteps, buf.pos * buf.n_envs)
-
-
-def machine_info() -> dict:
-    from attitude_rl.machine import machine_info as info
-
-    return info()
 
 
 def library_versions() -> dict:

@@ -40,8 +40,8 @@ def test_extra_features_and_bad_config():
 def test_reward_terms_sum_exactly_to_reward(kind):
     env = AttitudeEnv(env={"reward": {"kind": kind}, "episode": ALL_FAULTS})
     env.reset(seed=3)
-    names = {"paper": ["r1_error_reduction", "r2_rate_penalty", "r3_accuracy"],
-             "fine_pointing": ["r_point", "r_rate", "r_effort"]}[kind]
+    names = {"paper": ["r1_error_reduction", "r2_rate_penalty", "r3_accuracy", "r_alive"],
+             "fine_pointing": ["r_point", "r_rate", "r_effort", "r_alive"]}[kind]
     seen_penalty = False
     for _ in range(100):
         _, r, term, trunc, info = env.step(env.action_space.sample())

@@ -115,7 +115,7 @@ def test_goal_env_fine_pointing_reward_is_her_exact():
     for _ in range(5):
         obs, r, _, _, info = env.step(rng.uniform(-1, 1, 4).astype(np.float32))
         assert r == env.compute_reward(obs["achieved_goal"], obs["desired_goal"], info)
-        assert r == info["r_point"] + info["r_rate"] + info["r_effort"] and info["r_effort"] < 0
+        assert r == info["r_point"] + info["r_rate"] + info["r_effort"] + info["r_alive"] and info["r_effort"] < 0
     batch = env.compute_reward(np.stack([obs["achieved_goal"]] * 3), np.stack([obs["desired_goal"]] * 3),
                                np.array([info] * 3))
     np.testing.assert_array_equal(batch, [r] * 3)

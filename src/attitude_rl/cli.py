@@ -277,6 +277,7 @@ def train(
                           no_redistribution=no_redistribution)
     if algo.value != "td3hd" and any(ablations.__dict__.values()):
         _fail("--no-her, --no-dwc, --shared-actor and --no-redistribution apply to --algo td3hd only")
+    _task_check_or_fail(cfg, config, ablations)
     try:
         manifest = run_training(cfg, out, seed=seed, steps=steps, resume=resume, ablations=ablations,
                                 config_file=str(config))
@@ -294,6 +295,84 @@ def train(
         _say("note", "yellow", f"{asked} steps asked, {manifest['num_timesteps']} in the run (steps come in "
                                f"batches of the config's {cfg.n_envs} parallel episodes)")
     console.print("evaluation on the fault case: " + ", ".join(f"{k} = {v:.4g}" for k, v in ev.items()))
+
+
+def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
+    """Refuse (exit 2, the returns in the message) a training config whose task pays a degenerate policy at least
+    as much as the reference controller (``check-task``)."""
+    from attitude_rl.agents.factory import Ablations
+    from attitude_rl.experiments.task_check import check_train_config
+
+    try:
+        check = check_train_config(cfg, source=config_path, ablations=ablations or Ablations())
+    except (ScenarioError, ValueError) as exc:
+        _fail(f"{config_path}: {exc}")
+    if not check.passed:
+        _fail(check.message() + "; nothing was trained (see `attitude-rl check-task --config FILE`)")
+    console.print(check.message(), highlight=False, markup=False)
+
+
+TaskReward = Enum("TaskReward", {"own": "own", "paper": "paper", "fine_pointing": "fine_pointing", "both": "both"},
+                  type=str)
+TaskReference = Enum("TaskReference", {r.replace("-", "_"): r for r in ("best", "pd", "pid-fdir", "pd-rate-limited")},
+                     type=str)
+
+
+@app.command("check-task")
+def check_task(
+    config: Path = typer.Option(..., "--config", help="training config YAML (or a scenario file: its env section)"),
+    reward: TaskReward = typer.Option(TaskReward.own, "--reward",
+                                      help="the reward to fly: the config's own, paper, fine_pointing or both"),
+    episodes: int = typer.Option(64, "--episodes", min=1, max=4096, help="sampled training episodes"),
+    seed: int = typer.Option(0, "--seed", min=0, max=MAX_SEED, help="seed of the episodes"),
+    reference: TaskReference = typer.Option(TaskReference.best, "--reference",
+                                            help="controller the degenerate policies are held against (best: the "
+                                                 "best of pd, pid-fdir and, for direct torque, pd-rate-limited)"),
+) -> None:
+    """Does the task reward control? Fly a reference controller and degenerate policies (zero action, full torque
+    in every sign pattern, null-space spin-up, uniform random) over the same training episodes; exit 2 if any
+    degenerate policy earns at least the reference's return."""
+    import yaml
+
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.task_check import check_scenario, check_train_config
+
+    try:
+        raw = yaml.safe_load(config.read_text(encoding="utf-8")) if config.is_file() else None
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
+        raw = None
+    is_train = isinstance(raw, dict) and "algo" in raw
+    kinds = ["paper", "fine_pointing"] if reward.value == "both" else [None if reward.value == "own" else
+                                                                        reward.value]
+    failed = False
+    for kind in kinds:
+        try:
+            if is_train or not config.is_file():
+                check = check_train_config(load_train_config(config), episodes, seed, source=config, reward=kind,
+                                           reference=reference.value)
+            else:
+                sc = _load(config)
+                if kind is not None:
+                    sc = sc.model_copy(update={"env": sc.env.model_validate(
+                        {**sc.env.model_dump(), "reward": {"kind": kind}})})
+                check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value)
+        except ScenarioError as exc:
+            _fail(str(exc))
+        except ValueError as exc:
+            _fail(f"{config}: {exc}")
+        t = Table(title=Text(f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})"))
+        for col in ("policy", "role", "mean return", "median steps", "lost control"):
+            t.add_column(col, justify="right")
+        ref = check.reference.mean_return
+        for r in sorted(check.returns, key=lambda r: -r.mean_return):
+            style = "red" if r.role == "degenerate" and r.mean_return >= ref else None
+            t.add_row(Text(r.name), r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}",
+                      style=style)
+        console.print(t)
+        console.print(check.message(), highlight=False, markup=False)
+        failed |= not check.passed
+    if failed:
+        raise typer.Exit(code=2)
 
 
 @app.command()
@@ -366,6 +445,10 @@ def sweep(
         _fail(f"--config: {exc}")
     except ScenarioError as exc:
         _fail(str(exc))
+    from attitude_rl.config.train import load_train_config
+
+    for cfg_path in dict.fromkeys(r.config for r in runs):  # each config once, before Ray or any run starts
+        _task_check_or_fail(load_train_config(cfg_path), cfg_path)
 
     def table(progress) -> Table:
         t = Table(title=f"sweep: {len(runs)} runs into {out}")

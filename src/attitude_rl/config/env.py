@@ -6,6 +6,7 @@ paper's MDP (state ``[MRP_error, omega]``, four wheel torques, reward eq. 8-11, 
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
@@ -37,6 +38,13 @@ class RewardConfig(StrictModel):
     # -action_rate_weight mean((a_t - a_(t-1))^2), added to r_effort (both depend on the actions only, not on the
     # goal, so HER relabelling keeps them); a_(-1) = 0 at an episode's first step
     action_rate_weight: Annotated[float, Field(ge=0)] = 0.0
+    # paid on every step (``r_alive``), so that ending the episode forfeits what staying in control earns (the
+    # paper leaves termination unpriced: without it every term is a charge and losing control early is the best
+    # policy, docs/envs.md "Termination"); null: ``ALIVE_MARGIN`` x the worst charge of the other terms on a step
+    # that keeps control (:func:`worst_step_charge`), so every such step is worth more than the episode's end;
+    # a number below that charge (0: the task as it landed before issue 21) may pay for losing control, which
+    # `attitude-rl check-task` (and `train`, `sweep`) then refuses
+    alive_bonus: Annotated[float, Field(ge=0)] | None = None
 
 
 class EpisodeConfig(StrictModel):
@@ -74,10 +82,34 @@ class EpisodeConfig(StrictModel):
 
 
 class TerminationConfig(StrictModel):
-    """Loss of control: body rate above ``max_rate_deg_s`` or a wheel at its speed limit."""
+    """Loss of control: body rate above ``max_rate_deg_s``. A wheel at its speed limit is an actuator limit (the
+    wheel model stops accelerating it), not an end of the episode: the policy must live with what it did."""
 
     max_rate_deg_s: Annotated[float, Field(gt=0)] = 10.0
-    wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] = 0.999
+    # null (the default): no end at the wheel-speed limit. A fraction of the limit restores the task as it landed
+    # before issue 21 (an end at 99.9 %, which paid a policy for spinning the wheels up), for studies of that task
+    wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
+
+
+ALIVE_MARGIN = 1.1  # the default alive bonus over the worst per-step charge
+
+
+def worst_step_charge(reward: RewardConfig, termination: TerminationConfig) -> float:
+    """The largest charge the reward's state and action terms can make on one step that does not end the episode
+    (rate <= ``termination.max_rate_deg_s``, actions in [-1, 1]). ``paper``: ``|r2| + r3`` (r1 = e_prev - e is not
+    counted: it telescopes, its sum over any episode is e_0 - e_end, so ending early gains nothing from it);
+    ``fine_pointing``: ``r_point`` at 180 deg + ``r_rate`` at the rate limit + the effort terms at full scale."""
+    if reward.kind == "paper":
+        return abs(min(reward.rate_penalty, 0.0)) + reward.accuracy_bonus
+    return (math.log10(1.0 + 180.0 / 0.01) / 4.0 + 0.1 * termination.max_rate_deg_s / reward.rate_limit_deg_s
+            + reward.effort_weight + 4.0 * reward.action_rate_weight)
+
+
+def alive_bonus(reward: RewardConfig, termination: TerminationConfig | None = None) -> float:
+    """The per-step alive bonus in force: the configured one, else ``ALIVE_MARGIN`` x :func:`worst_step_charge`."""
+    if reward.alive_bonus is not None:
+        return reward.alive_bonus
+    return ALIVE_MARGIN * worst_step_charge(reward, termination or TerminationConfig())
 
 
 class EnvConfig(StrictModel):

@@ -59,7 +59,7 @@ class AttitudeEnv(gym.Env):
     ``eval``: the scenario's own initial state and faults.
 
     ## Episode End
-    Terminated on loss of control (rate above ``termination.max_rate_deg_s``, or a wheel at its speed limit);
+    Terminated on loss of control (rate above ``termination.max_rate_deg_s``; a wheel at its speed limit is not an end);
     truncated after ``episode.steps`` control steps (100; ``eval``: the scenario's duration).
 
     ## Arguments

@@ -38,8 +38,9 @@ def goal_observation(task: AttitudeTask, sigma_prev: np.ndarray) -> dict:
 class GoalReward:
     """The goal env's reward for any (batch of) achieved / desired goals: exactly the step reward."""
 
-    def __init__(self, reward_cfg):
+    def __init__(self, reward_cfg, termination=None):
         self.cfg = reward_cfg
+        self.termination = termination
 
     def terms(self, achieved_goal, desired_goal, effort=None):
         ach = np.asarray(achieved_goal, float)
@@ -47,10 +48,10 @@ class GoalReward:
         e_prev = error_angle_deg(mrp_sub_batch(ach[..., 0:3], target))
         e = error_angle_deg(mrp_sub_batch(ach[..., 3:6], target))
         rate_deg_s = np.degrees(np.linalg.norm(ach[..., 6:9], axis=-1))
-        reward, terms = compute_reward(e_prev, e, rate_deg_s, None, self.cfg)
+        reward, terms = compute_reward(e_prev, e, rate_deg_s, None, self.cfg, self.termination)
         if self.cfg.kind == "fine_pointing":  # the goal-free effort term, as the step computed it
             terms["r_effort"] = np.broadcast_to(np.asarray(effort, float), np.shape(e)).copy()
-            reward = terms["r_point"] + terms["r_rate"] + terms["r_effort"]
+            reward = terms["r_point"] + terms["r_rate"] + terms["r_effort"] + terms["r_alive"]
         return reward, terms
 
     @staticmethod
@@ -99,7 +100,7 @@ class AttitudeGoalEnv(gym.Env):
         self.scenario = resolve_scenario(scenario, env)
         self.task = AttitudeTask(self.scenario, n=1, backend=backend)
         self.observation_space, self.action_space = goal_spaces(self.task)
-        self.reward = GoalReward(self.scenario.env.reward)
+        self.reward = GoalReward(self.scenario.env.reward, self.scenario.env.termination)
         self._sigma_prev = np.zeros(3)
 
     def _obs(self) -> dict:

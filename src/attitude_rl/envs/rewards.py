@@ -9,6 +9,9 @@ no unit; in deg/s it separates settled pointing and moderate slews from tumbling
 ``fine_pointing``: ``r_point = -log10(1 + e / 0.01 deg) / 4`` (keeps a gradient down to 0.01 deg where the
 paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effort_weight mean(a^2)
 - action_rate_weight mean((a - a_prev)^2)`` (the action's cost: its size and its rate of change).
+
+Both: ``r_alive`` = the alive bonus (``reward.alive_bonus``; by default 1.1 x the worst charge the other terms can
+make on a step that keeps control), paid on every step, so that losing control forfeits it (docs/envs.md).
 """
 
 from __future__ import annotations
@@ -16,11 +19,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from attitude_rl.config.env import REWARDS, RewardConfig
+from attitude_rl.config.env import REWARDS, RewardConfig, TerminationConfig, alive_bonus
 
 REWARD_TERMS = list(REWARDS)  # kind codes of the compiled kernel
-_TERM_NAMES = {"paper": ("r1_error_reduction", "r2_rate_penalty", "r3_accuracy"),
-               "fine_pointing": ("r_point", "r_rate", "r_effort")}
+_TERM_NAMES = {"paper": ("r1_error_reduction", "r2_rate_penalty", "r3_accuracy", "r_alive"),
+               "fine_pointing": ("r_point", "r_rate", "r_effort", "r_alive")}
+N_TERMS = 4
 
 
 def reward_terms(kind: str) -> tuple[str, ...]:
@@ -30,9 +34,11 @@ def reward_terms(kind: str) -> tuple[str, ...]:
 
 @njit(cache=True)
 def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
-                 rate_weight, out):
-    """``out[i] = (term_1, term_2, term_3)`` of transition ``i``; the one implementation of both rewards."""
+                 rate_weight, alive, out):
+    """``out[i] = (term_1, term_2, term_3, r_alive)`` of transition ``i``; the one implementation of both
+    rewards."""
     for i in range(e.shape[0]):
+        out[i, 3] = alive
         if kind == 0:
             out[i, 0] = e_prev[i] - e[i]
             out[i, 1] = penalty if rate[i] > rate_limit else 0.0
@@ -52,12 +58,13 @@ def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty
                 out[i, 2] -= rate_weight * (d2 / action.shape[1])
 
 
-def kernel_args(cfg: RewardConfig) -> tuple:
+def kernel_args(cfg: RewardConfig, termination: TerminationConfig | None = None) -> tuple:
     return (REWARD_TERMS.index(cfg.kind), cfg.rate_limit_deg_s, cfg.rate_penalty, cfg.accuracy_deg,
-            cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight)
+            cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight, alive_bonus(cfg, termination))
 
 
-def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
+def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig,
+                   termination: TerminationConfig | None = None):
     """``(reward, terms)`` for arrays of transitions (any leading shape); ``reward`` is the sum of the terms in
     order, exactly."""
     e = np.asarray(e_deg, float)
@@ -65,8 +72,8 @@ def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig):
     flat = lambda x: np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape).reshape(-1))  # noqa: E731
     n = int(np.prod(shape))
     a = np.zeros((n, 1)) if action is None else np.asarray(action, float).reshape(n, -1)
-    out = np.empty((n, 3))
-    kind, *rest = kernel_args(cfg)  # no previous action here: the action-only terms come from the step's info
+    out = np.empty((n, N_TERMS))
+    kind, *rest = kernel_args(cfg, termination)  # no previous action here: the action-only terms come from the step's info
     terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, np.zeros_like(a), kind, *rest, out)
-    reward = (out[:, 0] + out[:, 1] + out[:, 2]).reshape(shape)
+    reward = (out[:, 0] + out[:, 1] + out[:, 2] + out[:, 3]).reshape(shape)
     return reward, {k: out[:, m].reshape(shape) for m, k in enumerate(reward_terms(cfg.kind))}

@@ -15,7 +15,7 @@ from attitude_rl.control.sensors import ARCSEC, Measurement
 from attitude_rl.dynamics.mrp import mrp_add, mrp_sub_rows
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.envs.episodes import Episode, randomises_plant, sample_episode
-from attitude_rl.envs.rewards import kernel_args, reward_terms, terms_kernel
+from attitude_rl.envs.rewards import N_TERMS, kernel_args, reward_terms, terms_kernel
 from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
 from attitude_rl.units import RPM
 
@@ -69,6 +69,8 @@ class AttitudeTask:
         self.t_reset = np.zeros(n)
         self.e_prev_deg = np.zeros(n)
         self.prev_action = np.zeros((n, self.n_wheels), np.float32)
+        frac = self.cfg.termination.wheel_speed_fraction
+        self._wheel_limit_rads = self.max_speed_rads * frac if frac is not None else np.full(self.n_wheels, np.inf)
         self.obs_dim = 6 + sum(self.n_wheels for f in self.cfg.observation.features)
         self._sigma_BN = np.zeros((n, 3))
         self._omega = np.zeros((n, 3))
@@ -112,6 +114,16 @@ class AttitudeTask:
                                else mrp_sub_batch(self._meas.sigma_BN, self.sigma_RN))
         if self.pid is not None:
             self._u_base = self.pid.command(self._meas)
+
+    @property
+    def base_torque_nm(self) -> np.ndarray | None:
+        """The ``pid-fdir`` base's wheel torques (n, n_wheels) for the next step (flight mode), else None."""
+        return self._u_base
+
+    @property
+    def measured_sigma_BR(self) -> np.ndarray:
+        """The attitude error (n, 3) as the flight software measures it now."""
+        return self._meas_sigma_BR
 
     @property
     def measurement(self) -> Measurement:
@@ -199,14 +211,13 @@ class AttitudeTask:
         r = self.cfg.reward
         term = self.cfg.termination
         e = np.empty(self.n)
-        terms = np.empty((self.n, 3))
+        terms = np.empty((self.n, N_TERMS))
         terminated = np.empty(self.n, np.bool_)
-        _evaluate(self._sigma_BN, self._omega, self._Omega, self.sigma_RN, self.e_prev_deg, a, self.prev_action,
-                  *kernel_args(r),
-                  term.max_rate_deg_s, term.wheel_speed_fraction * self.max_speed_rads, self._sigma_BR, e, terms,
-                  terminated)
+        _evaluate(self._sigma_BN, self._omega, self.sigma_RN, self.e_prev_deg, a, self.prev_action,
+                  *kernel_args(r, term), term.max_rate_deg_s, self._wheel_limit_rads, self._Omega, self._sigma_BR, e,
+                  terms, terminated)
         self._after_measurement()
-        reward = terms[:, 0] + terms[:, 1] + terms[:, 2]
+        reward = terms[:, 0] + terms[:, 1] + terms[:, 2] + terms[:, 3]
         self.e_prev_deg = e
         self.prev_action = a
         self.steps += 1
@@ -270,9 +281,10 @@ def _scaled(x, resolution, full_scale, out, col):
 
 
 @njit(cache=True)
-def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, prev_action, kind, rate_limit, penalty, accuracy,
-              bonus, effort_weight, rate_weight, max_rate, wheel_limit, sigma_BR, e, terms, terminated):
-    """One compiled pass after a step: attitude error, reward terms and the loss-of-control test."""
+def _evaluate(sigma_BN, omega, sigma_RN, e_prev, action, prev_action, kind, rate_limit, penalty, accuracy,
+              bonus, effort_weight, rate_weight, alive, max_rate, wheel_limit, Omega, sigma_BR, e, terms, terminated):
+    """One compiled pass after a step: attitude error, reward terms and the loss-of-control test (the body rate;
+    a wheel at ``wheel_limit`` only where ``termination.wheel_speed_fraction`` is set, else infinite)."""
     mrp_sub_rows(sigma_BN, sigma_RN, sigma_BR)
     rate = np.empty(sigma_BN.shape[0])
     for i in range(sigma_BN.shape[0]):
@@ -283,4 +295,4 @@ def _evaluate(sigma_BN, omega, Omega, sigma_RN, e_prev, action, prev_action, kin
             lost |= abs(Omega[i, j]) >= wheel_limit[j]
         terminated[i] = lost
     terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
-                 rate_weight, terms)
+                 rate_weight, alive, terms)

@@ -49,9 +49,11 @@ class AttitudeVecEnv(VecEnv):
         reward, terms, terminated, truncated, _ = self.task.step(self._actions)
         obs = self.task.observation()
         dones = terminated | truncated
-        k0, k1, k2 = terms  # every reward has three terms
-        cols = (terms[k0].tolist(), terms[k1].tolist(), terms[k2].tolist(), self.task.e_prev_deg.tolist())
-        infos = [{k0: x, k1: y, k2: z, "error_deg": e} for x, y, z, e in zip(*cols, strict=True)]
+        keys = list(terms)
+        cols = [terms[k].tolist() for k in keys]
+        err = self.task.e_prev_deg.tolist()
+        infos = [{**{k: c[i] for k, c in zip(keys, cols, strict=True)}, "error_deg": err[i]}
+                 for i in range(self.num_envs)]
         done_idx = np.nonzero(dones)[0]
         if len(done_idx):
             for i in done_idx:
@@ -90,7 +92,7 @@ class AttitudeGoalVecEnv(AttitudeVecEnv):
 
         super().__init__(n, scenario=scenario, env=env)
         self.observation_space, self.action_space = goal_spaces(self.task)
-        self.reward = GoalReward(self.scenario.env.reward)
+        self.reward = GoalReward(self.scenario.env.reward, self.scenario.env.termination)
         self._sigma_prev = np.zeros((n, 3))
 
     def _obs(self) -> dict:

@@ -1,0 +1,227 @@
+"""Does a task reward what we want? Fly, over the same sampled training episodes, a reference controller and a set
+of degenerate policies through the task's own action layer and reward, and compare their returns.
+
+A task whose best return goes to a policy that does nothing useful (zero action, full torque on every wheel in a
+fixed sign pattern, a null-space spin-up of the wheels, uniform noise) teaches that policy, however long it is
+trained: the direct-torque task paid for ending the episode by tumbling (issue 21). Passing is necessary, not
+sufficient: the check guards against the hole; training shows the rest.
+
+The reference is the best of three controllers, on the same episodes (the episode draws do not depend on the
+action layer): the scenario's fault-unaware PD and ``pid-fdir``, each flown as the task with a zero residual over
+it (``action_mode: residual``), and the same PD with its slew rate limited to ``RATE_LIMIT_FRACTION`` of the
+reward's rate limit (the proportional term saturated, a standard rate-limited eigenaxis slew: a reward that charges
+slews above a rate is asking for one), given to the task's own action layer as its action (the action map
+inverted; over a residual base, the residual that takes the base's torques to it, within the residual's
+authority). For a residual task the zero action is not a degenerate policy: it is the base controller. Returns are undiscounted sums until the episode ends (loss
+of control or its step limit).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from attitude_rl.config.scenario import Scenario
+
+REFERENCES = ("pd", "pid-fdir", "pd-rate-limited")  # --reference: one of these, or "best" (the default)
+DEFAULT_EPISODES = 64
+RATE_LIMIT_FRACTION = 0.8
+
+
+@dataclass(frozen=True)
+class PolicyReturn:
+    """One policy's returns over the check's episodes."""
+
+    name: str
+    role: str  # "reference" or "degenerate"
+    mean_return: float
+    median_steps: float
+    lost_fraction: float  # episodes ended by loss of control
+
+    def as_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class TaskCheck:
+    """The check's verdict: ``passed`` when every degenerate policy earns less than the best reference."""
+
+    source: str
+    reward: str
+    n_episodes: int
+    returns: list[PolicyReturn] = field(default_factory=list)
+
+    @property
+    def reference(self) -> PolicyReturn:
+        return max((r for r in self.returns if r.role == "reference"), key=lambda r: r.mean_return)
+
+    @property
+    def best_degenerate(self) -> PolicyReturn:
+        return max((r for r in self.returns if r.role == "degenerate"), key=lambda r: r.mean_return)
+
+    @property
+    def offenders(self) -> list[PolicyReturn]:
+        ref = self.reference.mean_return
+        return [r for r in self.returns if r.role == "degenerate" and r.mean_return >= ref]
+
+    @property
+    def passed(self) -> bool:
+        return not self.offenders
+
+    def message(self) -> str:
+        ref, bad = self.reference, self.best_degenerate
+        verdict = "passes" if self.passed else "FAILS"
+        text = (f"{self.source} ({self.reward} reward, {self.n_episodes} training episodes): task check {verdict}: "
+                f"reference {ref.name} return {ref.mean_return:.4g} vs best degenerate policy {bad.name} "
+                f"{bad.mean_return:.4g} ({bad.lost_fraction:.0%} of its episodes end in loss of control)")
+        if not self.passed:
+            text += ("; degenerate policies earning at least the reference: "
+                     + ", ".join(f"{r.name} {r.mean_return:.4g}" for r in self.offenders)
+                     + ". A learner of this task is paid for that behaviour, not for control (docs/envs.md, "
+                       "'Termination')")
+        return text
+
+    def as_dict(self) -> dict:
+        return {"source": self.source, "reward": self.reward, "n_episodes": self.n_episodes, "passed": self.passed,
+                "reference": self.reference.name, "returns": [r.as_dict() for r in self.returns]}
+
+
+def null_space_direction(torque_axes: np.ndarray) -> np.ndarray | None:
+    """A unit-max normalised action with no body torque, or None for a wheel set without a null space.
+
+    :param torque_axes: (n_wheels, 3) each wheel's spin axis times its torque limit (action -> body torque)
+    """
+    G = np.asarray(torque_axes, float).T  # (3, n_wheels)
+    if G.shape[1] <= np.linalg.matrix_rank(G):
+        return None
+    v = np.linalg.svd(G)[2][-1]
+    return v / np.abs(v).max()
+
+
+def degenerate_policies(n_wheels: int, torque_axes: np.ndarray, seed: int = 0) -> dict:
+    """Name -> action function ``f(step, venv) -> (n, n_wheels)`` of each degenerate policy."""
+    out = {"zero action": lambda k, venv: np.zeros((venv.num_envs, n_wheels))}
+    for signs in itertools.product((1.0, -1.0), repeat=n_wheels):
+        a = np.array(signs)
+        out["full torque [" + ", ".join("+1" if s > 0 else "-1" for s in signs) + "]"] = (
+            lambda k, venv, a=a: np.broadcast_to(a, (venv.num_envs, n_wheels)))
+    v = null_space_direction(torque_axes)
+    if v is not None:
+        out["null-space spin-up +"] = lambda k, venv, v=v: np.broadcast_to(v, (venv.num_envs, n_wheels))
+        out["null-space spin-up -"] = lambda k, venv, v=v: np.broadcast_to(-v, (venv.num_envs, n_wheels))
+    rng = np.random.default_rng(seed)
+    out["uniform random"] = lambda k, venv: rng.uniform(-1.0, 1.0, (venv.num_envs, n_wheels))
+    return out
+
+
+def fly(scenario: Scenario, actions, n_episodes: int, seed: int) -> PolicyReturn:
+    """Mean undiscounted return of ``actions`` (``f(step, venv)``) over the first episode of ``n_episodes`` envs."""
+    from attitude_rl.envs import make_vec
+
+    venv = make_vec(n_episodes, scenario=scenario, seed=seed)
+    venv.reset()
+    total = np.zeros(n_episodes)
+    steps = np.zeros(n_episodes)
+    lost = np.zeros(n_episodes, bool)
+    live = np.ones(n_episodes, bool)
+    max_steps = scenario.env.episode.steps
+    for k in range(max_steps):
+        _, reward, dones, infos = venv.step(np.asarray(actions(k, venv), np.float32))
+        total[live] += reward[live]
+        steps[live] += 1
+        for i in np.flatnonzero(live & dones):
+            lost[i] = not infos[i].get("TimeLimit.truncated", False)
+        live &= ~dones
+        if not live.any():
+            break
+    return PolicyReturn("", "", float(total.mean()), float(np.median(steps)), float(lost.mean()))
+
+
+class RateLimitedPd:
+    """The scenario's fault-unaware PD with the proportional term saturated, ``|sigma| <= P w_max / K``, so that
+    its eigenaxis slews settle at ``w_max`` (``max_rate_deg_s``), as an action of a direct-torque task: the
+    normalised torques through the inverse of the task's action map."""
+
+    def __init__(self, scenario: Scenario, max_rate_deg_s: float):
+        from attitude_rl.control.action_layer import FaultUnawarePd
+
+        self.pd = FaultUnawarePd(scenario)
+        self.sigma_max = self.pd.law.P * np.radians(max_rate_deg_s) / self.pd.law.K
+        self.cubic = scenario.env.action_map == "cubic"
+
+    def __call__(self, k: int, venv) -> np.ndarray:
+        task = venv.task
+        m = task.measurement
+        sigma = np.atleast_2d(task.measured_sigma_BR)
+        norm = np.linalg.norm(sigma, axis=1, keepdims=True)
+        sigma = sigma * np.minimum(1.0, self.sigma_max / np.maximum(norm, 1e-300))
+        a = np.clip(self.pd.torque(m.t_s, sigma, m.omega_BN_B) / self.pd.max_torque_nm, -1.0, 1.0)
+        layer = task.action_layer
+        if layer.residual_base is not None:  # the residual that takes the base's torques to these (within its
+            # authority): the base's own torques, as the layer computes them, subtracted
+            if layer.residual_base == "pd":
+                base = layer.pd.torque(m.t_s, task.measured_sigma_BR, m.omega_BN_B) / self.pd.max_torque_nm
+            else:
+                base = task.base_torque_nm / self.pd.max_torque_nm
+            a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
+        return np.cbrt(a) if self.cubic else a
+
+
+def _with_env(scenario: Scenario, **update) -> Scenario:
+    env = scenario.env.model_copy(update=update)
+    return scenario.model_copy(update={"env": type(scenario.env).model_validate(env.model_dump())})
+
+
+def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed: int = 0,
+                   source: str | None = None, reference: str = "best") -> TaskCheck:
+    """The check of the task ``scenario`` defines (its ``env`` section: training episodes, action layer, reward);
+    ``reference``: the controller the degenerate policies are held against (``best``: the best of
+    :data:`REFERENCES` that the task can fly)."""
+    if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
+        raise ValueError(f"n_episodes: a whole number >= 1 expected, got {n_episodes!r}")
+    if reference not in ("best", *REFERENCES):
+        raise ValueError(f"reference: unknown {reference!r}; allowed: best, {', '.join(REFERENCES)}")
+    env = scenario.env
+    if env.episode.mode != "train":
+        scenario = _with_env(scenario, episode=env.episode.model_copy(update={"mode": "train"}))
+    returns = []
+    for ref in REFERENCES[:2]:
+        if reference not in ("best", ref):
+            continue
+        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None}
+        if ref == "pid-fdir":
+            update["redistribution"] = False
+        r = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
+                n_episodes, seed)
+        returns.append(PolicyReturn(f"{ref} (zero residual)", "reference", r.mean_return, r.median_steps,
+                                    r.lost_fraction))
+    if reference in ("best", "pd-rate-limited"):
+        limit = RATE_LIMIT_FRACTION * env.reward.rate_limit_deg_s
+        r = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed)
+        returns.append(PolicyReturn(f"pd rate-limited to {limit:g} deg/s", "reference", r.mean_return,
+                                    r.median_steps, r.lost_fraction))
+    w = scenario.wheels
+    torque_axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"), float)[:, None]
+    for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items():
+        if name == "zero action" and env.action_mode == "residual":
+            continue  # a zero residual is the base controller, one of the references
+        r = fly(scenario, f, n_episodes, seed)
+        returns.append(PolicyReturn(name, "degenerate", r.mean_return, r.median_steps, r.lost_fraction))
+    return TaskCheck(source or scenario.name, env.reward.kind, n_episodes, returns)
+
+
+def check_train_config(cfg, n_episodes: int = DEFAULT_EPISODES, seed: int = 0, source: str | Path | None = None,
+                       reward: str | None = None, reference: str = "best", ablations=None) -> TaskCheck:
+    """The check of a training config's task (its scenario with its ``env`` section); ``reward``: fly it with
+    this reward kind instead of its own (the other reward's defaults)."""
+    from attitude_rl.agents.factory import Ablations, _env_overrides
+    from attitude_rl.envs.attitude_env import resolve_scenario
+
+    env = _env_overrides(cfg, ablations or Ablations(), evaluation=False)
+    if reward is not None:
+        env["reward"] = {"kind": reward}
+    return check_scenario(resolve_scenario(cfg.scenario, env), n_episodes, seed, source=str(source or cfg.scenario),
+                          reference=reference)

@@ -1,0 +1,127 @@
+"""``check-task``: a task that pays a degenerate policy (tumbling, spinning the wheels up, doing nothing) at least as
+much as a controller is refused; the direct-torque task as it landed before issue 21 was such a task."""
+
+import json
+from functools import cache
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROOT
+from typer.testing import CliRunner
+
+from attitude_rl.cli import app
+from attitude_rl.config.env import EnvConfig, alive_bonus, worst_step_charge
+from attitude_rl.config.train import load_train_config
+from attitude_rl.experiments.task_check import check_train_config, degenerate_policies, null_space_direction
+
+CONFIGS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "configs").rglob("*.yaml"))
+DIRECT = [c for c in CONFIGS if c.startswith("configs/direct/")]
+# the task as it landed (27e560c): no price on ending the episode, and an end at the wheel-speed limit
+LANDED = {"reward": {"alive_bonus": 0.0}, "termination": {"wheel_speed_fraction": 0.999}}
+# the one committed config x reward that fails, as measured (docs/envs.md, "Termination"): over pid-fdir the
+# paper's reward charges no effort, so a constant residual (gated off near the target) ties or beats the zero one
+KNOWN_FAILURES = {("configs/flight/td3hd.yaml", "paper")}
+
+
+def _with_env(cfg, update: dict, reward: str):
+    env = json.loads(json.dumps(cfg.env))
+    env["reward"] = {**(env.get("reward", {}) if env.get("reward", {}).get("kind", "paper") == reward else {}),
+                     "kind": reward, **update.get("reward", {})}
+    env["termination"] = {**env.get("termination", {}), **update.get("termination", {})}
+    return cfg.model_copy(update={"env": env})
+
+
+@cache
+def _check(config: str, reward: str, landed: bool, reference: str = "best"):
+    cfg = load_train_config(ROOT / config)
+    return check_train_config(_with_env(cfg, LANDED if landed else {}, reward), source=config, reference=reference)
+
+
+@pytest.mark.parametrize("config", DIRECT)
+def test_the_landed_direct_task_pays_for_losing_control(config):
+    """Both rewards, as the issue measured them: the fine_pointing reward against every reference; the paper's
+    against the scenario's PD (a rate-limited PD, which the paper's r2 asks for, beats the degenerate policies even
+    in the landed task: docs/envs.md)."""
+    fine = _check(config, "fine_pointing", True)
+    assert not fine.passed and fine.best_degenerate.lost_fraction == 1.0, fine.message()
+    paper = _check(config, "paper", True, "pd")
+    assert not paper.passed and paper.best_degenerate.lost_fraction == 1.0, paper.message()
+
+
+@pytest.mark.parametrize("reward", ["paper", "fine_pointing"])
+@pytest.mark.parametrize("config", CONFIGS)
+def test_every_committed_config_passes_after_the_fix(config, reward):
+    check = _check(config, reward, False)
+    if (config, reward) in KNOWN_FAILURES:
+        assert not check.passed, f"{config} with the {reward} reward now passes: update KNOWN_FAILURES and the docs"
+        return
+    assert check.passed, check.message()
+    assert all(r.lost_fraction == 0.0 for r in check.returns if r.role == "reference" and "pd" == r.name[:2]
+               and "flight" not in config)
+
+
+def test_registered_ids_pass_for_both_rewards():
+    from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.experiments.task_check import check_scenario
+
+    for reward in ("paper", "fine_pointing"):
+        check = check_scenario(resolve_scenario(None, {"reward": {"kind": reward}}), n_episodes=32)
+        assert check.passed, check.message()
+
+
+def test_alive_bonus_exceeds_every_charge_of_a_step_that_keeps_control():
+    for kind in ("paper", "fine_pointing"):
+        env = EnvConfig.model_validate({"reward": {"kind": kind, "action_rate_weight": 0.5}})
+        worst = worst_step_charge(env.reward, env.termination)
+        assert alive_bonus(env.reward, env.termination) == pytest.approx(1.1 * worst) and worst > 0
+    from attitude_rl.envs.rewards import compute_reward
+
+    env = EnvConfig.model_validate({"reward": {"kind": "fine_pointing"}})
+    # the worst state of a step that keeps control: 180 deg off, at the rate limit, full action
+    r, terms = compute_reward(170.0, 180.0, env.termination.max_rate_deg_s, np.ones((1, 4)), env.reward,
+                              env.termination)
+    assert float(terms["r_effort"]) == -env.reward.effort_weight and float(r) > 0
+
+
+def test_null_space_spin_up_applies_no_body_torque():
+    sc = load_train_config(ROOT / "configs/direct/td3hd.yaml")
+    from attitude_rl.config import load_scenario
+
+    w = load_scenario(sc.scenario).wheels
+    axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"))[:, None]
+    v = null_space_direction(axes)
+    assert np.abs(v).max() == pytest.approx(1.0)
+    np.testing.assert_allclose(axes.T @ v, 0.0, atol=1e-15)
+    assert null_space_direction(axes[:3]) is None  # three independent wheels: no null space
+    names = list(degenerate_policies(4, axes))
+    assert len([n for n in names if n.startswith("full torque")]) == 16 and "uniform random" in names
+
+
+def _landed_config(tmp_path):
+    raw = yaml.safe_load((ROOT / "configs/direct/td3.yaml").read_text())
+    raw["scenario"] = str(ROOT / "scenarios/paper.yaml")
+    raw["env"]["reward"] = {**raw["env"]["reward"], **LANDED["reward"]}
+    raw["env"]["termination"] = LANDED["termination"]
+    path = tmp_path / "landed-td3.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    return path
+
+
+def test_train_sweep_and_check_task_refuse_a_task_that_pays_for_losing_control(tmp_path):
+    bad = _landed_config(tmp_path)
+    res = CliRunner().invoke(app, ["check-task", "--config", str(bad)])
+    assert res.exit_code == 2 and "task check FAILS" in res.output and "full torque" in res.output, res.output
+    out = tmp_path / "run"
+    res = CliRunner().invoke(app, ["train", "--algo", "td3", "--config", str(bad), "--steps", "64", "--out",
+                                   str(out)])
+    assert res.exit_code == 2 and "task check FAILS" in res.output and "nothing was trained" in res.output
+    assert "reference" in res.output and "Traceback" not in res.output
+    assert not (out / "checkpoints").exists() and not (out / "manifest.json").exists()
+    res = CliRunner().invoke(app, ["sweep", "--algos", "td3", "--seeds", "0", "--config", str(bad), "--out",
+                                   str(tmp_path / "sweep"), "--no-ship"])
+    assert res.exit_code == 2 and "task check FAILS" in res.output, res.output
+    assert not list((tmp_path / "sweep").glob("td3-s0/*"))
+    good = ROOT / "configs/direct/td3.yaml"
+    res = CliRunner().invoke(app, ["check-task", "--config", str(good), "--reward", "both", "--episodes", "16"])
+    assert res.exit_code == 0 and res.output.count("task check passes") == 2, res.output

@@ -312,6 +312,14 @@ def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
     console.print(check.message(), highlight=False, markup=False)
 
 
+def _task_checks_or_fail(runs) -> None:
+    """:func:`_task_check_or_fail` of each config of a sweep's runs, once each, before Ray or any run starts."""
+    from attitude_rl.config.train import load_train_config
+
+    for cfg_path in dict.fromkeys(r.config for r in runs):
+        _task_check_or_fail(load_train_config(cfg_path), cfg_path)
+
+
 TaskReward = Enum("TaskReward", {"own": "own", "paper": "paper", "fine_pointing": "fine_pointing", "both": "both"},
                   type=str)
 TaskReference = Enum("TaskReference", {r.replace("-", "_"): r for r in ("best", "pd", "pid-fdir", "pd-rate-limited")},
@@ -445,10 +453,7 @@ def sweep(
         _fail(f"--config: {exc}")
     except ScenarioError as exc:
         _fail(str(exc))
-    from attitude_rl.config.train import load_train_config
-
-    for cfg_path in dict.fromkeys(r.config for r in runs):  # each config once, before Ray or any run starts
-        _task_check_or_fail(load_train_config(cfg_path), cfg_path)
+    _task_checks_or_fail(runs)
 
     def table(progress) -> Table:
         t = Table(title=f"sweep: {len(runs)} runs into {out}")

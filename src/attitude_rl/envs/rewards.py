@@ -73,7 +73,7 @@ def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig,
     n = int(np.prod(shape))
     a = np.zeros((n, 1)) if action is None else np.asarray(action, float).reshape(n, -1)
     out = np.empty((n, N_TERMS))
-    kind, *rest = kernel_args(cfg, termination)  # no previous action here: the action-only terms come from the step's info
+    kind, *rest = kernel_args(cfg, termination)  # no previous action: the action-only terms come from the step's info
     terms_kernel(flat(e_prev_deg), flat(e), flat(rate_deg_s), a, np.zeros_like(a), kind, *rest, out)
     reward = (out[:, 0] + out[:, 1] + out[:, 2] + out[:, 3]).reshape(shape)
     return reward, {k: out[:, m].reshape(shape) for m, k in enumerate(reward_terms(cfg.kind))}

@@ -12,7 +12,8 @@ it (``action_mode: residual``), and the same PD with its slew rate limited to ``
 reward's rate limit (the proportional term saturated, a standard rate-limited eigenaxis slew: a reward that charges
 slews above a rate is asking for one), given to the task's own action layer as its action (the action map
 inverted; over a residual base, the residual that takes the base's torques to it, within the residual's
-authority). For a residual task the zero action is not a degenerate policy: it is the base controller. Returns are undiscounted sums until the episode ends (loss
+authority). For a residual task the zero action is not a degenerate policy: it is the base controller.
+Returns are undiscounted sums until the episode ends (loss
 of control or its step limit).
 """
 

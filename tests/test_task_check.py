@@ -32,10 +32,17 @@ def _with_env(cfg, update: dict, reward: str):
     return cfg.model_copy(update={"env": env})
 
 
-@cache
 def _check(config: str, reward: str, landed: bool, reference: str = "best"):
-    cfg = load_train_config(ROOT / config)
-    return check_train_config(_with_env(cfg, LANDED if landed else {}, reward), source=config, reference=reference)
+    """The check of ``config``'s task; configs with the same task (scenario and env) are flown once."""
+    cfg = _with_env(load_train_config(ROOT / config), LANDED if landed else {}, reward)
+    return _check_task(cfg.scenario, json.dumps(cfg.env, sort_keys=True), reference)
+
+
+@cache
+def _check_task(scenario: str, env: str, reference: str):
+    cfg = load_train_config(ROOT / "configs/direct/td3.yaml").model_copy(update={"scenario": scenario,
+                                                                                 "env": json.loads(env)})
+    return check_train_config(cfg, source=scenario, reference=reference)
 
 
 @pytest.mark.parametrize("config", DIRECT)

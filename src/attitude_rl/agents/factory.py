@@ -125,7 +125,8 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
     policy_kwargs = {"net_arch": {"pi": cfg.policy.actor, "qf": cfg.policy.critic},
                      "optimizer_kwargs": {"foreach": True}}
     if cfg.algo == "td3":
-        return FastTD3(policy="MlpPolicy", policy_kwargs=policy_kwargs, action_noise=noise, **common, **hp)
+        return FastTD3(policy="MlpPolicy", policy_kwargs=policy_kwargs, action_noise=noise,
+                       guide=cfg.training.guide, **common, **hp)
     goal = uses_goal_env(cfg, ablations)
     if ablations.shared_actor or cfg.policy.shared_actor:
         policy = "MultiInputPolicy" if goal else "MlpPolicy"
@@ -144,4 +145,4 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
     return TD3HD(policy=policy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled and not ablations.no_dwc, dwc_eps=d.eps, alpha_is=d.alpha_is,
                  dwc_penalty_target=d.penalty_target, reference=d.reference, reference_refresh=d.reference_refresh,
-                 availability_index=availability_index(cfg, ablations, n), **common, **hp)
+                 availability_index=availability_index(cfg, ablations, n), guide=cfg.training.guide, **common, **hp)

@@ -43,12 +43,67 @@ class FastTD3(TD3):
     project is this class; TD3-HD subclasses it.
     """
 
+    def __init__(self, *args, guide=None, **kwargs):
+        self.guide = guide  # a GuideConfig (config/train.py) or None: plain TD3
+        super().__init__(*args, **kwargs)
+
     def _setup_model(self) -> None:
         super()._setup_model()
         self._targets = None
+        self._guide_policy = None
+        self._demos: list = []  # (observation, action) of the guided warm-up, for the behaviour-cloning start
+        # the gradient step at which the actor was cloned (None: not yet; kept by a checkpoint's load)
+        self._cloned_at: int | None = getattr(self, "_cloned_at", None)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_targets"]
+        return [*super()._excluded_save_params(), "_targets", "_guide_policy", "_demos"]
+
+    # --- guided start (training.guide; docs/td3hd.md "Guided start"): an option, never the plain result ----------
+    def _sample_action(self, learning_starts, action_noise=None, n_envs=1):
+        if self.guide is None or self.num_timesteps >= learning_starts:
+            return super()._sample_action(learning_starts, action_noise, n_envs)
+        if self._guide_policy is None:
+            from attitude_rl.experiments.task_check import RateLimitedPd
+
+            venv = self.env
+            while hasattr(venv, "venv"):  # under SB3's wrappers
+                venv = venv.venv
+            if not hasattr(venv, "task"):
+                raise ValueError("training.guide needs the project's batched env (make_vec): n_envs > 1")
+            self._guide_policy = (venv, RateLimitedPd(venv.scenario, self.guide.max_rate_deg_s))
+        venv, guide = self._guide_policy
+        action = np.asarray(guide(0, venv), np.float32)
+        self._demos.append((copy.deepcopy(self._last_obs), action.copy()))
+        noisy = np.clip(action + self.guide.noise_std * np.random.standard_normal(action.shape), -1.0, 1.0)
+        return noisy.astype(np.float32), noisy.astype(np.float32)
+
+    def _clone_guide(self) -> None:
+        """Behaviour cloning of the guide's (noise-free) actions over the warm-up's observations, then the actor's
+        target (and TD3-HD's reference) set to the clone."""
+        obs_rows, acts = zip(*self._demos, strict=True)
+        if isinstance(obs_rows[0], dict):
+            obs = {k: np.concatenate([o[k] for o in obs_rows]) for k in obs_rows[0]}
+        else:
+            obs = np.concatenate(obs_rows)
+        act = th.as_tensor(np.concatenate(acts), device=self.device)
+        n = act.shape[0]
+        gen = th.Generator().manual_seed(int(self.seed or 0))
+        for _ in range(self.guide.bc_steps):
+            idx = th.randint(0, n, (min(256, n),), generator=gen)
+            batch = {k: v[idx.numpy()] for k, v in obs.items()} if isinstance(obs, dict) else obs[idx.numpy()]
+            loss = F.mse_loss(self.actor(self.policy.obs_to_tensor(batch)[0]), act[idx])
+            self.actor.optimizer.zero_grad()
+            loss.backward()
+            self.actor.optimizer.step()
+        self.logger.record("guide/bc_loss", float(loss.detach()))
+        self.actor_target.load_state_dict(self.actor.state_dict())
+        self._demos = []
+        self._cloned_at = self._n_updates
+
+    def _actor_updates_held(self) -> bool:
+        """During the guide's critic warm-up the actor (the clone) is held while the critic learns its value."""
+        return (self.guide is not None and self._cloned_at is not None
+                and self._n_updates <= self._cloned_at + self.guide.critic_warmup_steps)
 
     def _polyak(self) -> None:
         if self._targets is None:  # the parameter lists, built once
@@ -75,6 +130,8 @@ class FastTD3(TD3):
     def train(self, gradient_steps: int, batch_size: int = 100) -> None:
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+        if self.guide is not None and self._cloned_at is None and self._demos:
+            self._clone_guide()
         self._on_train_round()
         actor_losses, critic_losses = [], []
         for _ in range(gradient_steps):
@@ -83,6 +140,9 @@ class FastTD3(TD3):
             data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
             critic_losses.append(self._critic_step(data))
             if self._n_updates % self.policy_delay != 0:
+                continue
+            if self._actor_updates_held():  # the targets still follow (the actor's target is the clone)
+                self._polyak()
                 continue
             loss = self._actor_loss(data.observations)
             actor_losses.append(loss.detach())

@@ -53,12 +53,27 @@ class DwcConfig(StrictModel):
     reference_refresh: Annotated[int, Field(gt=0)] | None = None
 
 
+class GuideConfig(StrictModel):
+    """A guided start for TD3 / TD3-HD (docs/td3hd.md, "Guided start"; PID-guided exploration, Zhang et al. 2020,
+    with a behaviour-cloning warm start): the ``learning_starts`` warm-up steps are flown by the rate-limited PD of
+    ``check-task`` (its slews at ``max_rate_deg_s``) plus Gaussian noise instead of uniform random actions; at the
+    first update the actor is cloned from the guide's noise-free actions (``bc_steps`` Adam steps, batch 256), then
+    held for ``critic_warmup_steps`` gradient steps while the critic learns its value."""
+
+    controller: Literal["pd-rate-limited"] = "pd-rate-limited"
+    max_rate_deg_s: Annotated[float, Field(gt=0)] = 0.8
+    noise_std: Annotated[float, Field(ge=0, le=1)] = 0.1
+    bc_steps: Annotated[int, Field(ge=0, le=1_000_000)] = 2000
+    critic_warmup_steps: Annotated[int, Field(ge=0, le=100_000_000)] = 5000
+
+
 class TrainingConfig(StrictModel):
     steps: Annotated[int, Field(gt=0, le=MAX_STEPS)] = 200_000
     checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
     eval_every: Annotated[int, Field(gt=0)] = 10_000
     eval_duration_s: Annotated[float, Field(gt=0)] = 8000.0
     action_noise_std: Annotated[float, Field(ge=0)] = 0.1  # TD3 / TD3-HD exploration
+    guide: GuideConfig | None = None  # TD3 / TD3-HD only; null: the plain learner
 
 
 class TrainConfig(StrictModel):
@@ -72,6 +87,15 @@ class TrainConfig(StrictModel):
     her: HerConfig = HerConfig()
     dwc: DwcConfig = DwcConfig()
     training: TrainingConfig = TrainingConfig()
+
+    @model_validator(mode="after")
+    def _guide_for_td3(self):
+        if self.training.guide is not None:
+            if self.algo not in ("td3", "td3hd"):
+                raise ValueError(f"training.guide: for td3 and td3hd only, not {self.algo}")
+            if int(self.hyperparameters.get("learning_starts", 100)) < 1:
+                raise ValueError("training.guide: needs hyperparameters.learning_starts >= 1 (its warm-up steps)")
+        return self
 
     @model_validator(mode="after")
     def _hyperparameters_in_range(self):

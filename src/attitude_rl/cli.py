@@ -25,8 +25,25 @@ HELP_WIDTH = 100
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"terminal_width": HELP_WIDTH, "max_content_width": HELP_WIDTH},
                   help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
-console = Console(width=WIDTH, soft_wrap=True)
-err_console = Console(stderr=True, width=WIDTH, soft_wrap=True)
+
+
+def shown(text) -> str:
+    """User text (a scenario name, a path) as it may reach the terminal: control characters (escape sequences,
+    carriage returns) written as visible escapes. Markup is never read from it: the consoles have markup off."""
+    return "".join(c if c.isprintable() or c == "\n" else c.encode("unicode_escape").decode("ascii")
+                   for c in str(text))
+
+
+class PlainConsole(Console):
+    """A rich console that reads no markup and shows every string through :func:`shown` (the one helper for
+    what the CLI echoes: a name with ``[/]`` is printed as written, an escape sequence as ``\x1b``)."""
+
+    def render_str(self, text: str, **kwargs):
+        return super().render_str(shown(text), **kwargs)
+
+
+console = PlainConsole(width=WIDTH, soft_wrap=True, markup=False, highlight=False)
+err_console = PlainConsole(stderr=True, width=WIDTH, soft_wrap=True, markup=False, highlight=False)
 
 
 ControllerKind = Enum("ControllerKind", {k.replace("-", "_"): k for k in CONTROLLER_KINDS}, type=str)
@@ -65,7 +82,7 @@ def summary_table(summaries, title: str, extra: dict[str, list[str]] | None = No
 
 def _say(kind: str, style: str, message: str) -> None:
     """A whole message on stderr: never wrapped, never read as rich markup."""
-    err_console.print(Text.assemble((f"{kind}: ", style), str(message)), soft_wrap=True, highlight=False)
+    err_console.print(Text.assemble((f"{kind}: ", style), shown(message)), soft_wrap=True, highlight=False)
 
 
 def _fail(message: str) -> None:
@@ -80,7 +97,11 @@ def _writable(path: Path | None, option: str, folder: bool = False) -> None:
 
     if path is None:
         return
+    from attitude_rl.files import special_file_kind
+
     where = Path(path) if folder else Path(path).parent
+    if not folder and (kind := special_file_kind(path)) is not None:
+        _fail(f"{option} {path}: is {kind}, not a regular file; left as it is (give a file path)")
     try:
         if not folder and Path(path).is_dir():
             raise IsADirectoryError(21, "is a folder")
@@ -89,6 +110,23 @@ def _writable(path: Path | None, option: str, folder: bool = False) -> None:
             pass
     except OSError as exc:
         _fail(f"{option} {path}: cannot write there ({exc.strerror or exc})")
+
+
+def _distinct(inputs: dict, outputs: dict) -> None:
+    """Exit 2 if an output path (option -> path) is an input file or another output (the same file however
+    written: links and relative paths resolved), before anything runs: the run would overwrite its input, or
+    one output replace another while both are reported written."""
+    import os
+
+    seen: dict[str, str] = {}
+    for option, path in [*inputs.items(), *outputs.items()]:
+        if path is None:
+            continue
+        key = os.path.realpath(path)
+        if key in seen:
+            what = "an input" if seen[key] in inputs else "another output"
+            _fail(f"{option} {path}: the same file as {seen[key]} ({what}); give each output its own file")
+        seen[key] = option
 
 
 def _figure_format(path: Path | None, option: str) -> None:
@@ -156,20 +194,23 @@ def simulate(
 ) -> None:
     """Run SCENARIO in closed loop with a classical controller; print the pointing summary."""
     sc = _load(scenario)
-    _run_and_report(sc, controller.value if controller is not None else sc.controller.kind, csv, plot)
+    _run_and_report(sc, controller.value if controller is not None else sc.controller.kind, csv, plot,
+                    inputs={"the scenario": _scenario_path(scenario)})
 
 
-def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False) -> None:
+def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False,
+                    inputs: dict | None = None) -> None:
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import run_evaluation
 
+    _distinct(inputs or {}, {"--csv": csv, "--plot": plot})
     _writable(csv, "--csv")
     _writable(plot, "--plot")
     _figure_format(plot, "--plot")
 
     duration = sc.simulation.duration_s
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
+    with Progress(TextColumn("{task.description}", style="bold", markup=False), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
                   TimeRemainingColumn(), console=err_console, transient=True) as bar:
         task = bar.add_task(f"{sc.name} / {kind}", total=duration)
         try:
@@ -207,7 +248,10 @@ def evaluate(
 ) -> None:
     """Run one controller, classical or learned, on SCENARIO; same summary and CSV columns as simulate."""
     sc = _load(scenario)
-    _run_and_report(sc, controller, csv, plot, trust_zip=trust_policy_file)
+    inputs = {"the scenario": _scenario_path(scenario)}
+    if Path(controller).suffix in (".npz", ".json", ".zip"):
+        inputs["--controller"] = Path(controller)
+    _run_and_report(sc, controller, csv, plot, trust_zip=trust_policy_file, inputs=inputs)
 
 
 @app.command()
@@ -282,7 +326,7 @@ def train(
         manifest = run_training(cfg, out, seed=seed, steps=steps, resume=resume, ablations=ablations,
                                 config_file=str(config))
     except TrainingInterrupted as exc:
-        err_console.print(f"[yellow]{exc}[/]; continue with --resume", highlight=False)
+        _say("interrupted", "yellow", f"{exc}; continue with --resume")
         raise typer.Exit(code=130) from None
     except (FileNotFoundError, ScenarioError, TypeError, ValueError, RunLocked) as exc:
         _fail(str(exc))
@@ -368,13 +412,13 @@ def check_task(
             _fail(str(exc))
         except ValueError as exc:
             _fail(f"{config}: {exc}")
-        t = Table(title=Text(f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})"))
+        t = Table(title=f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})")
         for col in ("policy", "role", "mean return", "median steps", "lost control"):
             t.add_column(col, justify="right")
         ref = check.reference.mean_return
         for r in sorted(check.returns, key=lambda r: -r.mean_return):
             style = "red" if r.role == "degenerate" and r.mean_return >= ref else None
-            t.add_row(Text(r.name), r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}",
+            t.add_row(r.name, r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}",
                       style=style)
         console.print(t)
         console.print(check.message(), highlight=False, markup=False)
@@ -548,7 +592,7 @@ def campaign(
     seed_list = tuple(_seeds(seeds))
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
     _writable(out, "--out", folder=True)
-    with Progress(TextColumn("[bold]campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+    with Progress(TextColumn("campaign", style="bold", markup=False), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                   TimeRemainingColumn(), console=err_console) as bar:
         task = bar.add_task("campaign", total=None)
         try:
@@ -557,8 +601,8 @@ def campaign(
         except (CampaignMismatch, RayUnavailable, RunLocked) as exc:
             _fail(str(exc))
         except KeyboardInterrupt:
-            err_console.print(f"[yellow]interrupted[/]: finished runs are in {out / 'campaign.csv'}; rerun the same "
-                              "command to resume", highlight=False)
+            _say("interrupted", "yellow", f"finished runs are in {out / 'campaign.csv'}; rerun the same command to "
+                                          "resume")
             raise typer.Exit(code=130) from None
     summary = summarize_campaign(rows, ctrls)
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
@@ -647,7 +691,7 @@ def paper(
     from attitude_rl.experiments.paper import paper as run_and_write
 
     _writable(out, "--out", folder=True)
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+    with Progress(TextColumn("{task.description}", style="bold", markup=False), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
         task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
         stages = {"simulations": 0, "outputs": 1}

@@ -54,6 +54,28 @@ def _kinds_of_hashable(annotation: Any) -> frozenset[str]:
     return frozenset().union(*(_kinds(a) for a in args if a is not type(None)))
 
 
+@cache
+def _whole_only(annotation: Any) -> bool:
+    """Whether the numbers ``annotation`` accepts are whole numbers only (``int``, not ``float``) anywhere inside
+    it: pydantic's lax mode reads 1.0 as 1 for those, and 1.5 as an error of its own wording."""
+    numeric = set()
+
+    def walk(a):
+        if a in (int, float) or (isinstance(a, type) and issubclass(a, numbers.Number) and not issubclass(a, bool)):
+            numeric.add(int if (a is int or (isinstance(a, type) and issubclass(a, numbers.Integral))) else float)
+            return
+        for arg in typing.get_args(a):
+            if typing.get_origin(a) is typing.Annotated and arg is not typing.get_args(a)[0]:
+                continue
+            walk(arg)
+
+    try:
+        walk(annotation)
+    except TypeError:
+        return False
+    return numeric == {int}
+
+
 def _literals(annotation: Any) -> list:
     """The values of every ``Literal`` inside ``annotation`` (for the message: the allowed values)."""
     if typing.get_origin(annotation) is typing.Literal:
@@ -108,4 +130,6 @@ class StrictModel(BaseModel):
                     hint += "; allowed values: " + ", ".join(map(repr, allowed))
                 shown = str(leaf).lower() if kind == _BOOL else repr(leaf)  # as YAML writes it
                 raise ValueError(f"{want} expected, got {kind} ({shown}){hint}"[:300])
+            if kind == _NUMBER and isinstance(leaf, float) and _whole_only(field.annotation):
+                raise ValueError(f"a whole number expected (written without a decimal point), got {leaf!r}"[:300])
         return value

@@ -261,6 +261,14 @@ class SimulationConfig(StrictModel):
             ratio = getattr(self, name) / self.dt_s
             if abs(ratio - round(ratio)) > 1e-9 * ratio:
                 raise ValueError(f"{name} must be a whole number of dt_s steps")
+        ratio = self.duration_s / self.control_period_s  # the run is flown in whole control steps
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ValueError(f"duration_s ({self.duration_s:g}) must be a whole number of control_period_s "
+                             f"({self.control_period_s:g}) steps: it would be flown as {round(ratio):d} of them, "
+                             f"{round(ratio) * self.control_period_s:g} s")
+        if self.log_period_s > self.duration_s:
+            raise ValueError(f"log_period_s ({self.log_period_s:g}) must not exceed duration_s "
+                             f"({self.duration_s:g}): the telemetry would hold t = 0 only")
         return self
 
     def with_duration(self, duration_s: float) -> SimulationConfig:

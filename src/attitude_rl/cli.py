@@ -80,6 +80,11 @@ def summary_table(summaries, title: str, extra: dict[str, list[str]] | None = No
     return table
 
 
+def _bold_column(fmt: str) -> TextColumn:
+    """A progress-bar column in bold that reads no markup (task descriptions hold scenario names)."""
+    return TextColumn(fmt, style="bold", markup=False)
+
+
 def _say(kind: str, style: str, message: str) -> None:
     """A whole message on stderr: never wrapped, never read as rich markup."""
     err_console.print(Text.assemble((f"{kind}: ", style), shown(message)), soft_wrap=True, highlight=False)
@@ -210,7 +215,7 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
     _figure_format(plot, "--plot")
 
     duration = sc.simulation.duration_s
-    with Progress(TextColumn("{task.description}", style="bold", markup=False), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
+    with Progress(_bold_column("{task.description}"), BarColumn(), TextColumn("t = {task.completed:.0f} s"),
                   TimeRemainingColumn(), console=err_console, transient=True) as bar:
         task = bar.add_task(f"{sc.name} / {kind}", total=duration)
         try:
@@ -592,7 +597,7 @@ def campaign(
     seed_list = tuple(_seeds(seeds))
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
     _writable(out, "--out", folder=True)
-    with Progress(TextColumn("campaign", style="bold", markup=False), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+    with Progress(_bold_column("campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                   TimeRemainingColumn(), console=err_console) as bar:
         task = bar.add_task("campaign", total=None)
         try:
@@ -691,7 +696,7 @@ def paper(
     from attitude_rl.experiments.paper import paper as run_and_write
 
     _writable(out, "--out", folder=True)
-    with Progress(TextColumn("{task.description}", style="bold", markup=False), BarColumn(), TextColumn("{task.completed}/{task.total}"),
+    with Progress(_bold_column("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
         task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
         stages = {"simulations": 0, "outputs": 1}

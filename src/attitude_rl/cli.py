@@ -49,9 +49,30 @@ err_console = PlainConsole(stderr=True, width=WIDTH, soft_wrap=True, markup=Fals
 ControllerKind = Enum("ControllerKind", {k.replace("-", "_"): k for k in CONTROLLER_KINDS}, type=str)
 
 
+_SIGNALLED: list[int] = []  # the signal that stopped the command, if any
+
+
+def _on_sigterm(signum, frame) -> None:
+    """SIGTERM (a scheduler, ``docker stop``, ``kill``) is handled as Ctrl-C: the same checkpoint or clean stop,
+    then exit 143 (128 + 15) instead of 130."""
+    _SIGNALLED.append(signum)
+    raise KeyboardInterrupt
+
+
+def _interrupted_code() -> int:
+    import signal
+
+    return 128 + signal.SIGTERM if signal.SIGTERM in _SIGNALLED else 130
+
+
 @app.callback()
 def _main() -> None:
     """Fault-tolerant spacecraft attitude control with deep reinforcement learning."""
+    import signal
+    import threading
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _on_sigterm)
 
 
 def _fmt(x, unit: str = "", digits: int = 4) -> str:
@@ -332,7 +353,7 @@ def train(
                                 config_file=str(config))
     except TrainingInterrupted as exc:
         _say("interrupted", "yellow", f"{exc}; continue with --resume")
-        raise typer.Exit(code=130) from None
+        raise typer.Exit(code=_interrupted_code()) from None
     except (FileNotFoundError, ScenarioError, TypeError, ValueError, RunLocked) as exc:
         _fail(str(exc))
     for skipped in manifest.get("skipped_checkpoints", []):
@@ -521,7 +542,7 @@ def sweep(
             _fail(str(exc))
         except KeyboardInterrupt:
             _say("interrupted", "yellow", f"checkpoints are in {out}/*/checkpoints; rerun the same command to resume")
-            raise typer.Exit(code=130) from None
+            raise typer.Exit(code=_interrupted_code()) from None
     console.print(table(final))
     if ship_runs:
         for algo, man in ship_all(runs, policies or out / "policies", selection=select.value).items():
@@ -608,7 +629,7 @@ def campaign(
         except KeyboardInterrupt:
             _say("interrupted", "yellow", f"finished runs are in {out / 'campaign.csv'}; rerun the same command to "
                                           "resume")
-            raise typer.Exit(code=130) from None
+            raise typer.Exit(code=_interrupted_code()) from None
     summary = summarize_campaign(rows, ctrls)
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
     for col in ("controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",
@@ -700,8 +721,12 @@ def paper(
                   console=err_console, transient=True) as bar:
         task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
         stages = {"simulations": 0, "outputs": 1}
-        run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
-                            progress=lambda stage: bar.update(task, completed=stages[stage], description=stage))
+        try:
+            run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
+                                progress=lambda stage: bar.update(task, completed=stages[stage], description=stage))
+        except KeyboardInterrupt:  # every output is written whole or not at all (files.write_atomic)
+            _say("interrupted", "yellow", f"nothing half-written in {out}; rerun the same command")
+            raise typer.Exit(code=_interrupted_code()) from None
     for m in run.missing:
         _say("warning", "yellow", f"no shipped policy for {m} (policies/{m}.npz); skipped")
     sc = run.scenario

@@ -28,8 +28,9 @@ class RayUnavailable(RuntimeError):
 
 def start_ray(address: str | None) -> None:
     """``ray.init`` for a sweep or a campaign: local Ray (``address`` None) or the cluster at ``address``;
-    :class:`RayUnavailable` naming the address when that fails. An address where nothing listens is refused
-    at once (Ray itself waits minutes for it); one that answers but is no Ray cluster, after Ray's ~25 s."""
+    :class:`RayUnavailable` naming the address when that fails. An address where nothing listens, or where
+    something that does not speak gRPC (Ray's protocol) listens, is refused within ``CONNECT_TIMEOUT_S`` (Ray
+    itself retries for ever against an HTTP server)."""
     import ray
 
     if address not in (None, "auto", "local"):
@@ -53,6 +54,30 @@ def _check_reachable(address: str) -> None:
     if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
         raise RayUnavailable(f"--address {address}: expected HOST:PORT (or ray://HOST:PORT) of a Ray cluster")
     try:
-        socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S).close()
+        sock = socket.create_connection((host.strip("[]"), int(port)), timeout=CONNECT_TIMEOUT_S)
     except OSError as exc:
         raise RayUnavailable(f"cannot reach the Ray cluster at --address {address}: {exc.strerror or exc}") from None
+    with sock:
+        if not _speaks_grpc(sock):
+            raise RayUnavailable(f"--address {address}: something listens there, but not a Ray cluster (it does "
+                                 "not answer gRPC, Ray's protocol)")
+
+
+# the HTTP/2 client connection preface and an empty SETTINGS frame (RFC 9113, 3.4 and 6.5)
+_H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
+
+
+def _speaks_grpc(sock) -> bool:
+    """Whether the peer answers the HTTP/2 preface with a SETTINGS frame, as every gRPC server (Ray's GCS, the Ray
+    client server) does at once; an HTTP/1 server answers with text or closes, a silent one times out."""
+    try:
+        sock.sendall(_H2_PREFACE)
+        head = b""
+        while len(head) < 9:
+            chunk = sock.recv(9 - len(head))
+            if not chunk:
+                return False
+            head += chunk
+    except OSError:
+        return False
+    return head[3] == 0x04  # the frame type of the server's first frame: SETTINGS

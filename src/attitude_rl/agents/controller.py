@@ -63,6 +63,8 @@ def read_manifest(path: Path) -> dict:
         manifest = json.loads(path.read_bytes().decode("utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise PolicyError(f"{path}: not a JSON manifest ({exc})") from None
+    except ValueError:  # Python's limit on the digits of an integer (a crafted 5000-digit number)
+        raise PolicyError(f"{path}: not a manifest of this project (a number with thousands of digits)") from None
     except RecursionError:
         raise PolicyError(f"{path}: not a manifest of this project (JSON nested too deeply)") from None
     if not isinstance(manifest, dict):
@@ -81,6 +83,13 @@ def read_manifest(path: Path) -> dict:
     abl = manifest.get("ablations", {})
     if not isinstance(abl, dict) or not all(isinstance(v, bool) for v in abl.values()):
         raise PolicyError(f"{path}: key 'ablations' must map switch names to true/false")
+    from dataclasses import fields
+
+    from attitude_rl.agents.factory import Ablations
+
+    switches = [f.name for f in fields(Ablations)]
+    if unknown := sorted(set(abl) - set(switches)):
+        raise PolicyError(f"{path}: key 'ablations.{unknown[0]}' is unknown; allowed: {', '.join(switches)}")
     return manifest
 
 
@@ -157,8 +166,13 @@ def load_actor(path: str | Path, trust_zip: bool = False):
         policy = CompiledPolicy.from_file(path)
     except PolicyFileError as exc:
         raise PolicyError(str(exc)) from None
-    want = (manifest.get("policy_file") or {}).get("sha256")
-    if want is not None and want != file_sha256(path):
+    pf = manifest.get("policy_file")
+    if not isinstance(pf, dict) or not isinstance(pf.get("sha256"), str) or len(pf["sha256"]) != 64:
+        raise PolicyError(f"{manifest_path(path)}: key 'policy_file' must be a mapping with the policy file's "
+                          "'sha256' (64 hex digits): without it the weights cannot be checked against the "
+                          "manifest; export again")
+    want = pf["sha256"]
+    if want != file_sha256(path):
         raise PolicyError(f"{path}: its sha256 differs from the one in {manifest_path(path)} (key "
                           "'policy_file.sha256'): the two files do not belong together; export again")
     return CompiledActor(policy), manifest

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import math
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -101,11 +102,13 @@ class PolicyArrays:
             bad(f"key 'output' is {self.output!r}; allowed: {', '.join(OUTPUTS)}")
         if not self.layers:
             bad("no layers")
+        if self.layers[0][0].ndim != 3:
+            bad(f"layer 0: W has shape {self.layers[0][0].shape}; (heads, inputs, outputs) expected")
         heads, dim = self.layers[0][0].shape[0], self.layers[0][0].shape[1]
         for i, (W, b, act) in enumerate(self.layers):
             if act not in ACTIVATIONS:
                 bad(f"key 'act{i}' is {act!r}; allowed: {', '.join(ACTIVATIONS)}")
-            if W.ndim != 3 or W.shape[0] != heads or W.shape[1] != dim or b.shape != (heads, W.shape[2]):
+            if W.ndim != 3 or b.ndim != 2 or W.shape[0] != heads or W.shape[1] != dim or b.shape != (heads, W.shape[2]):
                 bad(f"layer {i}: W {W.shape} and b {b.shape} do not chain (heads {heads}, inputs {dim})")
             if not (np.all(np.isfinite(W)) and np.all(np.isfinite(b))):
                 bad(f"layer {i}: non-finite weights")
@@ -181,8 +184,13 @@ def _field(d: dict, path: Path, key: str, kind: str):
         if kind in ("int", "float"):
             if v.ndim != 0 or v.dtype.kind not in "fiu":
                 raise TypeError
-            return int(v) if kind == "int" else float(v)
-        if v.dtype.kind not in "fiu":
+            if kind == "int":  # a whole number, not 3.9 read as 3 nor inf
+                x = float(v)
+                if not (math.isfinite(x) and x.is_integer()):
+                    raise PolicyFileError(f"{path}: key {key!r} is {x!r}; a whole number expected")
+                return int(x)
+            return float(v)
+        if v.dtype.kind not in "fiu" or v.ndim == 0:
             raise TypeError
         return np.ascontiguousarray(v, np.float64)
     except (TypeError, ValueError):

@@ -14,6 +14,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, ValidationInfo, field_validator
 
 _BOOL, _NUMBER, _TEXT, _OTHER = "a boolean", "a number", "text", "other"
+MAX_MAGNITUDE = 1e15  # of a real-valued setting: products of a few stay far inside float64 (1e308)
 
 
 def _kinds(annotation: Any) -> frozenset[str]:
@@ -130,6 +131,9 @@ class StrictModel(BaseModel):
                     hint += "; allowed values: " + ", ".join(map(repr, allowed))
                 shown = str(leaf).lower() if kind == _BOOL else repr(leaf)  # as YAML writes it
                 raise ValueError(f"{want} expected, got {kind} ({shown}){hint}"[:300])
+            if kind == _NUMBER and isinstance(leaf, float) and abs(leaf) > MAX_MAGNITUDE:
+                raise ValueError(f"a number of magnitude at most {MAX_MAGNITUDE:g} expected, got {leaf!r} (the "
+                                 "simulation's arithmetic would overflow)")
             if kind == _NUMBER and isinstance(leaf, float) and _whole_only(field.annotation):
                 raise ValueError(f"a whole number expected (written without a decimal point), got {leaf!r}"[:300])
         return value

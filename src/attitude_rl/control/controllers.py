@@ -80,9 +80,14 @@ def fault_active(start_s: float, end_s: float | None, t_s: float) -> bool:
 def as_scenarios(sc: Scenario | Sequence[Scenario]) -> list[Scenario]:
     """One scenario, or a batch that shares the plant, timing and controller settings (spacecraft differ in
     initial state, target schedule, faults and sensor seeds only)."""
+    if isinstance(sc, (str, bytes, dict)) or not isinstance(sc, (Scenario, Sequence)):
+        raise ValueError(f"a Scenario (attitude_rl.config.load_scenario(path), or Scenario.model_validate(a dict)) "
+                         f"or a list of them expected, got {type(sc).__name__}")
     scs = [sc] if isinstance(sc, Scenario) else list(sc)
     if not scs:
         raise ValueError("no scenario given")
+    if bad := [type(s).__name__ for s in scs if not isinstance(s, Scenario)]:
+        raise ValueError(f"a batch of Scenario objects expected, got a {bad[0]} in it")
     own = {"name", "initial", "faults", "sensors", "target"}
     ref = scs[0].model_dump(exclude=own)
     for other in scs[1:]:

@@ -136,7 +136,15 @@ def make_vec(n: int, scenario=None, env: dict | None = None, seed: int | None = 
              goal: bool = False) -> AttitudeVecEnv:
     """``n`` attitude envs stepped by one compiled call (an SB3 ``VecEnv``: PPO, A2C, and TD3 / TD3-HD on
     parallel episodes); ``goal``: the goal-conditioned version for HER."""
-    venv = (AttitudeGoalVecEnv if goal else AttitudeVecEnv)(n, scenario=scenario, env=env)
+    import numbers
+
+    if isinstance(n, bool) or not isinstance(n, numbers.Integral) or n < 1:
+        raise ValueError(f"make_vec: n (the number of envs) must be a whole number >= 1, got {n!r}")
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, numbers.Integral)
+                             or not 0 <= seed <= 2**32 - 1 - int(n)):
+        raise ValueError(f"make_vec: seed must be None or a whole number from 0 to 2**32 - 1 - n (env i is seeded "
+                         f"seed + i), got {seed!r}")
+    venv = (AttitudeGoalVecEnv if goal else AttitudeVecEnv)(int(n), scenario=scenario, env=env)
     if seed is not None:
-        venv.seed(seed)
+        venv.seed(int(seed))
     return venv

@@ -12,7 +12,10 @@ friction crosses zero speed is not judged: the friction sign is unknown there). 
 
     |u_est - u_exp| > threshold_nm + relative * |u_exp|
 
-and *declared failed* once it has been suspected continuously for ``persistence_s``. A failed wheel is removed
+and *declared failed* once it has been suspected continuously for ``persistence_s``. A wheel that ends a period
+at its speed limit with the command pushing it further is *saturated* (``saturated``): its torque was stopped by
+the limit, not by a fault, so that period is not judged and the suspicion is dropped (a healthy wheel at its limit
+under a constant disturbance was declared failed in a day-long run, issue 22). A failed wheel is removed
 from allocation and the next configured backup wheel (if any) is switched in. Faults that produce no residual
 (an unresponsive wheel commanded exactly zero) are, correctly, not detectable until they matter.
 """
@@ -69,6 +72,7 @@ class WheelFaultDetector:
             nw = len(self.gs_B)
             self.suspect_since = np.full((self.n, nw), np.nan)
             self.failed = np.zeros((self.n, nw), bool)
+            self.saturated = np.zeros((self.n, nw), bool)  # at the speed limit, pushed further: not judged
             self.last_residual_nm = np.zeros((self.n, nw))
             self.delivered_nm = np.zeros((self.n, nw))  # motor torque each wheel delivered (estimate)
             self.expected_nm = np.zeros((self.n, nw))  # what it should have delivered over the same period
@@ -81,6 +85,7 @@ class WheelFaultDetector:
             return
         self.suspect_since[index] = np.nan
         self.failed[index] = False
+        self.saturated[index] = False
         self.last_residual_nm[index] = 0.0
         self.delivered_nm[index] = 0.0
         self.expected_nm[index] = 0.0
@@ -106,9 +111,9 @@ class WheelFaultDetector:
         due = np.zeros(self.failed.shape, np.bool_)
         if self._have_prev.any():
             _fdir_update(t, omega, Om, self._t, self._w, self._O, self._u_exp, self._have_prev, self.gs_B,
-                         self.js_kgm2, self.coulomb_nm, self.viscous_nms, self.threshold_nm, self.relative,
-                         self.persistence_s, self.suspect_since, self.failed, self.last_residual_nm,
-                         self.delivered_nm, due)
+                         self.js_kgm2, self.coulomb_nm, self.viscous_nms, self.max_speed_rads, self.threshold_nm,
+                         self.relative, self.persistence_s, self.suspect_since, self.failed, self.saturated,
+                         self.last_residual_nm, self.delivered_nm, due)
             self.expected_nm[self._have_prev] = self._u_exp[self._have_prev]
         self._pending = (t.copy(), omega.copy(), Om.copy())
         if not due.any():
@@ -130,8 +135,8 @@ class WheelFaultDetector:
 
 
 @njit(cache=True)
-def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, viscous, threshold, relative,
-                 persistence, suspect_since, failed, residual, delivered, due):
+def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, viscous, max_speed, threshold,
+                 relative, persistence, suspect_since, failed, saturated, residual, delivered, due):
     """The residual test and persistence logic of :class:`WheelFaultDetector`, per spacecraft and wheel."""
     n, nw = Om.shape
     for i in range(n):
@@ -149,7 +154,12 @@ def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, vi
             residual[i, j] = res
             delivered[i, j] = u_est - friction
             crossing = coulomb[j] > 0 and np.sign(Om[i, j]) != np.sign(O0[i, j])
-            if failed[i, j] or crossing:
+            # at the speed limit by the period's end with the expected torque pushing it further: the limit, not a
+            # fault, stopped the torque (the kernel zeroes a torque that would push |Omega| past the limit)
+            saturated[i, j] = abs(Om[i, j]) >= max_speed[j] * (1.0 - 1e-9) and Om[i, j] * u_exp[i, j] > 0.0
+            if saturated[i, j]:
+                suspect_since[i, j] = np.nan
+            if failed[i, j] or crossing or saturated[i, j]:
                 continue
             if res <= threshold + relative * abs(u_exp[i, j]):
                 suspect_since[i, j] = np.nan

@@ -32,13 +32,21 @@ from attitude_rl.experiments.ensemble import (
     ensemble_values,
     paired_stats,
 )
-from attitude_rl.experiments.evaluate import SHIPPED, make_any_controller, policy_file, summarize_run
+from attitude_rl.experiments.evaluate import (
+    DIRECT,
+    FLIGHT,
+    LEARNED,
+    SHIPPED,
+    make_any_controller,
+    policy_file,
+    summarize_run,
+)
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.files import write_csv_atomic, write_text_atomic
 from attitude_rl.resources import PAPER_SCENARIO
 
-PAPER_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", *SHIPPED)
+PAPER_CONTROLLERS = ("pd", *DIRECT, "pd-fdir", "pid-fdir", *LEARNED, *FLIGHT)  # the paper's own comparison first
 PAIRED_REFERENCE = "pid-fdir"  # ensemble_paired.csv: every controller against the strongest classical one
 QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 

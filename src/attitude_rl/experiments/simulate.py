@@ -19,6 +19,7 @@ from attitude_rl.control.sensors import SensorModel
 from attitude_rl.dynamics.mrp import mrp_sub_rows
 from attitude_rl.dynamics.orbit import elements_to_rv
 from attitude_rl.dynamics.plant import SpacecraftPlant
+from attitude_rl.experiments.controllers import make_any_controller
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.units import RPM
 
@@ -58,8 +59,6 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
     except ValueError as exc:
         raise ValueError(f"{sc.name}: simulation: {exc}") from None
     if controller is None or isinstance(controller, str):  # a name: the one controller factory
-        from attitude_rl.experiments.evaluate import make_any_controller
-
         controller = make_any_controller(controller or sc.controller.kind, scs)
     if getattr(controller, "n", 1) != len(scs):
         raise ValueError(f"the controller flies {controller.n} spacecraft, the batch has {len(scs)}")

@@ -1,0 +1,22 @@
+# configs/direct/a2c.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive of
+# issue 21 that prices the end of an episode) instead of fine_pointing; everything else the same.
+algo: a2c
+source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the alive bonus); configs/direct/a2c.yaml otherwise
+scenario: scenarios/paper.yaml
+n_envs: 16
+env:
+  redistribution: false
+  reward: {kind: paper}
+  action_map: cubic
+  action_mode: direct
+  null_space_gain_nms: 2.0e-5
+  episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
+            initial_angle_distribution: log_uniform}
+hyperparameters:
+  learning_rate: 7.0e-4
+  n_steps: 5
+  gamma: 0.99
+  gae_lambda: 1.0
+  ent_coef: 0.0
+policy: {net_arch: [256, 256]}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000}

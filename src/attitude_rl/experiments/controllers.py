@@ -1,0 +1,46 @@
+"""The one controller factory: a controller named by a classical kind (``pd``, ``pd-fdir``, ``pd-oracle``,
+``pid-fdir``, ``pid-oracle``), by a shipped policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: residual over the PD;
+``td3hd-flight``: over pid-fdir; ``ALGO-direct``: the paper's direct-torque MDP) or by a policy file path. Used by
+the closed loop (:mod:`~attitude_rl.experiments.simulate`), ``evaluate``, ``paper`` and ``campaign``; it imports
+neither of them."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from attitude_rl.config.train import ALGOS
+from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
+from attitude_rl.resources import POLICY_DIR
+
+LEARNED = ALGOS  # a shipped policy per algorithm (residual over the fault-unaware PD)
+FLIGHT = {"td3hd-flight": "flight/td3hd"}  # flight mode: residual over pid-fdir (configs/flight/)
+# the paper's own MDP: direct wheel torques (configs/direct/, or configs/direct-guided/ where the manifest says so)
+DIRECT = {f"{a}-direct": f"direct/{a}" for a in ("td3hd", "td3", "ppo", "a2c")}
+SHIPPED = (*LEARNED, *FLIGHT, *DIRECT)
+
+
+def controller_names() -> list[str]:
+    return [*CONTROLLER_MODES, *SHIPPED]
+
+
+def policy_file(name: str) -> Path:
+    """The package's policy file of shipped controller ``name``."""
+    return POLICY_DIR / f"{FLIGHT.get(name, DIRECT.get(name, name))}.npz"
+
+
+def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
+    """The controller called ``name`` for scenario ``sc`` or a batch of them (raises ``ValueError`` naming the
+    allowed ones): the one controller factory of the closed loop, the CLI, paper and campaign. ``trust_zip``: an
+    SB3 ``.zip`` may be loaded with SB3's unpickling loader (else it is refused)."""
+    from attitude_rl.agents.controller import PolicyController
+
+    key = str(name)
+    if key in CONTROLLER_MODES:
+        return make_controller(sc, key)
+    if key in SHIPPED:
+        return PolicyController.from_file(policy_file(key), sc, name=key)
+    p = Path(key)
+    if p.suffix in (".zip", ".npz") or p.is_dir():
+        return PolicyController.from_file(p, sc, trust_zip=trust_zip)
+    raise ValueError(f"unknown controller {key!r}; allowed: {', '.join(controller_names())} or a policy file "
+                     "NAME.npz (with its NAME.json manifest)")

@@ -103,14 +103,16 @@ def run_one(job) -> dict:
 
 def main() -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--configs", default="configs/td3hd-paper.yaml,configs/td3hd.yaml")
+    ap.add_argument("--configs", "--config", default="configs/td3hd-paper.yaml,configs/td3hd.yaml")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--max-minutes", type=float, default=8.0)
     ap.add_argument("--validate-every-s", type=float, default=60.0)
     ap.add_argument("--validate-every-steps", type=int, default=None,
                     help="validate on a grid of env steps instead (the same policies on any machine: learning "
                          "curves that reproduce; the time to the bar is then resolved to the grid)")
-    ap.add_argument("--bar", type=float, default=0.1)
+    ap.add_argument("--bar", default="0.1",
+                    help="post-fault RMS bar, deg, or 'pd': the paper PD's own on the paper case (0.267: the bar of "
+                         "the direct-torque path, issue 21)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--steps", type=int, default=None,
                     help="training steps per run (default: each config's own; the paper config's 50,000 end a "
@@ -120,6 +122,15 @@ def main() -> None:
                     help="validate TD3's Polyak-averaged target actor too at every point (a run then stops when "
                          "both have reached the bar; docs/performance.md, session 7)")
     args = ap.parse_args()
+    if args.bar == "pd":
+        from attitude_rl.experiments.evaluate import summarize_run
+        from attitude_rl.experiments.paper import paper_scenario
+        from attitude_rl.experiments.simulate import run_closed_loop
+
+        sc = paper_scenario()
+        args.bar = float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)
+    else:
+        args.bar = float(args.bar)
     configs = [c for c in args.configs.split(",") if c]
     seeds = [int(s) for s in args.seeds.split(",") if s]
     jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps,

@@ -460,6 +460,8 @@ def ship(
     policies: Path | None = typer.Option(None, "--policies",
                                          help="destination (default, in a source checkout only: its policies/)"),
     select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
+    with_seeds: bool = typer.Option(False, "--with-seeds",
+                                    help="also every seed's policy as POLICIES/seeds/ALGO-sSEED.npz + .json"),
 ) -> None:
     """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
@@ -473,7 +475,8 @@ def ship(
               "whose shipped policies `evaluate` and `paper` fly (ship into it from a source checkout)")
     _writable(policies or POLICY_DIR, "--policies", folder=True)
     try:
-        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR, select.value)
+        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR, select.value,
+                        with_seeds=with_seeds)
     except (PolicyError, ValueError, FileNotFoundError) as exc:
         _fail(str(exc))
     for e in man["seeds"]:

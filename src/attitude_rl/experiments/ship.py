@@ -115,7 +115,10 @@ def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict
 
 
 def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR, selection: str = "paper",
-         validation_runs: int = VALIDATION_RUNS) -> dict:
+         validation_runs: int = VALIDATION_RUNS, with_seeds: bool = False) -> dict:
+    """Ship the best of ``runs`` as ``policies/ALGO.npz`` + ``.json`` (+ its SB3 ``.zip``); ``with_seeds``: also
+    every seed's exported policy as ``policies/seeds/ALGO-sSEED.npz`` + ``.json`` (its own manifest, retrain command
+    and paper-case metrics), so that each seed can be flown."""
     if selection not in SELECTIONS:
         raise ValueError(f"selection {selection!r}; allowed: {', '.join(SELECTIONS)}")
     for r in runs:
@@ -143,4 +146,17 @@ def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR, selection
         write_atomic(policies / f"{algo}.zip", (best / "model.zip").read_bytes())
         manifest["policy_file"]["exported_from"] = f"{algo}.zip"
     write_atomic(policies / f"{algo}.json", json.dumps(manifest, indent=2, default=str).encode())
+    if with_seeds:
+        seeds_dir = policies / "seeds"
+        seeds_dir.mkdir(parents=True, exist_ok=True)
+        for r, e in zip(runs, evals, strict=True):
+            name = f"{algo}-s{e['seed']}"
+            man = json.loads((Path(r) / "policy.json").read_text())
+            man.update({"name": name, "command": e["command"], "paper_metrics": e["metrics"],
+                        "shipped_as_best": Path(r) == best})
+            if "validation" in e:
+                man["validation"] = e["validation"]
+            write_atomic(seeds_dir / f"{name}.npz", (Path(r) / "policy.npz").read_bytes())
+            man["policy_file"]["file"] = f"{name}.npz"
+            write_atomic(seeds_dir / f"{name}.json", json.dumps(man, indent=2, default=str).encode())
     return manifest

@@ -103,33 +103,37 @@ def null_space_direction(torque_axes: np.ndarray) -> np.ndarray | None:
 
 
 def degenerate_policies(n_wheels: int, torque_axes: np.ndarray, seed: int = 0) -> dict:
-    """Name -> action function ``f(step, venv) -> (n, n_wheels)`` of each degenerate policy."""
-    out = {"zero action": lambda k, venv: np.zeros((venv.num_envs, n_wheels))}
+    """Name -> action function ``f(step, rows) -> (rows, n_wheels)`` of each degenerate policy (none looks at the
+    state, so all are flown side by side in one batch)."""
+    out = {"zero action": lambda k, rows: np.zeros((rows, n_wheels))}
     for signs in itertools.product((1.0, -1.0), repeat=n_wheels):
         a = np.array(signs)
         out["full torque [" + ", ".join("+1" if s > 0 else "-1" for s in signs) + "]"] = (
-            lambda k, venv, a=a: np.broadcast_to(a, (venv.num_envs, n_wheels)))
+            lambda k, rows, a=a: np.broadcast_to(a, (rows, n_wheels)))
     v = null_space_direction(torque_axes)
     if v is not None:
-        out["null-space spin-up +"] = lambda k, venv, v=v: np.broadcast_to(v, (venv.num_envs, n_wheels))
-        out["null-space spin-up -"] = lambda k, venv, v=v: np.broadcast_to(-v, (venv.num_envs, n_wheels))
+        out["null-space spin-up +"] = lambda k, rows, v=v: np.broadcast_to(v, (rows, n_wheels))
+        out["null-space spin-up -"] = lambda k, rows, v=v: np.broadcast_to(-v, (rows, n_wheels))
     rng = np.random.default_rng(seed)
-    out["uniform random"] = lambda k, venv: rng.uniform(-1.0, 1.0, (venv.num_envs, n_wheels))
+    out["uniform random"] = lambda k, rows: rng.uniform(-1.0, 1.0, (rows, n_wheels))
     return out
 
 
-def fly(scenario: Scenario, actions, n_episodes: int, seed: int) -> PolicyReturn:
-    """Mean undiscounted return of ``actions`` (``f(step, venv)``) over the first episode of ``n_episodes`` envs."""
+def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1) -> list[PolicyReturn]:
+    """Mean undiscounted return over the first episode of ``n_episodes`` envs (env ``i`` seeded ``seed + i``) of
+    ``actions(step, venv)`` -> (copies x n_episodes, n_wheels): ``copies`` policies flown side by side in one batch,
+    each on the same episodes (block ``p`` of the rows is policy ``p``). One result per copy."""
     from attitude_rl.envs import make_vec
 
-    venv = make_vec(n_episodes, scenario=scenario, seed=seed)
+    n = n_episodes * copies
+    venv = make_vec(n, scenario=scenario)
+    venv.seed(seed)
+    venv._seeds = [seed + i for _ in range(copies) for i in range(n_episodes)]  # the same episodes in each block
     venv.reset()
-    total = np.zeros(n_episodes)
-    steps = np.zeros(n_episodes)
-    lost = np.zeros(n_episodes, bool)
-    live = np.ones(n_episodes, bool)
-    max_steps = scenario.env.episode.steps
-    for k in range(max_steps):
+    total, steps = np.zeros(n), np.zeros(n)
+    lost = np.zeros(n, bool)
+    live = np.ones(n, bool)
+    for k in range(scenario.env.episode.steps):
         _, reward, dones, infos = venv.step(np.asarray(actions(k, venv), np.float32))
         total[live] += reward[live]
         steps[live] += 1
@@ -138,7 +142,9 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int) -> PolicyReturn
         live &= ~dones
         if not live.any():
             break
-    return PolicyReturn("", "", float(total.mean()), float(np.median(steps)), float(lost.mean()))
+    blocks = [slice(p * n_episodes, (p + 1) * n_episodes) for p in range(copies)]
+    return [PolicyReturn("", "", float(total[b].mean()), float(np.median(steps[b])), float(lost[b].mean()))
+            for b in blocks]
 
 
 class RateLimitedPd:
@@ -223,21 +229,23 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
         update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None}
         if ref == "pid-fdir":
             update["redistribution"] = False
-        r = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
-                n_episodes, seed)
+        r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
+                 n_episodes, seed)
         returns.append(PolicyReturn(f"{ref} (zero residual)", "reference", r.mean_return, r.median_steps,
                                     r.lost_fraction))
     if reference in ("best", "pd-rate-limited"):
         limit = RATE_LIMIT_FRACTION * env.reward.rate_limit_deg_s
-        r = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed)
+        r, = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed)
         returns.append(PolicyReturn(f"pd rate-limited to {limit:g} deg/s", "reference", r.mean_return,
                                     r.median_steps, r.lost_fraction))
     w = scenario.wheels
     torque_axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"), float)[:, None]
-    for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items():
-        if name == "zero action" and env.action_mode == "residual":
-            continue  # a zero residual is the base controller, one of the references
-        r = fly(scenario, f, n_episodes, seed)
+    policies = {name: f for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items()
+                # a zero residual is the base controller, one of the references
+                if not (name == "zero action" and env.action_mode == "residual")}
+    batch = fly(scenario, lambda k, venv: np.concatenate([f(k, n_episodes) for f in policies.values()]),
+                n_episodes, seed, copies=len(policies))
+    for name, r in zip(policies, batch, strict=True):
         returns.append(PolicyReturn(name, "degenerate", r.mean_return, r.median_steps, r.lost_fraction))
     return TaskCheck(source or scenario.name, env.reward.kind, n_episodes, returns)
 

@@ -16,7 +16,9 @@ LEARNED = ALGOS  # a shipped policy per algorithm (residual over the fault-unawa
 FLIGHT = {"td3hd-flight": "flight/td3hd"}  # flight mode: residual over pid-fdir (configs/flight/)
 # the paper's own MDP: direct wheel torques (configs/direct/, or configs/direct-guided/ where the manifest says so)
 DIRECT = {f"{a}-direct": f"direct/{a}" for a in ("td3hd", "td3", "ppo", "a2c")}
-SHIPPED = (*LEARNED, *FLIGHT, *DIRECT)
+# the same MDP learned with the guided start (configs/direct-guided/, docs/td3hd.md): beside the plain ones
+DIRECT_GUIDED = {f"{a}-direct-guided": f"direct-guided/{a}" for a in ("td3hd", "td3")}
+SHIPPED = (*LEARNED, *FLIGHT, *DIRECT, *DIRECT_GUIDED)
 
 
 def controller_names() -> list[str]:
@@ -25,7 +27,7 @@ def controller_names() -> list[str]:
 
 def policy_file(name: str) -> Path:
     """The package's policy file of shipped controller ``name``."""
-    return POLICY_DIR / f"{FLIGHT.get(name, DIRECT.get(name, name))}.npz"
+    return POLICY_DIR / f"{({**FLIGHT, **DIRECT, **DIRECT_GUIDED}).get(name, name)}.npz"
 
 
 def make_any_controller(name: str | Path, sc, trust_zip: bool = False):

@@ -34,6 +34,7 @@ from attitude_rl.experiments.ensemble import (
 )
 from attitude_rl.experiments.evaluate import (
     DIRECT,
+    DIRECT_GUIDED,
     FLIGHT,
     LEARNED,
     SHIPPED,
@@ -46,7 +47,8 @@ from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.files import write_csv_atomic, write_text_atomic
 from attitude_rl.resources import PAPER_SCENARIO
 
-PAPER_CONTROLLERS = ("pd", *DIRECT, "pd-fdir", "pid-fdir", *LEARNED, *FLIGHT)  # the paper's own comparison first
+# the paper's own comparison first (its PD and the four direct learners), then the project's extensions
+PAPER_CONTROLLERS = ("pd", *DIRECT, *DIRECT_GUIDED, "pd-fdir", "pid-fdir", *LEARNED, *FLIGHT)
 PAIRED_REFERENCE = "pid-fdir"  # ensemble_paired.csv: every controller against the strongest classical one
 QUICK_DURATION_S = 3600.0  # --quick: the faults (3000 +- 300 s in the ensemble) and 300 s after the last
 

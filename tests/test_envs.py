@@ -122,6 +122,9 @@ def test_goal_env_observation_holds_no_goal_information():
     assert np.array_equal(env._obs()["observation"], obs["observation"])
 
 
+ALIVE_PAPER = 1.1 * (10.0 + 0.01)  # the paper reward's default alive bonus (docs/envs.md, "Termination")
+
+
 def test_her_relabelled_rewards_equal_recomputed_rewards():
     """Relabel with future achieved goals (HER 'future'), then recompute from scratch for that goal."""
     env = AttitudeGoalEnv(env={"episode": {"fault_probability": 0.0, "max_initial_angle_deg": 5.0}})
@@ -147,7 +150,7 @@ def test_her_relabelled_rewards_equal_recomputed_rewards():
         e_prev = np.degrees(principal_angle(mrp_sub(states[t].astype(np.float32).astype(float), target)))
         e = np.degrees(principal_angle(mrp_sub(states[t + 1].astype(np.float32).astype(float), target)))
         rate = np.degrees(np.linalg.norm(ach[t][6:9].astype(float)))
-        want = (e_prev - e) + (-10.0 if rate > 1.0 else 0.0) + (0.01 if e < 0.25 else -0.01)
+        want = (e_prev - e) + (-10.0 if rate > 1.0 else 0.0) + (0.01 if e < 0.25 else -0.01) + ALIVE_PAPER
         assert relabelled == pytest.approx(want, abs=1e-9)
     # a batch call gives the same as one-by-one calls
     batch = env.compute_reward(ach[:-1], ach[1:], [{}] * 49)

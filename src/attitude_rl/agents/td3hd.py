@@ -230,13 +230,22 @@ class TD3HD(FastTD3):
     def _refresh_reference(self) -> None:
         self._reference.load_state_dict(self.actor.state_dict())
 
+    def _anchored(self) -> bool:
+        """With ``training.guide.anchor`` the DWC reference is the behaviour-cloned actor for good (a trust region
+        around the clone), not a lagging snapshot."""
+        return self.guide is not None and self.guide.anchor and self._cloned_at is not None
+
+    def _clone_guide(self) -> None:
+        super()._clone_guide()
+        self._refresh_reference()
+
     def _on_train_round(self) -> None:
         self._penalties, self._clipped = [], []
-        if self.reference == "snapshot" and self.reference_refresh is None:  # the round's stable reference
-            self._refresh_reference()
+        if self.reference == "snapshot" and self.reference_refresh is None and not self._anchored():
+            self._refresh_reference()  # the round's stable reference
 
     def _before_update(self) -> None:
-        if (self.reference == "snapshot" and self.reference_refresh is not None
+        if (self.reference == "snapshot" and self.reference_refresh is not None and not self._anchored()
                 and (self._n_updates - 1) % self.reference_refresh == 0):
             self._refresh_reference()
 
@@ -246,7 +255,7 @@ class TD3HD(FastTD3):
         if not self.dwc:  # TD3's loss; a masked wheel's action is held at its value without gradient
             action = mu * mask + mu.detach() * (1 - mask)
             return -self.critic.q1_forward(obs, action).mean()
-        reference = self._reference if self.reference == "snapshot" else self.actor_target
+        reference = self._reference if self.reference == "snapshot" or self._anchored() else self.actor_target
         with th.no_grad():
             mu_bar = reference(obs)
         loss, _, penalty, delta = dwc_actor_loss(self.critic.q1_forward, obs, mu, mu_bar, mask, self._eps,

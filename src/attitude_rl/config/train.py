@@ -65,6 +65,9 @@ class GuideConfig(StrictModel):
     noise_std: Annotated[float, Field(ge=0, le=1)] = 0.1
     bc_steps: Annotated[int, Field(ge=0, le=1_000_000)] = 2000
     critic_warmup_steps: Annotated[int, Field(ge=0, le=100_000_000)] = 5000
+    # TD3-HD only: the DWC reference is the clone for the whole run (each actor update stays within DWC's eps of
+    # the cloned controller, per wheel), not a lagging snapshot of the actor
+    anchor: bool = False
 
 
 class TrainingConfig(StrictModel):
@@ -93,6 +96,8 @@ class TrainConfig(StrictModel):
         if self.training.guide is not None:
             if self.algo not in ("td3", "td3hd"):
                 raise ValueError(f"training.guide: for td3 and td3hd only, not {self.algo}")
+            if self.training.guide.anchor and self.algo != "td3hd":
+                raise ValueError("training.guide.anchor: a DWC reference, td3hd only")
             if int(self.hyperparameters.get("learning_starts", 100)) < 1:
                 raise ValueError("training.guide: needs hyperparameters.learning_starts >= 1 (its warm-up steps)")
         return self

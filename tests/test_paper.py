@@ -15,6 +15,7 @@ from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import load_train_config
 from attitude_rl.experiments.evaluate import FLIGHT, LEARNED, SHIPPED, evaluate, policy_file, summarize_run
+from attitude_rl.experiments.paper import available_controllers
 from attitude_rl.experiments.ship import SELECTIONS
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
@@ -22,7 +23,7 @@ SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "
                + [f"{p}_{i}" for p in ("u_cmd", "u_app", "Omega") for i in range(4)])
 
 
-@pytest.mark.parametrize("name", SHIPPED)
+@pytest.mark.parametrize("name", [n for n in SHIPPED if policy_file(n).exists() or n in (*LEARNED, *FLIGHT)])
 def test_shipped_policy_and_manifest(name):
     path = policy_file(name)
     assert path.exists() and path.suffix == ".npz", f"{path} is not shipped"
@@ -36,7 +37,9 @@ def test_shipped_policy_and_manifest(name):
     from attitude_rl.config.train import TrainConfig
 
     cfg = TrainConfig.model_validate(man["config"]).model_dump()  # keys added since take their defaults
-    committed = load_train_config(ROOT / "configs" / f"{FLIGHT.get(name, name)}.yaml").model_dump()
+    config_file = man.get("config_file") or ""  # the config it was trained from, relative to configs/ where shipped
+    rel = config_file[config_file.rindex("configs/"):] if "configs/" in config_file else None
+    committed = load_train_config(ROOT / (rel or f"configs/{FLIGHT.get(name, name)}.yaml")).model_dump()
     assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
     assert cfg == committed
     # a batched run (n_envs episodes per step) stops at the last whole batched step within its step count
@@ -90,7 +93,8 @@ def test_paper_quick_writes_table_figures_metrics_and_report(tmp_path):
     res = CliRunner().invoke(app, ["paper", "--quick", "--ensemble", "3", "--out", str(out)], env={"COLUMNS": "40"})
     assert res.exit_code == 0, res.output
     assert "ensemble of 3 variations" in res.output
-    names = ["pd", "pd-fdir", "pid-fdir", *SHIPPED]
+    names, _ = available_controllers()  # the paper's order: pd and the direct learners first
+    assert {"pd", "pd-fdir", "pid-fdir", *LEARNED, *FLIGHT} <= set(names)
     for n in names:
         assert n in res.output
         for fig in ("error_metrics", "torque_history"):

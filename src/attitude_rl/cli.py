@@ -68,11 +68,6 @@ def _interrupted_code() -> int:
 @app.callback()
 def _main() -> None:
     """Fault-tolerant spacecraft attitude control with deep reinforcement learning."""
-    import signal
-    import threading
-
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGTERM, _on_sigterm)
 
 
 def _fmt(x, unit: str = "", digits: int = 4) -> str:
@@ -749,7 +744,12 @@ def paper(
 
 def main() -> None:
     """The ``attitude-rl`` command: :data:`app`, with a file that cannot be read or written (disk full, a
-    folder removed during a run) reported as exit 2 and a message rather than a traceback."""
+    folder removed during a run) reported as exit 2 and a message rather than a traceback, and SIGTERM handled
+    as Ctrl-C (exit 143). The handler is the program's, not the library's: :data:`app` called in another
+    process (a test runner) leaves its signals alone."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         app()
     except OSError as exc:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import decimal
+import math
 import re
 import stat
 import typing
@@ -116,10 +118,24 @@ class StrictLoader(yaml.SafeLoader):
 
 # YAML 1.2 floats: PyYAML follows YAML 1.1, where a float needs a dot, so ``learning_rate: 3e-4`` or ``steps: 1e5``
 # would be read as text; read them as the numbers they are (ints keep their own resolver, which is checked first).
+# Written without a dot and whole (``steps: 2e4``, ``buffer_size: 1e6``), the number is the count it writes, an int;
+# with a dot (``wheel: 1.0``) it is a real number, which a whole-number key refuses (config/base.py).
+_EXPONENT_TAG = "tag:attitude_rl,2026:exponent-number"
 StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
+    _EXPONENT_TAG,
     re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
     list("-+0123456789."))
+
+
+def _exponent_number(loader, node):
+    text = loader.construct_scalar(node)
+    x = float(text.replace("_", ""))
+    if "." not in text and math.isfinite(x) and x.is_integer() and abs(x) <= 2**63:
+        return int(decimal.Decimal(text.replace("_", "")))
+    return x
+
+
+StrictLoader.add_constructor(_EXPONENT_TAG, _exponent_number)
 
 
 def read_yaml(path: str | Path, what: str = "scenario"):

@@ -12,6 +12,7 @@ from pathlib import Path
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.experiments.controllers import (  # noqa: F401  (re-exported: the factory's names)
     DIRECT,
+    DIRECT_GUIDED,
     FLIGHT,
     LEARNED,
     POLICY_DIR,

@@ -14,7 +14,11 @@ from pathlib import Path
 from attitude_rl.analysis.report import relative_difference
 
 NAMES = {"pd": "pd (paper's, fault-unaware)", "pd-fdir": "pd-fdir", "pid-fdir": "pid-fdir", "ppo": "PPO",
-         "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD", "td3hd-flight": "TD3-HD flight (residual over pid-fdir)"}
+         "a2c": "A2C", "td3": "TD3", "td3hd": "TD3-HD (residual over the PD)",
+         "td3hd-flight": "TD3-HD flight (residual over pid-fdir)",
+         "td3hd-direct": "TD3-HD direct (the paper's MDP, plain)", "td3-direct": "TD3 direct (plain)",
+         "ppo-direct": "PPO direct (plain)", "a2c-direct": "A2C direct (plain)",
+         "td3hd-direct-guided": "TD3-HD direct, guided start (anchored)", "td3-direct-guided": "TD3 direct, guided"}
 ENSEMBLE = ("rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s", "effort_nms", "torque_tv_nm_per_s")
 SINGLE = ENSEMBLE
 

@@ -45,7 +45,10 @@ def _check_task(scenario: str, env: str, reference: str):
     return check_train_config(cfg, source=scenario, reference=reference)
 
 
-@pytest.mark.parametrize("config", DIRECT)
+FAST = ("configs/direct/td3hd.yaml", "configs/td3hd.yaml")  # in CI: the direct task and a residual one; the rest slow
+
+
+@pytest.mark.parametrize("config", [c if c in FAST else pytest.param(c, marks=pytest.mark.slow) for c in DIRECT])
 def test_the_landed_direct_task_pays_for_losing_control(config):
     """Both rewards, as the issue measured them: the fine_pointing reward against every reference; the paper's
     against the scenario's PD (a rate-limited PD, which the paper's r2 asks for, beats the degenerate policies even
@@ -57,7 +60,7 @@ def test_the_landed_direct_task_pays_for_losing_control(config):
 
 
 @pytest.mark.parametrize("reward", ["paper", "fine_pointing"])
-@pytest.mark.parametrize("config", CONFIGS)
+@pytest.mark.parametrize("config", [c if c in FAST else pytest.param(c, marks=pytest.mark.slow) for c in CONFIGS])
 def test_every_committed_config_passes_after_the_fix(config, reward):
     check = _check(config, reward, False)
     if (config, reward) in KNOWN_FAILURES:

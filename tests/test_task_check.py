@@ -19,9 +19,10 @@ CONFIGS = sorted(p.relative_to(ROOT).as_posix() for p in (ROOT / "configs").rglo
 DIRECT = [c for c in CONFIGS if c.startswith("configs/direct/")]
 # the task as it landed (27e560c): no price on ending the episode, and an end at the wheel-speed limit
 LANDED = {"reward": {"alive_bonus": 0.0}, "termination": {"wheel_speed_fraction": 0.999}}
-# the one committed config x reward that fails, as measured (docs/envs.md, "Termination"): over pid-fdir the
-# paper's reward charges no effort, so a constant residual (gated off near the target) ties or beats the zero one
-KNOWN_FAILURES = {("configs/flight/td3hd.yaml", "paper")}
+# committed config x reward that fail, as measured (docs/envs.md, "Termination"): none. The closest is the flight task
+# under the paper's reward, which passes by 0.6 of 2036 (the rate-limited PD against a constant residual): the
+# paper's reward charges no effort, so over pid-fdir every residual nearly ties
+KNOWN_FAILURES: set[tuple[str, str]] = set()
 
 
 def _with_env(cfg, update: dict, reward: str):

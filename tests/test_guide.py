@@ -48,6 +48,7 @@ def test_guided_start_clones_the_guide_holds_the_actor_and_anchors_the_reference
     assert np.abs(guide).max() > 0.3  # (the guide is not the zero action on these slews)
 
 
+@pytest.mark.slow
 def test_after_the_warm_up_the_actor_learns_and_stays_near_its_anchor(tmp_path):
     cfg = _tiny(tmp_path, warmup=0)
     model = make_model(cfg, make_env(cfg, seed=1), seed=1, steps=cfg.training.steps)

@@ -63,7 +63,7 @@ class FastTD3(TD3):
         if self.guide is None or self.num_timesteps >= learning_starts:
             return super()._sample_action(learning_starts, action_noise, n_envs)
         if self._guide_policy is None:
-            from attitude_rl.experiments.task_check import RateLimitedPd
+            from attitude_rl.control.rate_limited_pd import RateLimitedPd
 
             venv = self.env
             while hasattr(venv, "venv"):  # under SB3's wrappers

@@ -1,0 +1,66 @@
+"""The rate-limited PD: the scenario's PD with its slew rate bounded, as an action of an RL task (the reference of
+``check-task`` and the guide of ``training.guide``). Flight software: it reads only what the task's flight software
+sees (measured attitude error and rate, FDIR flags)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from attitude_rl.config.scenario import Scenario
+from attitude_rl.control.guidance import TrackingError
+
+
+class RateLimitedPd:
+    """The scenario's PD with the proportional term saturated, ``|sigma| <= P w_max / K``, so that its eigenaxis
+    slews settle at ``w_max`` (``max_rate_deg_s``), allocated by the minimum-norm law over the wheels the task's
+    FDIR believes available (as ``pd-fdir``), as an action of the task: the normalised torques through the inverse
+    of the task's action layer (eq. 7's weights, the action map; over a residual base, the residual that takes the
+    base's torques to these, within its authority)."""
+
+    def __init__(self, scenario: Scenario, max_rate_deg_s: float):
+        from attitude_rl.control.action_layer import FaultUnawarePd
+        from attitude_rl.control.allocation import Allocator
+
+        self.pd = FaultUnawarePd(scenario)
+        self.sigma_max = self.pd.law.P * np.radians(max_rate_deg_s) / self.pd.law.K
+        self.cubic = scenario.env.action_map == "cubic"
+        w = scenario.wheels
+        self.allocator = Allocator(w.gs_B, self.pd.max_torque_nm)
+        self.backup = list(w.backup)
+        self._matrices: dict = {}
+
+    def _allocation(self, available: np.ndarray) -> np.ndarray:
+        key = available.tobytes()
+        if key not in self._matrices:
+            self._matrices[key] = self.allocator.minimum_norm_matrix(available)
+        return self._matrices[key]
+
+    def __call__(self, k: int, venv) -> np.ndarray:
+        from attitude_rl.control.controllers import active_wheels
+        from attitude_rl.control.redistribution import redistribution_weights
+
+        task = venv.task
+        m = task.measurement
+        sigma = np.atleast_2d(task.measured_sigma_BR)
+        norm = np.linalg.norm(sigma, axis=1, keepdims=True)
+        sigma = sigma * np.minimum(1.0, self.sigma_max / np.maximum(norm, 1e-300))
+        zero = np.zeros_like(sigma)
+        Lr = self.pd.law.torque(m.t_s, TrackingError(sigma, np.atleast_2d(m.omega_BN_B), zero, zero),
+                                np.atleast_2d(m.omega_BN_B), None, None)
+        failed = np.atleast_2d(task.fsw_failed)
+        u = np.empty(failed.shape)
+        for i in range(failed.shape[0]):
+            available = np.asarray(active_wheels(failed[i], self.backup), bool)
+            u[i] = self._allocation(available) @ Lr[i]
+        a = np.clip(u / self.pd.max_torque_nm, -1.0, 1.0)
+        layer = task.action_layer
+        if layer.residual_base is not None:
+            if layer.residual_base == "pd":
+                base = layer.pd.torque(m.t_s, task.measured_sigma_BR, m.omega_BN_B) / self.pd.max_torque_nm
+            else:
+                base = task.base_torque_nm / self.pd.max_torque_nm
+            a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
+        elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
+            lam = redistribution_weights(failed, self.backup)
+            a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
+        return np.cbrt(a) if self.cubic else a

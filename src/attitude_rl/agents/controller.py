@@ -271,6 +271,15 @@ class PolicyController:
             if self.pid_base is not None else None
         self.reset()
 
+    @property
+    def dipole_Am2(self) -> np.ndarray:
+        """The torque bars' command of the last :meth:`predict`: the ``pid-fdir`` base's momentum management in
+        flight mode; a direct or ``pd``-residual policy leaves the bars off."""
+        if self.pid_base is not None:
+            return self.pid_base.dipole_Am2
+        bars = self.sc.magnetorquers
+        return np.zeros((self.n, 0 if bars is None else bars.n_bars))
+
     @classmethod
     def from_file(cls, path: str | Path, sc, name: str | None = None, trust_zip: bool = False) -> PolicyController:
         actor, manifest = load_actor(path, trust_zip=trust_zip)

@@ -13,6 +13,9 @@ Two ways to drive it:
 Timing matches the project's truth model: the dynamics process has the higher priority, so at a control
 time the flight software sees the state at ``t`` and its command acts from ``t`` on; inside the dynamics
 task the wheel effector runs before the spacecraft, so each integration step uses the latest command.
+Torque bars (a scenario's ``magnetorquers``): ``MtbEffector`` fed by ``magneticFieldCenteredDipole`` (no planet
+ephemeris: the dipole fixed in N), the field module ahead of the spacecraft in the dynamics task so that each
+integration step sees the field at its start position, as the truth model computes it.
 Faults: ``unresponsive`` is injected as Basilisk allows it, by raising that wheel's ``u_min`` to a huge value
 (its motor torque becomes 0); other fault kinds have no Basilisk equivalent and are refused.
 """
@@ -125,11 +128,42 @@ class _BasiliskModel:
         self.ext.extTorquePntB_B = [[float(x)] for x in sc.disturbances.constant_torque_nm]
         scobj.addDynamicEffector(self.ext)
 
+        self.mtb = None
+        if sc.magnetorquers is not None:
+            self._add_bars(sc, scobj)
         # the wheel effector reads its command before the spacecraft integrates
         self.sim.AddModelToTask("dynTask", self.rwEffector, 150)
         self.sim.AddModelToTask("dynTask", scobj, 100)
         self.scobj = scobj
         self.faults_applied: set[int] = set()
+
+    def _add_bars(self, sc: Scenario, scobj) -> None:
+        from Basilisk.simulation import MtbEffector, magneticFieldCenteredDipole
+
+        messaging = self.messaging
+        f, bars = sc.magnetic_field, sc.magnetorquers
+        mag = magneticFieldCenteredDipole.MagneticFieldCenteredDipole()
+        mag.ModelTag = "centeredDipole"
+        mag.g10, mag.g11, mag.h11 = f.g10_nT * 1e-9, f.g11_nT * 1e-9, f.h11_nT * 1e-9
+        mag.planetRadius = f.radius_km * 1e3
+        mag.addSpacecraftToModel(scobj.scStateOutMsg)
+        self.sim.AddModelToTask("dynTask", mag, 170)  # before the spacecraft: the field at the step's start
+        params = messaging.MTBArrayConfigMsgPayload()
+        params.numMTB = bars.n_bars
+        params.GtMatrix_B = bars.gt_B.T.ravel().tolist()  # row major, 3 x numMTB
+        params.maxMtbDipoles = bars.max_dipoles_Am2.tolist()
+        self.mtbParamsMsg = messaging.MTBArrayConfigMsg().write(params)
+        self.mtbCmd = messaging.MTBCmdMsgPayload()
+        self.mtbCmd.mtbDipoleCmds = [0.0] * bars.n_bars
+        self.mtbCmdMsg = messaging.MTBCmdMsg().write(self.mtbCmd)
+        mtb = MtbEffector.MtbEffector()
+        mtb.ModelTag = "mtb"
+        mtb.mtbCmdInMsg.subscribeTo(self.mtbCmdMsg)
+        mtb.mtbParamsInMsg.subscribeTo(self.mtbParamsMsg)
+        mtb.magInMsg.subscribeTo(mag.envOutMsgs[0])
+        scobj.addDynamicEffector(mtb)
+        self.sim.AddModelToTask("dynTask", mtb, 160)
+        self.mag, self.mtb = mag, mtb
 
     def set_unresponsive(self, wheel: int) -> None:
         self.rws[wheel].u_min = _HUGE_TORQUE
@@ -249,10 +283,16 @@ class BasiliskPlant:
         self.m.run_to(0.0)  # publish the initial state
         self.t_s = 0.0
 
-    def step(self, u_cmd_nm) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Hold ``u_cmd_nm`` for one control period; return ``(sigma_BN, omega_BN_B, Omega)``."""
+    def step(self, u_cmd_nm, dipole_Am2=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Hold ``u_cmd_nm`` (and, with torque bars, ``dipole_Am2``) for one control period; return
+        ``(sigma_BN, omega_BN_B, Omega)``."""
         self._cmd.motorTorque = [float(x) for x in u_cmd_nm]
         self._cmdMsg.write(self._cmd, self.m.macros.sec2nano(self.t_s))
+        if dipole_Am2 is not None:
+            if self.m.mtb is None:
+                raise ValueError("dipole commands given to a spacecraft without torque bars")
+            self.m.mtbCmd.mtbDipoleCmds = [float(x) for x in dipole_Am2]
+            self.m.mtbCmdMsg.write(self.m.mtbCmd, self.m.macros.sec2nano(self.t_s))
         self.t_s += self.control_period_s
         self.m.run_to(self.t_s)
         while self._pending_faults and self._pending_faults[0][0] <= self.t_s + 1e-9:
@@ -265,3 +305,14 @@ class BasiliskPlant:
         s = self._state.read()
         return np.asarray(s.sigma_BN), np.asarray(s.omega_BN_B), np.asarray(self._speeds.read().wheelSpeeds)[
             : self.n_wheels]
+
+    @property
+    def r_BN_N(self) -> np.ndarray:
+        return np.asarray(self._state.read().r_BN_N)
+
+    @property
+    def magnetic_field_N(self) -> np.ndarray:
+        """Basilisk's field message now (T, in N)."""
+        if self.m.mtb is None:
+            raise ValueError("no field model without torque bars")
+        return np.asarray(self.m.mag.envOutMsgs[0].read().magField_N)

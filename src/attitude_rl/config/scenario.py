@@ -24,6 +24,7 @@ NonNegFloat = Annotated[float, Field(ge=0.0)]
 
 MAX_FAULTS = 8  # fault slots the compiled truth model carries per spacecraft
 MAX_WHEELS = 6  # compile-time width of the truth model's wheel loops (unused slots: inert wheels)
+MAX_MTB = 6  # magnetic torque bars the truth model carries (their dipole commands follow the wheels' rows)
 FaultKind = Literal["unresponsive", "degraded", "stuck_torque", "friction"]
 FAULT_KINDS: tuple[str, ...] = typing.get_args(FaultKind)  # the one list of fault kinds
 ControllerKind = Literal["pd", "pd-fdir", "pd-oracle", "pid-fdir", "pid-oracle"]
@@ -162,6 +163,59 @@ class OrbitConfig(StrictModel):
     true_anomaly_deg: float = 0.0
 
 
+class MagnetorquersConfig(StrictModel):
+    """Magnetic torque bars (Basilisk ``MtbEffector``): bar ``i`` along the unit vector ``directions_B[i]`` makes
+    the dipole ``mu_i g_i`` (A m^2, clamped to ``+-max_dipole_Am2``), and the body feels ``sum_i mu_i g_i x B_B``.
+    ``max_dipole_Am2``: one number for every bar or one per bar."""
+
+    directions_B: Annotated[list[Vec3], Field(min_length=1, max_length=MAX_MTB)] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
+                                                                                    [0.0, 0.0, 1.0]]
+    max_dipole_Am2: PositiveFloat | list[PositiveFloat] = 0.2
+
+    @field_validator("directions_B")
+    @classmethod
+    def _unit(cls, v):
+        for i, d in enumerate(v):
+            n = math.sqrt(sum(x * x for x in d))
+            if abs(n - 1.0) > 1e-6:
+                raise ValueError(f"directions_B[{i}] must be a unit vector (norm {n:.6g})")
+        return v
+
+    @model_validator(mode="after")
+    def _per_bar(self):
+        if isinstance(self.max_dipole_Am2, list) and len(self.max_dipole_Am2) != len(self.directions_B):
+            raise ValueError(f"max_dipole_Am2 has {len(self.max_dipole_Am2)} values for {len(self.directions_B)} "
+                             "bars")
+        return self
+
+    @property
+    def n_bars(self) -> int:
+        return len(self.directions_B)
+
+    @property
+    def gt_B(self) -> np.ndarray:
+        """Bar directions as rows, shape (n_bars, 3)."""
+        g = np.asarray(self.directions_B, float)
+        return g / np.linalg.norm(g, axis=1, keepdims=True)
+
+    @property
+    def max_dipoles_Am2(self) -> np.ndarray:
+        m = self.max_dipole_Am2
+        return np.full(self.n_bars, float(m)) if not isinstance(m, list) else np.asarray(m, float)
+
+
+class MagneticFieldConfig(StrictModel):
+    """Earth's field along the orbit: Basilisk's ``magneticFieldCenteredDipole`` (first three IGRF
+    coefficients, no planet rotation: the dipole is fixed in N, as Basilisk computes it without a planet
+    ephemeris). Defaults: Basilisk's Earth values (``simSetPlanetEnvironment.centeredDipoleMagField``)."""
+
+    model: Literal["centered_dipole"] = "centered_dipole"
+    g10_nT: float = -30926.0
+    g11_nT: float = -2318.0
+    h11_nT: float = 5817.0
+    radius_km: PositiveFloat = 6371.2
+
+
 class DisturbancesConfig(StrictModel):
     gravity_gradient: bool = True
     constant_torque_nm: Vec3 = [0.0, 0.0, 0.0]
@@ -298,15 +352,19 @@ class SensorsConfig(StrictModel):
     """Attitude sensors seen by the flight software (the truth is never noisy). Star tracker: white noise of
     ``star_tracker_noise_arcsec`` (1 sigma per axis, a small rotation composed with the true attitude). Gyro:
     white noise ``gyro_noise_rad_s`` (1 sigma per axis per sample) plus a constant ``gyro_bias_rad_s``. Wheel
-    speeds: ideal (tachometers). ``seed`` makes the noise reproducible."""
+    speeds: ideal (tachometers). Magnetometer (only with ``magnetorquers``): the field model in B plus white noise
+    ``magnetometer_noise_nT``. ``seed`` makes the noise reproducible (the magnetometer draws from its own stream,
+    so adding bars leaves the attitude sensors' numbers as they were)."""
 
     star_tracker_noise_arcsec: NonNegFloat = 0.0
     gyro_noise_rad_s: NonNegFloat = 0.0
     gyro_bias_rad_s: Vec3 = [0.0, 0.0, 0.0]
     seed: Annotated[int, Field(ge=0)] = 0  # numpy seeds are non-negative
+    magnetometer_noise_nT: NonNegFloat = 0.0  # white, 1 sigma per axis (only with magnetorquers)
 
     @property
     def ideal(self) -> bool:
+        """The attitude sensors are ideal (the magnetometer has its own noise stream)."""
         return self.star_tracker_noise_arcsec == 0 and self.gyro_noise_rad_s == 0 and not any(self.gyro_bias_rad_s)
 
 
@@ -366,9 +424,20 @@ class ResidualMonitorConfig(StrictModel):
     rearm_deg: PositiveFloat | None = None
 
 
+class MomentumManagementConfig(StrictModel):
+    """Basilisk ``mtbMomentumManagement`` (used when the scenario declares ``magnetorquers``): the wheel momentum
+    error ``h = J_s (Omega - bias)`` of the wheels in use is fed back through the bars, ``tau = -gain_per_s G_s h``
+    (least-squares dipoles for the part perpendicular to the measured field, clamped), and the wheels are given
+    the torque that cancels the bars' body torque (so the attitude loop does not see it). ``gain_per_s`` 0: off.
+    Default: ``scripts/tune_mtb.py`` on the campaign's tuning seeds (docs/controllers.md)."""
+
+    gain_per_s: NonNegFloat = 3.0e-3
+    wheel_speed_bias_rpm: float | list[float] = 0.0
+
+
 class ControllerConfig(StrictModel):
     """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant (``pid``: the settings
-    of the ``pid-*`` kinds)."""
+    of the ``pid-*`` kinds); ``momentum_management``: the bars' momentum dumping (only with magnetorquers)."""
 
     kind: ControllerKind = "pd"
     K_nm: PositiveFloat = 0.01
@@ -378,6 +447,7 @@ class ControllerConfig(StrictModel):
     fdir: FdirConfig = FdirConfig()
     pid: PidConfig = PidConfig()
     residual_monitor: ResidualMonitorConfig = ResidualMonitorConfig()
+    momentum_management: MomentumManagementConfig = MomentumManagementConfig()
 
 
 class Scenario(StrictModel):
@@ -388,6 +458,8 @@ class Scenario(StrictModel):
     wheels: WheelsConfig = WheelsConfig()
     orbit: OrbitConfig = OrbitConfig()
     disturbances: DisturbancesConfig = DisturbancesConfig()
+    magnetorquers: MagnetorquersConfig | None = None  # none: no bars (the paper's spacecraft)
+    magnetic_field: MagneticFieldConfig = MagneticFieldConfig()
     initial: InitialConfig = InitialConfig()
     target: TargetConfig = TargetConfig()
     faults: list[FaultConfig] = []
@@ -408,6 +480,10 @@ class Scenario(StrictModel):
         if len(self.faults) > MAX_FAULTS:
             raise ValueError(f"at most {MAX_FAULTS} faults per scenario, got {len(self.faults)}")
         check_fault_overlap(self.faults)
+        bias = self.controller.momentum_management.wheel_speed_bias_rpm
+        if isinstance(bias, list) and len(bias) != n:
+            raise ValueError(f"controller.momentum_management.wheel_speed_bias_rpm has {len(bias)} values for {n} "
+                             "wheels")
         return self
 
 

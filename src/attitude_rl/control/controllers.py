@@ -26,6 +26,7 @@ from attitude_rl.control.accommodation import FaultAccommodation
 from attitude_rl.control.allocation import Allocator
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
+from attitude_rl.control.momentum_management import MtbMomentumManagement
 from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.control.null_space import NullSpaceDamping
 from attitude_rl.control.sensors import Measurement
@@ -121,6 +122,9 @@ class PDController:
         # only the oracle is told the fault schedule (each spacecraft its own)
         self._oracle_faults = [[(f.wheel, f.start_s, f.end_s) for f in s.faults] if mode == "oracle" else []
                                for s in scs]
+        # torque bars (a scenario's magnetorquers): wheel momentum dumped, the bars' torque taken up by the wheels
+        self.momentum = MtbMomentumManagement.from_scenario(sc)
+        self.n_bars = 0 if sc.magnetorquers is None else sc.magnetorquers.n_bars
         self.reset()
 
     def reset(self) -> None:
@@ -130,6 +134,15 @@ class PDController:
         self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
         self.law.reset(self.n)
         self.fdir.reset()
+        self.dipole_Am2 = np.zeros((self.n, self.n_bars))  # the bars' command of the last predict (none: (n, 0))
+
+    def dump_momentum(self, obs: Measurement, u: np.ndarray) -> np.ndarray:
+        """Wheel torques ``u`` (n, n_wheels) plus the momentum management's (within the torque limits); sets
+        :attr:`dipole_Am2`. Without bars, ``u`` unchanged."""
+        if self.momentum is None or obs.B_B_T is None:
+            return u
+        du, self.dipole_Am2 = self.momentum.command(obs.B_B_T, obs.Omega, self.available)
+        return np.clip(u + du, -self.max_torque_nm, self.max_torque_nm)
 
     def reset_rows(self, index) -> None:
         """Start over for the spacecraft in ``index`` only (new training episodes; the caller restarts the
@@ -174,7 +187,7 @@ class PDController:
         omega = np.atleast_2d(obs.omega_BN_B)
         err = self.guidance.error(obs.t_s, sigma, omega)
         Lr = self.law.torque(obs.t_s, err, omega, np.atleast_2d(obs.Omega), self.available)
-        u = self.allocator(Lr, self.available)
+        u = self.dump_momentum(obs, self.allocator(Lr, self.available))
         if self.mode == "fdir":
             self.fdir.commanded(u)
         return (u[0] if one else u), None
@@ -279,7 +292,7 @@ class PIDController(PDController):
             u[rows] = self._allocator(acc.gain[rows[0]])(Lr[rows], self.available[rows])
         if self.null is not None:  # rwNullSpace over the wheels in use: no body torque, within the limits
             u = np.clip(u + self.null.torque(Omega, self.available), -self.max_torque_nm, self.max_torque_nm)
-        return u
+        return self.dump_momentum(obs, u)
 
     def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):
         one = np.ndim(obs.omega_BN_B) == 1

@@ -20,6 +20,16 @@ Layout (structure of arrays, satellites along the last axis, so the inner loops 
 ``X[NX, N]`` state rows :data:`SIGMA`, :data:`OMEGA`, :data:`R`, :data:`V`, :data:`WHEEL` (+ wheel index);
 ``U[MAX_WHEELS, N]`` commands in N m; ``F[MAX_FAULTS, FAULT_FIELDS, N]`` fault slots; ``P`` the packed
 plant parameters (see :func:`attitude_rl.dynamics.plant.pack_params`).
+
+Magnetic torque bars (Basilisk ``MtbEffector``, only when ``P[P_NMTB] > 0``; otherwise not one operation more,
+so a spacecraft without bars is integrated to the same bits): their dipole commands are rows
+``MAX_WHEELS + b`` of ``U``, clamped to ``+-max`` and held over the step, and the body torque is
+``m_B x B_B`` with ``m_B = sum_b mu_b g_b`` and ``B_B = [BN(sigma)] B_N`` at every RK4 stage. ``B_N`` is
+Basilisk's ``magneticFieldCenteredDipole`` (no planet rotation), evaluated once per integration step at the
+step's start position, as Basilisk's field module does when it runs in the dynamics task before the
+spacecraft integrates:
+
+    B_N = R^3 (3 r (r . m) / |r|^5 - m / |r|^3),   m = (g11, h11, g10)
 """
 
 from __future__ import annotations
@@ -27,7 +37,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit, prange
 
-from attitude_rl.config.scenario import MAX_FAULTS, MAX_WHEELS
+from attitude_rl.config.scenario import MAX_FAULTS, MAX_MTB, MAX_WHEELS
 
 SIGMA, OMEGA, R, V, WHEEL = 0, 3, 6, 9, 12
 NX = WHEEL + MAX_WHEELS
@@ -37,7 +47,13 @@ OMEGA_LIMIT_CYCLE = 1.0e-4  # rad/s, Basilisk's RWConfigPayload.omegaLimitCycle 
 P_I, P_MINV, P_LEXT, P_MU, P_GG, P_NW, P_WHEELS = 0, 9, 18, 21, 22, 23, 24
 W_GX, W_GY, W_GZ, W_JS, W_UMAX, W_UMIN, W_OMAX, W_FC, W_CV, W_INVJS = range(10)
 W_STRIDE = 10
-N_PARAMS = P_WHEELS + W_STRIDE * MAX_WHEELS
+P_NMTB = P_WHEELS + W_STRIDE * MAX_WHEELS  # number of torque bars (0: none)
+P_FIELD = P_NMTB + 1  # g11, h11, g10 (T), R^3 (m^3) of the centered dipole
+P_MTB = P_FIELD + 4
+M_GX, M_GY, M_GZ, M_MAX = range(4)
+M_STRIDE = 4
+N_PARAMS = P_MTB + M_STRIDE * MAX_MTB
+N_CMD = MAX_WHEELS + MAX_MTB  # rows of the command array: wheel torques, then bar dipoles
 
 # fault slot fields and kind codes
 F_WHEEL, F_KIND, F_START, F_END, F_P1, F_P2 = range(6)
@@ -56,7 +72,9 @@ OFF_FC = OFF_U + MAX_WHEELS * CHUNK
 OFF_CV = OFF_FC + MAX_WHEELS * CHUNK
 OFF_SL = OFF_CV + MAX_WHEELS * CHUNK  # friction slope below the limit-cycle speed
 OFF_ACC = OFF_SL + MAX_WHEELS * CHUNK
-WORK_SIZE = OFF_ACC + MAX_WHEELS * CHUNK
+OFF_BN = OFF_ACC + MAX_WHEELS * CHUNK  # field in N at the step's start (3 rows)
+OFF_MB = OFF_BN + 3 * CHUNK  # the bars' total dipole in B (3 rows)
+WORK_SIZE = OFF_MB + 3 * CHUNK
 
 
 @njit(cache=True, inline="always")
@@ -84,6 +102,7 @@ def _derivatives(W, src, dst, P, n):
     """
     mu = P[P_MU]
     gg = P[P_GG]
+    has_mtb = P[P_NMTB] > 0.0
     I0, I1, I2, I3, I4, I5, I6, I7, I8 = P[0], P[1], P[2], P[3], P[4], P[5], P[6], P[7], P[8]
     for i in range(n):
         s1, s2, s3 = W[_ix(src, SIGMA, i)], W[_ix(src, SIGMA + 1, i)], W[_ix(src, SIGMA + 2, i)]
@@ -112,6 +131,15 @@ def _derivatives(W, src, dst, P, n):
         Lx = P[P_LEXT] + kgg * (by * ibz - bz * iby)
         Ly = P[P_LEXT + 1] + kgg * (bz * ibx - bx * ibz)
         Lz = P[P_LEXT + 2] + kgg * (bx * iby - by * ibx)
+        if has_mtb:  # torque bars: m_B x B_B, B_B = [BN] B_N at this stage's attitude
+            nx_, ny_, nz_ = W[_ix(OFF_BN, 0, i)], W[_ix(OFF_BN, 1, i)], W[_ix(OFF_BN, 2, i)]
+            d1x, d1y, d1z = s2 * nz_ - s3 * ny_, s3 * nx_ - s1 * nz_, s1 * ny_ - s2 * nx_
+            d2x, d2y, d2z = s2 * d1z - s3 * d1y, s3 * d1x - s1 * d1z, s1 * d1y - s2 * d1x
+            Bx, By, Bz = nx_ + a8 * d2x - a4 * d1x, ny_ + a8 * d2y - a4 * d1y, nz_ + a8 * d2z - a4 * d1z
+            mx, my, mz = W[_ix(OFF_MB, 0, i)], W[_ix(OFF_MB, 1, i)], W[_ix(OFF_MB, 2, i)]
+            Lx += my * Bz - mz * By
+            Ly += mz * Bx - mx * Bz
+            Lz += mx * By - my * Bx
         # wheels: momentum and reaction torque
         hx, hy, hz = I0 * w1 + I1 * w2 + I2 * w3, I3 * w1 + I4 * w2 + I5 * w3, I6 * w1 + I7 * w2 + I8 * w3
         for j in range(MAX_WHEELS):
@@ -196,6 +224,37 @@ def _motor_torques(W, lo, n, t, Ucmd, F, P, slots):
 
 
 @njit(cache=True, error_model="numpy", fastmath=FMA)
+def _bars(W, lo, n, Ucmd, P, Uapp):
+    """The bars' clamped dipoles (held over the step; ``Uapp`` rows ``MAX_WHEELS + b``) summed into ``m_B``, and
+    the centered-dipole field at each satellite's position at the step's start (both into the workspace)."""
+    nb = int(P[P_NMTB])
+    g11, h11, g10, R3 = P[P_FIELD], P[P_FIELD + 1], P[P_FIELD + 2], P[P_FIELD + 3]
+    for i in range(n):
+        mx = 0.0
+        my = 0.0
+        mz = 0.0
+        for b in range(nb):
+            o = P_MTB + M_STRIDE * b
+            mmax = P[o + M_MAX]
+            d = min(max(Ucmd[MAX_WHEELS + b, np.uint64(lo + i)], -mmax), mmax)
+            Uapp[MAX_WHEELS + b, np.uint64(lo + i)] = d
+            mx += d * P[o + M_GX]
+            my += d * P[o + M_GY]
+            mz += d * P[o + M_GZ]
+        W[_ix(OFF_MB, 0, i)] = mx
+        W[_ix(OFF_MB, 1, i)] = my
+        W[_ix(OFF_MB, 2, i)] = mz
+        rx, ry, rz = W[_ix(OFF_X0, R, i)], W[_ix(OFF_X0, R + 1, i)], W[_ix(OFF_X0, R + 2, i)]
+        rr = rx * rx + ry * ry + rz * rz
+        inv_r = 1.0 / np.sqrt(rr)
+        inv_r3 = inv_r * inv_r * inv_r
+        k = 3.0 * (rx * g11 + ry * h11 + rz * g10) * inv_r3 * inv_r * inv_r
+        W[_ix(OFF_BN, 0, i)] = R3 * (k * rx - g11 * inv_r3)
+        W[_ix(OFF_BN, 1, i)] = R3 * (k * ry - h11 * inv_r3)
+        W[_ix(OFF_BN, 2, i)] = R3 * (k * rz - g10 * inv_r3)
+
+
+@njit(cache=True, error_model="numpy", fastmath=FMA)
 def _speed_limit(W, n, P, nw):
     """Basilisk's speed saturation: no torque that would push ``|Omega| >= Omega_max`` further."""
     for j in range(nw):
@@ -266,8 +325,11 @@ def _advance_chunk(X, W, lo, hi, t0, dt, n_sub, Ucmd, F, P, Uapp):
     _load_chunk(X, W, lo, n, nx, nw)
     h2 = 0.5 * dt
     h6 = dt / 6.0
+    has_mtb = P[P_NMTB] > 0.0
     for step in range(n_sub):
         _motor_torques(W, lo, n, t0 + step * dt, Ucmd, F, P, slots)
+        if has_mtb:
+            _bars(W, lo, n, Ucmd, P, Uapp)
         _derivatives(W, OFF_X0, OFF_K1, P, n)
         _axpy(W, OFF_Y, h2, OFF_K1, nx, n)
         _derivatives(W, OFF_Y, OFF_K2, P, n)

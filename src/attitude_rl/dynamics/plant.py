@@ -10,7 +10,7 @@ fault schedule.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -49,6 +49,14 @@ class PlantParams:
     constant_torque_nm: np.ndarray
     gravity_gradient: bool
     mu_m3s2: float = MU_EARTH
+    mtb_gt_B: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (n_bars, 3): no bars by default
+    max_dipole_Am2: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    field_dipole_T: np.ndarray = field(default_factory=lambda: np.zeros(3))  # (g11, h11, g10)
+    field_radius_m: float = 0.0
+
+    @property
+    def n_bars(self) -> int:
+        return len(self.max_dipole_Am2)
 
     @property
     def n_wheels(self) -> int:
@@ -69,7 +77,26 @@ class PlantParams:
             viscous_nms=np.full(n, w.friction.viscous_nms),
             constant_torque_nm=np.asarray(sc.disturbances.constant_torque_nm, float),
             gravity_gradient=sc.disturbances.gravity_gradient,
+            **_bar_params(sc),
         )
+
+
+def _bar_params(sc: Scenario) -> dict:
+    """The torque bars and field model of ``sc`` (none: the defaults, no bars)."""
+    if sc.magnetorquers is None:
+        return {}
+    f = sc.magnetic_field
+    return dict(mtb_gt_B=sc.magnetorquers.gt_B, max_dipole_Am2=sc.magnetorquers.max_dipoles_Am2,
+                field_dipole_T=np.array([f.g11_nT, f.h11_nT, f.g10_nT]) * 1e-9, field_radius_m=f.radius_km * 1e3)
+
+
+def centered_dipole_N(r_N: np.ndarray, dipole_T: np.ndarray, radius_m: float) -> np.ndarray:
+    """Basilisk's ``magneticFieldCenteredDipole`` at positions ``r_N`` (..., 3) in m: the field in T in N
+    (no planet rotation), ``(R/r)^3 (3 rhat (rhat . m) - m)`` with ``m = (g11, h11, g10)``."""
+    r_N = np.asarray(r_N, float)
+    r = np.linalg.norm(r_N, axis=-1, keepdims=True)
+    rhat = r_N / r
+    return (radius_m / r) ** 3 * (3.0 * rhat * (rhat @ dipole_T)[..., None] - dipole_T)
 
 
 def pack_params(p: PlantParams) -> np.ndarray:
@@ -100,6 +127,16 @@ def pack_params(p: PlantParams) -> np.ndarray:
         else:  # inert padding wheel: no axis, unit inertia, never commanded
             P[o + kn.W_JS] = 1.0
             P[o + kn.W_INVJS] = 1.0
+    if p.n_bars > kn.MAX_MTB:
+        raise ValueError(f"at most {kn.MAX_MTB} torque bars are supported, got {p.n_bars}")
+    P[kn.P_NMTB] = p.n_bars
+    if p.n_bars:
+        P[kn.P_FIELD : kn.P_FIELD + 3] = p.field_dipole_T
+        P[kn.P_FIELD + 3] = p.field_radius_m**3
+        for b in range(p.n_bars):
+            o = kn.P_MTB + kn.M_STRIDE * b
+            P[o + kn.M_GX : o + kn.M_GZ + 1] = p.mtb_gt_B[b]
+            P[o + kn.M_MAX] = p.max_dipole_Am2[b]
     return P
 
 
@@ -144,8 +181,8 @@ class SpacecraftPlant:
         self.X = np.zeros((kn.NX, self.n))
         self._work = kn.workspace(self.n)  # kernel scratch, allocated once
         self.F = np.zeros((MAX_FAULTS, kn.FAULT_FIELDS, self.n))
-        self._ucmd = np.zeros((kn.MAX_WHEELS, self.n))
-        self._uapp = np.zeros((kn.MAX_WHEELS, self.n))
+        self._ucmd = np.zeros((kn.N_CMD, self.n))  # wheel torques, then bar dipoles
+        self._uapp = np.zeros((kn.N_CMD, self.n))
         self._ucmd_in = self._ucmd[: params.n_wheels].T  # (N, n_wheels) view the commands are written into
         self._kernel = kn.advance_parallel if self.n >= PARALLEL_MIN_BATCH else kn.advance_serial
         self.step_count = 0  # integration steps taken; t = step_count * dt_s (no drift)
@@ -234,14 +271,21 @@ class SpacecraftPlant:
         self.F[:, :, index] = pack_faults(faults, n, self.dt_s)
 
     # --- stepping -----------------------------------------------------------------------------------
-    def advance(self, u_cmd_nm: np.ndarray, n_sub: int | None = None) -> None:
-        """Hold ``u_cmd_nm`` (N, n_wheels) for ``n_sub`` RK4 steps (default: one control period).
+    def advance(self, u_cmd_nm: np.ndarray, n_sub: int | None = None, dipole_Am2: np.ndarray | None = None) -> None:
+        """Hold ``u_cmd_nm`` (N, n_wheels) and, with torque bars, ``dipole_Am2`` (N, n_bars; None: the last
+        dipoles commanded, 0 at first) for ``n_sub`` RK4 steps (default: one control period).
 
         ``u_applied_nm`` then holds each wheel's mean motor torque over those steps, after saturation,
-        minimum torque, faults and the speed limit. Raises :class:`SimulationDiverged` on NaN/inf.
+        minimum torque, faults and the speed limit (``dipole_applied_Am2`` the clamped dipoles). Raises
+        :class:`SimulationDiverged` on NaN/inf.
         """
         n_sub = self.n_sub if n_sub is None else n_sub
         self._ucmd_in[...] = u_cmd_nm
+        if dipole_Am2 is not None:
+            if self.params.n_bars == 0:
+                raise ValueError("dipole commands given to a plant without torque bars")
+            nb = self.params.n_bars
+            self._ucmd[kn.MAX_WHEELS : kn.MAX_WHEELS + nb] = np.asarray(dipole_Am2, float).reshape(self.n, nb).T
         t0 = self.step_count * self.dt_s
         if self._P_own is None:
             bad = self._kernel(self.X, self._work, t0, self.dt_s, n_sub, self._ucmd, self.F, self.P, self._uapp)
@@ -262,6 +306,31 @@ class SpacecraftPlant:
     def u_applied_nm(self) -> np.ndarray:
         """Mean motor torque of each wheel over the last :meth:`advance`, shape (N, n_wheels)."""
         return self._uapp[: self.params.n_wheels].T.copy()
+
+    @property
+    def dipole_applied_Am2(self) -> np.ndarray:
+        """The bars' dipoles over the last :meth:`advance` (clamped), shape (N, n_bars)."""
+        return self._uapp[kn.MAX_WHEELS : kn.MAX_WHEELS + self.params.n_bars].T.copy()
+
+    @property
+    def has_bars(self) -> bool:
+        return self.params.n_bars > 0
+
+    def magnetic_field_N(self) -> np.ndarray:
+        """The field model at each spacecraft's position now, T in N, shape (N, 3) (zeros without bars: the
+        field is only modelled for a spacecraft that can use it)."""
+        p = self.params
+        if not p.n_bars:
+            return np.zeros((self.n, 3))
+        return centered_dipole_N(self.r_BN_N, p.field_dipole_T, p.field_radius_m)
+
+    def magnetic_field_B(self) -> np.ndarray:
+        """The field in body axes now, T, shape (N, 3) (what an ideal magnetometer reads)."""
+        from attitude_rl.dynamics.mrp import mrp_to_dcm
+
+        B_N = self.magnetic_field_N()
+        sig = self.sigma_BN
+        return np.stack([mrp_to_dcm(sig[i]) @ B_N[i] for i in range(self.n)]) if self.n else B_N
 
     def _divergence_message(self, idx: int, t0: float, n_sub: int, x: np.ndarray) -> str:
         nw = self.params.n_wheels

@@ -106,7 +106,8 @@ class AttitudeTask:
             omega = omega + self._gyro_bias + rng.normal(size=(self.n, 3)) * self._gyro_sigma[:, None]
             sigma = np.empty_like(sigma)
             _star_tracker(self._sigma_BN, theta, sigma)
-        self._meas = Measurement(self.t_s, sigma, omega, self._Omega)
+        B = self.plant.magnetic_field_B() if self.plant is not None and self.plant.has_bars else None
+        self._meas = Measurement(self.t_s, sigma, omega, self._Omega, B)
 
     def _after_measurement(self) -> None:
         """The measured attitude error, and the pid-fdir base's torques for the next step."""
@@ -198,10 +199,11 @@ class AttitudeTask:
                                  self._Omega, self._meas_sigma_BR, m.omega_BN_B, m.t_s, self._u_base,
                                  None if self.pid is None else self.pid.available)
         self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)
+        dipole = self.pid.dipole_Am2 if self.pid is not None and self._meas.B_B_T is not None else None
         if self.plant is not None:
-            self.plant.advance(u)
+            self.plant.advance(u, dipole_Am2=dipole)  # the bars: the pid-fdir base's momentum management
         else:
-            self._bsk.step(u[0])
+            self._bsk.step(u[0], None if dipole is None else dipole[0])
         self._read_state()
         m = self._meas
         if self.pid is not None:

@@ -76,10 +76,16 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
     t_log = np.zeros(rows)
     u_cmd = np.zeros((n, nw))
     u_app = np.zeros((n, nw))
+    bars = plant.has_bars
+    dipole = np.zeros((n, plant.params.n_bars))
+    if bars:
+        log["dipole"] = np.zeros((rows, n, plant.params.n_bars))
     k, r = 0, 0
     while True:
         if k % n_ctrl == 0:
             u_cmd = np.asarray(controller.predict(sensors.measure_all(plant))[0], float).reshape(n, nw)
+            if bars:  # a controller without momentum management leaves the bars off
+                dipole = np.asarray(getattr(controller, "dipole_Am2", dipole), float).reshape(n, -1)
         if k % n_log == 0:
             t = plant.t_s
             sigma_BN = plant.sigma_BN
@@ -89,13 +95,15 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
             log["omega"][r] = plant.omega_BN_B
             log["sigma_BN"][r], log["sigma_RN"][r] = sigma_BN, sigma_RN
             log["u_cmd"][r], log["u_app"][r], log["Omega"][r] = u_cmd, u_app, plant.Omega
+            if bars:
+                log["dipole"][r] = dipole
             r += 1
             if progress is not None:
                 progress(t)
         if k >= total:
             break
         nxt = min((k // n_ctrl + 1) * n_ctrl, (k // n_log + 1) * n_log, total)
-        plant.advance(u_cmd, n_sub=nxt - k)
+        plant.advance(u_cmd, n_sub=nxt - k, dipole_Am2=dipole if bars else None)
         u_app = plant.u_applied_nm.copy()
         k = nxt
     name = str(getattr(controller, "name", type(controller).__name__))
@@ -106,5 +114,6 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
                               omega_BR_B=log["omega"][:r, i].copy(), sigma_BN=log["sigma_BN"][:r, i].copy(),
                               sigma_RN=log["sigma_RN"][:r, i].copy(), u_cmd=log["u_cmd"][:r, i].copy(),
                               u_app=log["u_app"][:r, i].copy(), Omega=log["Omega"][:r, i].copy(), scenario_name=s.name,
-                              controller=name, fault_times_s=[f.start_s for f in s.faults], events=events))
+                              controller=name, fault_times_s=[f.start_s for f in s.faults], events=events,
+                              dipole_Am2=log["dipole"][:r, i].copy() if bars else None))
     return out

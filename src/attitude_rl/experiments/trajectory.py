@@ -18,7 +18,8 @@ class Trajectory:
 
     ``u_cmd`` is the torque commanded at ``t`` (from the state at ``t``, held until the next control time);
     ``u_app`` the motor torque each wheel actually applied (mean over the interval ending at ``t``, after
-    saturation, faults and the speed limit); ``Omega`` wheel speeds in rad/s.
+    saturation, faults and the speed limit); ``Omega`` wheel speeds in rad/s; ``dipole_Am2`` the torque bars'
+    dipole commands (clamped) on a spacecraft with bars, else None.
     """
 
     t_s: np.ndarray
@@ -33,6 +34,7 @@ class Trajectory:
     controller: str = ""
     fault_times_s: list[float] = field(default_factory=list)
     events: list[dict] = field(default_factory=list)
+    dipole_Am2: np.ndarray | None = None
 
     @property
     def err_deg(self) -> np.ndarray:
@@ -46,7 +48,8 @@ class Trajectory:
         return self.u_cmd.shape[1]
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The CSV columns in order: ``t_s, sigma_BR_1..3, omega_BR_1..3, err_deg, u_cmd_*, u_app_*, Omega_*``."""
+        """The CSV columns in order: ``t_s, sigma_BR_1..3, omega_BR_1..3, err_deg, u_cmd_*, u_app_*, Omega_*``
+        (then ``dipole_*`` with torque bars)."""
         cols: dict[str, np.ndarray] = {"t_s": self.t_s}
         for k in range(3):
             cols[f"sigma_BR_{k + 1}"] = self.sigma_BR[:, k]
@@ -56,6 +59,9 @@ class Trajectory:
         for name, arr in (("u_cmd", self.u_cmd), ("u_app", self.u_app), ("Omega", self.Omega)):
             for j in range(self.n_wheels):
                 cols[f"{name}_{j}"] = arr[:, j]
+        if self.dipole_Am2 is not None:  # only a spacecraft with bars has these columns
+            for b in range(self.dipole_Am2.shape[1]):
+                cols[f"dipole_{b}"] = self.dipole_Am2[:, b]
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
@@ -72,12 +78,13 @@ class Trajectory:
         data = np.genfromtxt(path, delimiter=",", names=True)
         names = data.dtype.names
         nw = sum(1 for n in names if n.startswith("u_cmd_"))
+        nb = sum(1 for n in names if n.startswith("dipole_"))
         stack = lambda prefix, idx: np.column_stack([data[f"{prefix}{i}"] for i in idx])  # noqa: E731
         sig = stack("sigma_BR_", (1, 2, 3))
         return cls(t_s=data["t_s"], sigma_BR=sig, omega_BR_B=stack("omega_BR_", (1, 2, 3)),
                    sigma_BN=np.full_like(sig, np.nan), sigma_RN=np.full_like(sig, np.nan),
                    u_cmd=stack("u_cmd_", range(nw)), u_app=stack("u_app_", range(nw)),
-                   Omega=stack("Omega_", range(nw)))
+                   Omega=stack("Omega_", range(nw)), dipole_Am2=stack("dipole_", range(nb)) if nb else None)
 
     def plot(self, path: str | Path | None = None):
         from attitude_rl.analysis.plots import plot_trajectory

@@ -106,14 +106,19 @@ def run_closed_loop_batch(scenarios: Scenario | Sequence[Scenario], controller: 
         plant.advance(u_cmd, n_sub=nxt - k, dipole_Am2=dipole if bars else None)
         u_app = plant.u_applied_nm.copy()
         k = nxt
+    return _trajectories(scs, controller, t_log[:r], {k: v[:r] for k, v in log.items()})
+
+
+def _trajectories(scs: list[Scenario], controller, t_s: np.ndarray, log: dict) -> list[Trajectory]:
+    """One :class:`Trajectory` per spacecraft of the batch from the logged rows (time, spacecraft, ...)."""
     name = str(getattr(controller, "name", type(controller).__name__))
     out = []
     for i, s in enumerate(scs):
         events = [{"wheel": d.wheel, "t_s": d.t_s, "backup": d.backup_activated} for d in controller.detections[i]]
-        out.append(Trajectory(t_s=t_log[:r].copy(), sigma_BR=log["sigma_BR"][:r, i].copy(),
-                              omega_BR_B=log["omega"][:r, i].copy(), sigma_BN=log["sigma_BN"][:r, i].copy(),
-                              sigma_RN=log["sigma_RN"][:r, i].copy(), u_cmd=log["u_cmd"][:r, i].copy(),
-                              u_app=log["u_app"][:r, i].copy(), Omega=log["Omega"][:r, i].copy(), scenario_name=s.name,
+        out.append(Trajectory(t_s=t_s.copy(), sigma_BR=log["sigma_BR"][:, i].copy(),
+                              omega_BR_B=log["omega"][:, i].copy(), sigma_BN=log["sigma_BN"][:, i].copy(),
+                              sigma_RN=log["sigma_RN"][:, i].copy(), u_cmd=log["u_cmd"][:, i].copy(),
+                              u_app=log["u_app"][:, i].copy(), Omega=log["Omega"][:, i].copy(), scenario_name=s.name,
                               controller=name, fault_times_s=[f.start_s for f in s.faults], events=events,
-                              dipole_Am2=log["dipole"][:r, i].copy() if bars else None))
+                              dipole_Am2=log["dipole"][:, i].copy() if "dipole" in log else None))
     return out

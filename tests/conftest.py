@@ -55,3 +55,17 @@ def with_updates(sc, **sections):
         else:
             data[key] = value
     return scenario_from_dict(data)
+
+
+@pytest.fixture(scope="session")
+def local_ray():
+    """One local Ray for every test that runs a campaign or a sweep on it (a start costs 20-50 s on two cores);
+    ``run_campaign`` / ``run_sweep`` leave a Ray they did not start running."""
+    import ray
+
+    from attitude_rl.experiments.workers import start_ray
+
+    started = start_ray(None)
+    yield
+    if started:
+        ray.shutdown()

@@ -56,8 +56,9 @@ def test_cases_are_deterministic_and_keep_the_slew_at_the_fault():
     assert angle == pytest.approx(c.initial_angle_deg)
 
 
+@pytest.mark.usefixtures("local_ray")
 def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
-    spec = CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=3, duration_s=400.0)
+    spec = CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=3, duration_s=200.0)
     out = tmp_path / "c"
     rows = run_campaign(spec, out)
     assert len(rows) == 6 and {r["controller"] for r in rows} == {"pd", "pd-fdir"}
@@ -84,13 +85,13 @@ def test_campaign_on_ray_resumes_without_recomputing(tmp_path):
     # the finished file is in case order, then controller as listed, whatever order the Ray tasks finished in
     assert [(r["case"], r["controller"]) for r in again] == [(str(k), c) for k in range(3) for c in ("pd", "pd-fdir")]
     table = summarize_campaign(rows2, ["pd", "pd-fdir"])
-    assert [t["runs"] for t in table] == [3, 3]
+    assert [(t["requirement_deg"], t["runs"]) for t in table] == [(0.25, 3), (0.25, 3), (0.01, 3), (0.01, 3)]
     assert all(0.0 <= t["success_rate"] <= 1.0 for t in table)
     shuffled = [rows2[i] for i in np.random.default_rng(3).permutation(len(rows2))]
     assert [list(map(str, t.values())) for t in summarize_campaign(shuffled, ["pd", "pd-fdir"])] == [
         list(map(str, t.values())) for t in table]  # means and bootstrap intervals do not depend on row order
     with pytest.raises(CampaignMismatch, match="runs"):
-        run_campaign(CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=4, duration_s=400.0), out)
+        run_campaign(CampaignSpec(("pd", "pd-fdir"), (SLEW, RW1), (0,), runs=4, duration_s=200.0), out)
 
 
 def test_campaign_cli_bad_input():
@@ -117,6 +118,7 @@ def test_campaign_cli_unreachable_ray_address_is_refused_fast(tmp_path):
         assert time.perf_counter() - t0 < 20
 
 
+@pytest.mark.usefixtures("local_ray")
 def test_campaign_scenario_by_bare_name(tmp_path, monkeypatch):
     """A shipped scenario's bare name, from a directory without it: the cases read the shipped file."""
     monkeypatch.chdir(tmp_path)
@@ -158,6 +160,7 @@ def test_paired_success_counts_cases_won_and_lost():
     assert (table[0]["paired_wins"], table[0]["paired_losses"]) == (9, 2)
 
 
+@pytest.mark.usefixtures("local_ray")
 def test_campaign_folder_in_use_is_refused(tmp_path):
     """A second campaign into the same folder (both would append every case to one campaign.csv): refused."""
     from attitude_rl.experiments.checkpoints import RunLock, RunLocked

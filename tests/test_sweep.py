@@ -25,6 +25,7 @@ def tiny_config(tmp_path):
     return path
 
 
+@pytest.mark.usefixtures("local_ray")
 def test_sweep_resumes_and_never_retrains_a_finished_run(tmp_path, tiny_config):
     out = tmp_path / "runs"
     runs = plan(["td3"], [0, 1], out, config=tiny_config)
@@ -80,6 +81,7 @@ def test_progress_shows_the_latest_periodic_evaluation(tmp_path):
     assert progress._latest_eval() == 0.0123
 
 
+@pytest.mark.usefixtures("local_ray")
 def test_sweep_folder_in_use_is_refused(tmp_path):
     from attitude_rl.experiments.checkpoints import RunLock
 

@@ -597,15 +597,20 @@ def campaign(
     duration_s: float | None = typer.Option(None, "--duration-s", help="horizon of each run (default: the "
                                                                         "scenario's)"),
     success_window_s: float = typer.Option(300.0, "--success-window-s",
-                                           help="success: below 0.25 deg within this time after the fault, held"),
+                                           help="success: inside the requirement within this time after the fault, "
+                                                "held"),
+    requirement_deg: float = typer.Option(0.25, "--requirement-deg",
+                                          help="pointing requirement of success (deg; the paper's 0.25); the summary "
+                                               "also reports 0.25 and 0.01"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE, plot_campaign, summarize_campaign, write_summary
     from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
     from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.workers import RayUnavailable
 
     ctrls, files = _campaign_names(controllers, scenarios, success_window_s)
+    if not (math.isfinite(requirement_deg) and 0 < requirement_deg < 180):
+        _fail(f"--requirement-deg: a pointing requirement above 0 and below 180 deg expected, got {requirement_deg:g}")
     scs = [_load(f) for f in files]
     if duration_s is not None:
         for f, sc in zip(files, scs, strict=True):
@@ -614,7 +619,8 @@ def campaign(
             except ValueError as exc:
                 _fail(f"--duration-s {duration_s:g} with {f}: {exc}")
     seed_list = tuple(_seeds(seeds))
-    spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s)
+    spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s,
+                        requirement_deg=requirement_deg)
     _writable(out, "--out", folder=True)
     with Progress(_bold_column("campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
                   TimeRemainingColumn(), console=err_console) as bar:
@@ -628,28 +634,57 @@ def campaign(
             _say("interrupted", "yellow", f"finished runs are in {out / 'campaign.csv'}; rerun the same command to "
                                           "resume")
             raise typer.Exit(code=_interrupted_code()) from None
+    _campaign_report(rows, ctrls, runs, files, out, success_window_s)
+
+
+def _campaign_report(rows: list[dict], ctrls: list[str], runs: int, files: list[str], out: Path,
+                     success_window_s: float) -> None:
+    """The campaign's tables (per requirement; paired against pid-fdir) printed and written beside its rows."""
+    from attitude_rl.analysis.campaign_summary import (
+        PAIRED_REFERENCE,
+        paired_metrics,
+        plot_campaign,
+        summarize_campaign,
+        write_summary,
+    )
+
     summary = summarize_campaign(rows, ctrls)
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
-    for col in ("controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",
-                "RMS post mean [95% CI] (deg)", "max post mean [95% CI] (deg)", "effort mean (N m s)",
-                "torque TV mean (N m/s)", "settle post median (s)", "diverged",
-                f"vs {PAIRED_REFERENCE}: only it / only {PAIRED_REFERENCE} solves (McNemar p)"):
+    for col in ("requirement (deg)", "controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",
+                "time inside, mean", "recovery median (s)", "RMS post mean [95% CI] (deg)",
+                "max post mean [95% CI] (deg)", "effort mean (N m s)", "torque TV mean (N m/s)", "diverged",
+                f"vs {PAIRED_REFERENCE}: only it / only {PAIRED_REFERENCE} solves (McNemar p)",
+                "momentum budget = oracle"):
         table.add_column(col, justify="right")
     for s in summary:
-        table.add_row(s["controller"], str(s["runs"]),
+        table.add_row(f"{s['requirement_deg']:g}", s["controller"], str(s["runs"]),
                       f"{s['success_rate']:.2f} [{s['success_ci_low']:.2f}, {s['success_ci_high']:.2f}]",
                       (f"{s['success_rate_feasible']:.2f} [{s['feasible_ci_low']:.2f}, {s['feasible_ci_high']:.2f}] "
                        f"({s['feasible_runs']} cases)" if s["feasible_runs"] else "- (no pid-oracle)"),
+                      _fmt(s["inside_mean"]), _fmt(s["settle_post_median_s"]),
                       f"{_fmt(s['rms_post_mean_deg'])} [{_fmt(s['rms_post_ci_low'])}, {_fmt(s['rms_post_ci_high'])}]",
                       f"{_fmt(s['max_post_mean_deg'])} [{_fmt(s['max_post_ci_low'])}, {_fmt(s['max_post_ci_high'])}]",
-                      _fmt(s["effort_mean_nms"]), _fmt(s["torque_tv_mean_nm_per_s"]), _fmt(s["settle_post_median_s"]),
-                      str(s["diverged"]),
+                      _fmt(s["effort_mean_nms"]), _fmt(s["torque_tv_mean_nm_per_s"]), str(s["diverged"]),
                       "-" if math.isnan(s["paired_mcnemar_p"]) else
-                      f"{s['paired_wins']} / {s['paired_losses']} (p = {s['paired_mcnemar_p']:.2g})")
+                      f"{s['paired_wins']} / {s['paired_losses']} (p = {s['paired_mcnemar_p']:.2g})",
+                      "-" if math.isnan(s["budget_agrees_oracle"]) else f"{s['budget_agrees_oracle']:.2f}")
     console.print(table)
+    paired = paired_metrics(rows, ctrls)
+    if paired:
+        pt = Table(title=f"paired with {PAIRED_REFERENCE} over the cases both solve: controller - {PAIRED_REFERENCE}")
+        for col in ("controller", "fault kind", "metric", "cases", "mean difference [95% CI]", "lower / higher"):
+            pt.add_column(col, justify="right")
+        for p in paired:
+            if p["fault_kind"] == "all":
+                pt.add_row(p["controller"], p["fault_kind"], p["metric"], str(p["cases"]),
+                           f"{_fmt(p['mean_diff'])} [{_fmt(p['ci_low'])}, {_fmt(p['ci_high'])}]",
+                           f"{p['wins']} / {p['losses']}")
+        console.print(pt)
+        write_summary(paired, out / "campaign_paired.csv")
     write_summary(summary, out / "campaign_summary.csv")
     fig = plot_campaign(rows, ctrls, out / "campaign.png", success_window_s)
-    console.print(f"written: {out / 'campaign.csv'}, {out / 'campaign_summary.csv'}, {fig}")
+    console.print(f"written: {out / 'campaign.csv'}, {out / 'campaign_summary.csv'}"
+                  f"{', ' + str(out / 'campaign_paired.csv') if paired else ''}, {fig}")
 
 
 def paper_table(results, title: str) -> Table:

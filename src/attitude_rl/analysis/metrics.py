@@ -31,6 +31,12 @@ def settle_time(t_s: np.ndarray, err_deg: np.ndarray, t_from: float, t_to: float
     return float(tt[last + 1] - t_from)
 
 
+def inside_fraction(t_s: np.ndarray, err_deg: np.ndarray, t_from: float, threshold_deg: float) -> float:
+    """Fraction of the logged samples from ``t_from`` on with the error below ``threshold_deg`` (NaN: none)."""
+    m = t_s >= t_from - 1e-9
+    return float(np.mean(err_deg[m] < threshold_deg)) if m.any() else float("nan")
+
+
 def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(x**2))) if len(x) else float("nan")
 

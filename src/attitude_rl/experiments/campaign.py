@@ -8,7 +8,10 @@ mid-slew scenario stays mid-slew. Every controller flies every case (paired comp
 is one Ray task. Each finished task is appended to ``campaign.csv`` at once, so an interrupted campaign, rerun
 with the same arguments, skips what is there.
 
-Success: the error falls below 0.25 deg within ``success_window_s`` after the fault and stays below to the end.
+Success at a requirement: the error falls below ``requirement_deg`` (default the paper's 0.25 deg) within
+``success_window_s`` after the fault and stays below to the end; each case is also judged at the two levels the
+summary reports (0.25 and 0.01 deg), with the time to recover and the fraction of post-fault time inside each, and
+checked for a momentum budget at the fault (:mod:`attitude_rl.analysis.momentum_budget`).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ import csv
 import json
 import math
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import MISSING, asdict, dataclass, fields
 from functools import cache
 from pathlib import Path
 
@@ -38,7 +41,11 @@ __all__ = ["CampaignSpec", "bootstrap_mean_ci", "plot_campaign", "run_campaign",
 COLUMNS = ("case", "seed", "scenario", "controller", "fault_wheel", "fault_kind", "fault_start_s", "fault_param",
            "initial_angle_deg", "duration_s", "rms_pre_deg", "rms_post_deg", "max_post_deg", "settle_post_s",
            "steady_state_deg", "effort_nms", "torque_tv_nm_per_s", "peak_wheel_speed_rpm", "success", "error",
-           "wall_s")
+           "requirement_deg", "inside_post_frac", "settle_0p25_s", "inside_0p25_frac", "success_0p25",
+           "settle_0p01_s", "inside_0p01_frac", "success_0p01", "momentum_feasible", "momentum_margin",
+           "wall_s")  # wall_s last: a row cut short by a kill lacks it (read_done)
+# the two requirements every campaign reports (the paper's band and a fine-pointing one), as column suffixes
+LEVELS = {0.25: "0p25", 0.01: "0p01"}
 
 
 @dataclass(frozen=True)
@@ -51,9 +58,15 @@ class CampaignSpec:
     fault_window: tuple[float, float] = (0.3, 0.6)  # fault time as a fraction of the duration
     max_initial_angle_deg: float = 60.0
     success_window_s: float = 300.0
+    requirement_deg: float = 0.25  # the pointing requirement of `success` (the paper's band)
 
     def to_json(self) -> dict:
         return json.loads(json.dumps(asdict(self)))
+
+    @classmethod
+    def defaults_json(cls) -> dict:
+        """The settings a campaign.json written before a setting existed had implicitly."""
+        return json.loads(json.dumps({f.name: f.default for f in fields(cls) if f.default is not MISSING}))
 
 
 @dataclass(frozen=True)
@@ -117,21 +130,35 @@ def _row(case: Case, sc: Scenario, controller: str) -> dict:
             "duration_s": case.duration_s}
 
 
-def succeeded(s, success_window_s: float) -> bool:
-    """The campaign's success: below 0.25 deg within ``success_window_s`` after the fault, held to the end."""
-    return bool(math.isfinite(s.settle_post_s) and s.settle_post_s <= success_window_s)
+def succeeded(settle_s: float, success_window_s: float) -> bool:
+    """The campaign's success: inside the requirement within ``success_window_s`` after the fault (the settle
+    time at that requirement), held to the end."""
+    return bool(math.isfinite(settle_s) and settle_s <= success_window_s)
 
 
-def _metrics(s, success_window_s: float) -> dict:
-    return dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
-                settle_post_s=s.settle_post_s, steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms,
-                torque_tv_nm_per_s=s.torque_tv_nm_per_s,
-                peak_wheel_speed_rpm=s.peak_wheel_speed_rpm,
-                success=succeeded(s, success_window_s), error="")
+def _metrics(s, tr, sc: Scenario, fault: FaultConfig, success_window_s: float, requirement_deg: float) -> dict:
+    from attitude_rl.analysis.metrics import inside_fraction, settle_time
+    from attitude_rl.analysis.momentum_budget import momentum_budget
+
+    t, e, t_f = tr.t_s, tr.err_deg, fault.start_s
+    row = dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
+               steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms, torque_tv_nm_per_s=s.torque_tv_nm_per_s,
+               peak_wheel_speed_rpm=s.peak_wheel_speed_rpm, error="", requirement_deg=requirement_deg)
+    for level, suffix in ((requirement_deg, None), *LEVELS.items()):
+        settle = settle_time(t, e, t_f, threshold_deg=level)
+        inside = inside_fraction(t, e, t_f, level)
+        ok = succeeded(settle, success_window_s)
+        if suffix is None:
+            row.update(settle_post_s=settle, inside_post_frac=inside, success=ok)
+        else:
+            row.update({f"settle_{suffix}_s": settle, f"inside_{suffix}_frac": inside, f"success_{suffix}": ok})
+    budget = momentum_budget(sc, tr, fault)
+    row.update(momentum_feasible=budget.feasible, momentum_margin=budget.margin)
+    return row
 
 
 def run_cases(cases: list[Case], controller: str, success_window_s: float,
-              controller_settings: dict | None = None) -> list[dict]:
+              controller_settings: dict | None = None, requirement_deg: float = 0.25) -> list[dict]:
     """One controller on a batch of cases of one scenario file, flown as one batch (the batched closed loop):
     a Ray task of the campaign. If a simulation diverges, each case of a batch is flown alone so the others keep
     their results; a diverged case alone is a failed run with its message. ``wall_s`` is the batch's wall time
@@ -147,12 +174,14 @@ def run_cases(cases: list[Case], controller: str, success_window_s: float,
     rows = [_row(c, sc, controller) for c, sc in zip(cases, scs, strict=True)]
     try:
         trs = run_closed_loop_batch(scs, make_any_controller(controller, scs))
-        for row, tr, sc in zip(rows, trs, scs, strict=True):
-            row.update(_metrics(summarize_run(tr, sc), success_window_s))
+        for row, tr, sc, c in zip(rows, trs, scs, cases, strict=True):
+            row.update(_metrics(summarize_run(tr, sc), tr, sc, c.fault, success_window_s, requirement_deg))
     except SimulationDiverged as exc:
         if len(cases) > 1:
-            return [run_cases([c], controller, success_window_s, controller_settings)[0] for c in cases]
-        rows[0].update(success=False, error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
+            return [run_cases([c], controller, success_window_s, controller_settings, requirement_deg)[0]
+                    for c in cases]
+        rows[0].update(success=False, success_0p25=False, success_0p01=False, requirement_deg=requirement_deg,
+                       error=str(exc).splitlines()[0], wall_s=time.perf_counter() - t0)
         return rows
     wall = (time.perf_counter() - t0) / len(cases)
     for row in rows:
@@ -185,7 +214,7 @@ def fly_cases(spec: CampaignSpec, controller: str, controller_settings: dict | N
         c = draw_case(spec, k)
         groups.setdefault(c.scenario_file, []).append(c)
     rows = [r for g in groups.values()
-            for r in run_cases(g, controller, spec.success_window_s, controller_settings)]
+            for r in run_cases(g, controller, spec.success_window_s, controller_settings, spec.requirement_deg)]
     return sorted(rows, key=lambda r: r["case"])
 
 
@@ -197,9 +226,9 @@ def _with_controller_settings(sc: Scenario, settings: dict | None) -> Scenario:
     return sc.model_copy(update={"controller": c.model_copy(update=update)})
 
 
-def run_case(case: Case, controller: str, success_window_s: float) -> dict:
+def run_case(case: Case, controller: str, success_window_s: float, requirement_deg: float = 0.25) -> dict:
     """One (case, controller) simulation; a diverged simulation is a failed run with its message."""
-    return run_cases([case], controller, success_window_s)[0]
+    return run_cases([case], controller, success_window_s, requirement_deg=requirement_deg)[0]
 
 
 def batches(todo: list[tuple[Case, str]], size: int) -> list[tuple[list[Case], str]]:
@@ -257,6 +286,7 @@ def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, 
             raise CampaignMismatch(f"{spec_file} is not a campaign description (not the JSON object this command "
                                    "writes): use another --out, or remove it to take the rows in campaign.csv "
                                    "as this campaign's")
+        old = {**CampaignSpec.defaults_json(), **old}  # a setting added since: the value it had implicitly
         if old != spec.to_json():
             diff = [k for k in old if old[k] != spec.to_json().get(k)]
             raise CampaignMismatch(f"{out} holds a campaign with other settings ({', '.join(diff)}); resume it "
@@ -270,10 +300,11 @@ def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, 
         progress(len(done), len(done) + len(todo))
     if not todo:
         return _in_case_order(rows, spec, csv_file)
-    start_ray(address)
+    started = start_ray(address)
     try:
         task = ray.remote(run_cases)
-        pending = [task.remote(cs, ctrl, spec.success_window_s) for cs, ctrl in batches(todo, batch_size)]
+        pending = [task.remote(cs, ctrl, spec.success_window_s, None, spec.requirement_deg)
+                   for cs, ctrl in batches(todo, batch_size)]
         new_file = not csv_file.exists()
         with csv_file.open("a", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=COLUMNS)
@@ -288,7 +319,8 @@ def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, 
                 if progress is not None:
                     progress(len(rows), len(done) + len(todo))
     finally:
-        ray.shutdown()
+        if started:
+            ray.shutdown()
     return _in_case_order(rows, spec, csv_file)
 
 

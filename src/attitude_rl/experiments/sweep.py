@@ -154,7 +154,7 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
 
     todo = [r for r in runs if status(r) != "done"]
     if todo:
-        start_ray(address)
+        started = start_ray(address)
         try:
             task = ray.remote(num_cpus=1)(train_run)
             pending = {task.remote(r): r for r in todo}
@@ -172,7 +172,8 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
                 ray.wait(list(pending), num_returns=len(pending), timeout=60)
                 raise
         finally:
-            ray.shutdown()
+            if started:
+                ray.shutdown()
     return [read_progress(r) for r in runs]
 
 

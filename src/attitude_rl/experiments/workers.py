@@ -26,13 +26,16 @@ class RayUnavailable(RuntimeError):
     """Ray could not be started or reached (``--address`` of a cluster that does not answer)."""
 
 
-def start_ray(address: str | None) -> None:
+def start_ray(address: str | None) -> bool:
     """``ray.init`` for a sweep or a campaign: local Ray (``address`` None) or the cluster at ``address``;
     :class:`RayUnavailable` naming the address when that fails. An address where nothing listens, or where
     something that does not speak gRPC (Ray's protocol) listens, is refused within ``CONNECT_TIMEOUT_S`` (Ray
-    itself retries for ever against an HTTP server)."""
+    itself retries for ever against an HTTP server). Returns whether it started Ray: a caller that did not (a
+    program that had connected to Ray already, the test session) leaves it running when done."""
     import ray
 
+    if ray.is_initialized() and address in (None, "auto", "local"):
+        return False
     if address not in (None, "auto", "local"):
         _check_reachable(address)
     try:
@@ -40,6 +43,7 @@ def start_ray(address: str | None) -> None:
     except (ConnectionError, ValueError, RuntimeError) as exc:
         where = f"the Ray cluster at --address {address}" if address else "local Ray"
         raise RayUnavailable(f"cannot start or reach {where}: {' '.join(str(exc).split())}") from None
+    return True
 
 
 CONNECT_TIMEOUT_S = 10.0

@@ -307,21 +307,25 @@ def test_npz_declaring_huge_arrays_is_refused_before_allocation(tmp_path):
 SWITCHES = {"NUMBA_CPU_NAME": "haswell", "MKL_ENABLE_INSTRUCTIONS": "AVX2", "OPENBLAS_CORETYPE": "Prescott"}
 
 
-def test_policy_flown_under_other_cpu_switches_gives_identical_bytes(tmp_path):
+@pytest.mark.parametrize("key", [pytest.param("NUMBA_CPU_NAME", marks=pytest.mark.slow),  # recompiles it all
+                                 "MKL_ENABLE_INSTRUCTIONS", "OPENBLAS_CORETYPE"])
+def test_policy_flown_under_other_cpu_switches_gives_identical_bytes(tmp_path, key):
     """Each switch changes a library's kernels as another CPU would (numba's code generation, MKL's and
-    OpenBLAS's kernels); the flown trajectory stays the same to the last byte."""
+    OpenBLAS's kernels); the flown trajectory, across the fault, stays the same to the last byte. numba's switch
+    needs its own compile cache (every kernel compiled again, a minute or two): under ``-m slow``."""
     sc = tmp_path / "short.yaml"
-    sc.write_text((ROOT / "scenarios" / "paper.yaml").read_text().replace("duration_s: 8000", "duration_s: 3060"))
+    sc.write_text((ROOT / "scenarios" / "paper.yaml").read_text().replace("duration_s: 8000", "duration_s: 3030"))
     cli = [sys.executable, "-m", "attitude_rl.cli", "evaluate", "-c", "td3hd", "-s", str(sc), "--csv"]
     ref = tmp_path / "ref.csv"
     res = CliRunner().invoke(app, ["evaluate", "-c", "td3hd", "-s", str(sc), "--csv", str(ref)])
     assert res.exit_code == 0, res.output
-    for key, value in SWITCHES.items():
-        out = tmp_path / f"{key}.csv"
-        env = {**os.environ, key: value, "NUMBA_CACHE_DIR": str(tmp_path / f"cache-{key}")}
-        proc = subprocess.run([*cli, str(out)], env=env, capture_output=True, text=True, timeout=300)
-        assert proc.returncode == 0, proc.stderr
-        assert out.read_bytes() == ref.read_bytes(), f"{key}={value} changed the trajectory"
+    out = tmp_path / f"{key}.csv"
+    env = {**os.environ, key: SWITCHES[key]}
+    if key == "NUMBA_CPU_NAME":
+        env["NUMBA_CACHE_DIR"] = str(tmp_path / "cache")
+    proc = subprocess.run([*cli, str(out)], env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert out.read_bytes() == ref.read_bytes(), f"{key}={SWITCHES[key]} changed the trajectory"
 
 
 def test_export_refuses_a_zip_whose_weights_unpack_too_large(tmp_path):

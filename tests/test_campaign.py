@@ -172,3 +172,54 @@ def test_campaign_folder_in_use_is_refused(tmp_path):
     res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", SLEW, "--runs", "1",
                                    "--duration-s", "300", "--out", str(out)])
     assert res.exit_code == 0, res.output  # free again once the first is done
+
+
+@pytest.mark.usefixtures("local_ray")
+def test_campaign_at_a_requirement_reports_it_and_the_two_levels(tmp_path):
+    """--requirement-deg: success at it, the requirement_deg column; the summary at it, 0.25 and 0.01 deg; the
+    paired differences with pid-fdir written beside."""
+    out = tmp_path / "c"
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd,pid-fdir", "--scenarios", RW1, "--runs", "2",
+                                   "--duration-s", "300", "--requirement-deg", "0.05", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    with (out / "campaign.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert {r["requirement_deg"] for r in rows} == {"0.05"}
+    for r in rows:  # success at the requirement is the settle time at it within the window, held
+        settle = float(r["settle_post_s"])
+        assert (r["success"] == "True") == (settle <= 300.0)
+        assert float(r["settle_0p01_s"]) >= settle >= float(r["settle_0p25_s"])  # a finer band takes longer
+    with (out / "campaign_summary.csv").open() as fh:
+        summary = list(csv.DictReader(fh))
+    assert [(s["requirement_deg"], s["controller"]) for s in summary] == [
+        (lvl, c) for lvl in ("0.25", "0.05", "0.01") for c in ("pd", "pid-fdir")]
+    assert (out / "campaign_paired.csv").exists()
+    res = CliRunner().invoke(app, ["campaign", "--controllers", "pd", "--scenarios", RW1, "--requirement-deg", "0",
+                                   "--out", str(tmp_path / "d")])
+    assert res.exit_code == 2 and "--requirement-deg" in res.output
+
+
+def test_momentum_budget_separates_a_saturating_stuck_wheel():
+    """At rest with idle wheels a stuck wheel's momentum fits in the other three (the pyramid takes each of them
+    to its limit, less nothing); with the others already spinning against it, it does not."""
+    from types import SimpleNamespace
+
+    from attitude_rl.analysis.momentum_budget import momentum_budget
+    from attitude_rl.config import load_scenario
+    from attitude_rl.config.scenario import FaultConfig
+
+    sc = load_scenario(RW1)
+    z = np.zeros((3, 3))
+
+    def traj(Omega):
+        return SimpleNamespace(t_s=np.array([0.0, 10.0, 20.0]), omega_BR_B=z, sigma_BR=z, sigma_BN=z, sigma_RN=z,
+                               Omega=np.tile(Omega, (3, 1)))
+
+    stuck = FaultConfig(wheel=0, kind="stuck_torque", torque_nm=0.001, start_s=10.0)
+    at_rest = momentum_budget(sc, traj(np.zeros(4)), stuck)
+    assert at_rest.feasible and at_rest.margin == pytest.approx(0.0, abs=1e-9)  # exactly at the limit
+    against = momentum_budget(sc, traj(np.array([0.0, -20.0, 20.0, -20.0])), stuck)
+    assert not against.feasible and against.margin < 0
+    coast = momentum_budget(sc, traj(np.array([50.0, 0, 0, 0])), FaultConfig(wheel=0, kind="unresponsive",
+                                                                              start_s=10.0))
+    assert coast.feasible and coast.margin > 0.5

@@ -54,4 +54,4 @@ def momentum_budget(sc: Scenario, tr, fault: FaultConfig) -> MomentumBudget:
         return MomentumBudget(False, float("-inf"))
     speeds = np.linalg.pinv(G) @ H_final_B
     margin = float(1.0 - np.max(np.abs(speeds) / omax[use]))
-    return MomentumBudget(margin >= 0.0, margin)
+    return MomentumBudget(margin >= -1e-9, margin)  # at the limit exactly (the pyramid's own case): feasible

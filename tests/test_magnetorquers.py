@@ -187,3 +187,15 @@ def test_paper_24h_with_bars():
     assert np.sqrt(np.mean(tr.err_deg[post] ** 2)) <= 0.01
     assert np.abs(tr.Omega).max() * 60 / (2 * np.pi) < 750
     assert {e["wheel"] for e in tr.events} == {0}
+
+
+def test_flight_policy_dumps_through_its_pid_base():
+    """td3hd-flight on a spacecraft with bars: its pid-fdir base's momentum management commands them."""
+    from attitude_rl.config import load_scenario
+    from attitude_rl.resources import SCENARIO_DIR
+
+    sc = load_scenario(SCENARIO_DIR / "mtb" / "rw1-fault.yaml")
+    sc = sc.model_copy(update={"simulation": sc.simulation.with_duration(200.0)})
+    tr = run_closed_loop(sc, "td3hd-flight")
+    assert tr.dipole_Am2 is not None and np.abs(tr.dipole_Am2[1:]).max() > 0
+    assert np.all(np.abs(tr.dipole_Am2) <= 0.2)

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ROOT, with_updates
 from typer.testing import CliRunner
 
 from attitude_rl.cli import app
@@ -208,11 +208,11 @@ def test_momentum_budget_separates_a_saturating_stuck_wheel():
     from attitude_rl.config import load_scenario
     from attitude_rl.config.scenario import FaultConfig
 
-    sc = load_scenario(RW1)
+    sc = with_updates(load_scenario(RW1), disturbances={"constant_torque_nm": [0.0, 0.0, 0.0]})
     z = np.zeros((3, 3))
 
-    def traj(Omega):
-        return SimpleNamespace(t_s=np.array([0.0, 10.0, 20.0]), omega_BR_B=z, sigma_BR=z, sigma_BN=z, sigma_RN=z,
+    def traj(Omega):  # the stuck wheel (1 mN m) reaches its limit 73 s after the fault at 10 s
+        return SimpleNamespace(t_s=np.array([0.0, 10.0, 400.0]), omega_BR_B=z, sigma_BR=z, sigma_BN=z, sigma_RN=z,
                                Omega=np.tile(Omega, (3, 1)))
 
     stuck = FaultConfig(wheel=0, kind="stuck_torque", torque_nm=0.001, start_s=10.0)
@@ -223,3 +223,6 @@ def test_momentum_budget_separates_a_saturating_stuck_wheel():
     coast = momentum_budget(sc, traj(np.array([50.0, 0, 0, 0])), FaultConfig(wheel=0, kind="unresponsive",
                                                                               start_s=10.0))
     assert coast.feasible and coast.margin > 0.5
+    # a constant disturbance over the rest of the run is the others' to hold too
+    windy = with_updates(sc, disturbances={"constant_torque_nm": [-3e-5, -3e-5, -3e-5]})
+    assert not momentum_budget(windy, traj(np.zeros(4)), stuck).feasible

@@ -32,3 +32,18 @@ def elements_to_rv(orbit, mu: float = MU_EARTH) -> tuple[np.ndarray, np.ndarray]
         -(ct + e * cw) * si,
     ])
     return r_N, v_N
+
+
+def position_at(orbit, t_s: float, mu: float = MU_EARTH) -> np.ndarray:
+    """Two-body position (m, N) at ``t_s`` after the epoch of an :class:`OrbitConfig` (Kepler's equation by
+    Newton's method): what the truth model integrates, to the integrator's error, without perturbations."""
+    a = REQ_EARTH + orbit.altitude_km * 1e3
+    e = orbit.eccentricity
+    f0 = math.radians(orbit.true_anomaly_deg)
+    E0 = 2.0 * math.atan2(math.sqrt(1.0 - e) * math.sin(f0 / 2.0), math.sqrt(1.0 + e) * math.cos(f0 / 2.0))
+    M = E0 - e * math.sin(E0) + math.sqrt(mu / a**3) * t_s
+    E = M
+    for _ in range(30):
+        E -= (E - e * math.sin(E) - M) / (1.0 - e * math.cos(E))
+    f = 2.0 * math.atan2(math.sqrt(1.0 + e) * math.sin(E / 2.0), math.sqrt(1.0 - e) * math.cos(E / 2.0))
+    return elements_to_rv(orbit.model_copy(update={"true_anomaly_deg": math.degrees(f)}), mu)[0]

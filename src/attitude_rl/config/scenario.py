@@ -431,7 +431,7 @@ class MomentumManagementConfig(StrictModel):
     the torque that cancels the bars' body torque (so the attitude loop does not see it). ``gain_per_s`` 0: off.
     Default: ``scripts/tune_mtb.py`` on the campaign's tuning seeds (docs/controllers.md)."""
 
-    gain_per_s: NonNegFloat = 3.0e-3
+    gain_per_s: NonNegFloat = 1.0e-2
     wheel_speed_bias_rpm: float | list[float] = 0.0
 
 

@@ -1,8 +1,8 @@
 """The one controller factory: a controller named by a classical kind (``pd``, ``pd-fdir``, ``pd-oracle``,
 ``pid-fdir``, ``pid-oracle``), by a shipped policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: residual over the PD;
-``td3hd-flight``: over pid-fdir; ``ALGO-direct``: the paper's direct-torque MDP) or by a policy file path. Used by
-the closed loop (:mod:`~attitude_rl.experiments.simulate`), ``evaluate``, ``paper`` and ``campaign``; it imports
-neither of them."""
+``td3hd-flight``: over pid-fdir, ``td3hd-flight-mtb`` the same trained with torque bars; ``ALGO-direct``: the
+paper's direct-torque MDP) or by a policy file path. Used by the closed loop
+(:mod:`~attitude_rl.experiments.simulate`), ``evaluate``, ``paper`` and ``campaign``; it imports neither of them."""
 
 from __future__ import annotations
 
@@ -18,7 +18,10 @@ FLIGHT = {"td3hd-flight": "flight/td3hd"}  # flight mode: residual over pid-fdir
 DIRECT = {f"{a}-direct": f"direct/{a}" for a in ("td3hd", "td3", "ppo", "a2c")}
 # the same MDP learned with the guided start (configs/direct-guided/, docs/td3hd.md): beside the plain ones
 DIRECT_GUIDED = {f"{a}-direct-guided": f"direct-guided/{a}" for a in ("td3hd", "td3")}
-SHIPPED = (*LEARNED, *FLIGHT, *DIRECT, *DIRECT_GUIDED)
+# flight mode trained with torque bars in the loop (configs/flight-mtb/): for the scenarios/mtb/ spacecraft, so not
+# in the paper's comparison (its spacecraft has no bars)
+FLIGHT_MTB = {"td3hd-flight-mtb": "flight-mtb/td3hd"}
+SHIPPED = (*LEARNED, *FLIGHT, *FLIGHT_MTB, *DIRECT, *DIRECT_GUIDED)
 
 
 def controller_names() -> list[str]:
@@ -27,7 +30,7 @@ def controller_names() -> list[str]:
 
 def policy_file(name: str) -> Path:
     """The package's policy file of shipped controller ``name``."""
-    return POLICY_DIR / f"{({**FLIGHT, **DIRECT, **DIRECT_GUIDED}).get(name, name)}.npz"
+    return POLICY_DIR / f"{({**FLIGHT, **FLIGHT_MTB, **DIRECT, **DIRECT_GUIDED}).get(name, name)}.npz"
 
 
 def make_any_controller(name: str | Path, sc, trust_zip: bool = False):

@@ -3,6 +3,7 @@
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -40,15 +41,15 @@ def test_shipped_policy_and_manifest(name):
     config_file = man.get("config_file") or ""  # the config it was trained from, relative to configs/ where shipped
     rel = config_file[config_file.rindex("configs/"):] if "configs/" in config_file else None
     committed = load_train_config(ROOT / (rel or f"configs/{FLIGHT.get(name, name)}.yaml")).model_dump()
-    assert cfg.pop("scenario").endswith("scenarios/paper.yaml") and committed.pop("scenario").endswith("paper.yaml")
+    trained_on, committed_on = Path(cfg.pop("scenario")), Path(committed.pop("scenario"))
+    assert trained_on.parts[-2:] == committed_on.parts[-2:] and trained_on.name.startswith("paper")
     assert cfg == committed
     # a batched run (n_envs episodes per step) stops at the last whole batched step within its step count
     steps, n_envs = man["config"]["training"]["steps"], man["config"].get("n_envs", 1)
     assert man["steps"] == steps and man["num_timesteps"] == steps - steps % n_envs
     assert man["wall_time_s"] > 0 and {"torch", "stable_baselines3", "numpy", "python"} <= set(man["versions"])
     seeds = man["seeds"]
-    # three seeds each; the plain direct TD3 of session 9 has one (its budget went to TD3-HD: docs/policies.md)
-    assert len({s["seed"] for s in seeds}) >= (1 if name == "td3-direct" else 3)
+    assert len({s["seed"] for s in seeds}) >= 3  # three seeds each
     assert man["seed"] in {s["seed"] for s in seeds}
     shipped = next(s for s in seeds if s["seed"] == man["seed"])
     if man["selection"] == SELECTIONS["validation"]:

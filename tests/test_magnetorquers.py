@@ -199,3 +199,10 @@ def test_flight_policy_dumps_through_its_pid_base():
     tr = run_closed_loop(sc, "td3hd-flight")
     assert tr.dipole_Am2 is not None and np.abs(tr.dipole_Am2[1:]).max() > 0
     assert np.all(np.abs(tr.dipole_Am2) <= 0.2)
+
+
+def test_basilisk_env_backend_refuses_bars_rather_than_ignoring_them(barred):
+    from attitude_rl.envs.task import AttitudeTask
+
+    with pytest.raises(ValueError, match="torque bars"):
+        AttitudeTask(barred, n=1, backend="basilisk")

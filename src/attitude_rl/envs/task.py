@@ -39,6 +39,9 @@ class AttitudeTask:
             raise ValueError(f"unknown backend {backend!r}; allowed: numba, basilisk")
         if backend == "basilisk" and n != 1:
             raise ValueError("the Basilisk backend steps one spacecraft")
+        if backend == "basilisk" and scenario.magnetorquers is not None:  # its env has no magnetometer yet
+            raise ValueError("the Basilisk env backend does not fly torque bars (magnetorquers); use the numba one, "
+                             "or a scenario without them")
         self.scenario = sc = scenario
         self.cfg = sc.env
         self.n = n

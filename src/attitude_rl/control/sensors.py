@@ -24,7 +24,7 @@ class Measurement:
 
     @classmethod
     def from_plant(cls, plant, index: int = 0) -> Measurement:
-        B = plant.magnetic_field_B()[index] if getattr(plant, "has_bars", False) else None
+        B = plant.magnetic_field_B(index) if getattr(plant, "has_bars", False) else None
         return cls(t_s=plant.t_s, sigma_BN=plant.sigma_BN[index], omega_BN_B=plant.omega_BN_B[index],
                    Omega=plant.Omega[index], B_B_T=B)
 
@@ -49,10 +49,14 @@ class SensorModel:
         if not getattr(plant, "has_bars", False):
             return None
         B = plant.magnetic_field_B()
-        for k, c in enumerate(self.cfgs):
-            if c.magnetometer_noise_nT > 0:
-                B[k] += self.mag_rngs[k].normal(0.0, c.magnetometer_noise_nT * 1e-9, 3)
+        for k in range(len(self.cfgs)):
+            B[k] += self._magnetometer_noise(k)
         return B
+
+    def _magnetometer_noise(self, k: int) -> np.ndarray | float:
+        """Spacecraft ``k``'s magnetometer noise, T (0 without: no draw from its stream)."""
+        sd = self.cfgs[k].magnetometer_noise_nT
+        return self.mag_rngs[k].normal(0.0, sd * 1e-9, 3) if sd > 0 else 0.0
 
     @property
     def cfg(self):
@@ -61,9 +65,8 @@ class SensorModel:
     def measure(self, plant, index: int = 0) -> Measurement:
         """Spacecraft ``index``'s measurement (vectors of shape (3,))."""
         m = Measurement.from_plant(plant, index)
-        if m.B_B_T is not None and self.cfgs[index].magnetometer_noise_nT > 0:
-            m = replace(m, B_B_T=m.B_B_T + self.mag_rngs[index].normal(0.0, self.cfgs[index].magnetometer_noise_nT
-                                                                        * 1e-9, 3))
+        if m.B_B_T is not None:
+            m = replace(m, B_B_T=m.B_B_T + self._magnetometer_noise(index))
         return m if self.cfgs[index].ideal else self._noisy(m, index)
 
     def measure_all(self, plant) -> Measurement:

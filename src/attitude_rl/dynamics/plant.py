@@ -316,18 +316,22 @@ class SpacecraftPlant:
     def has_bars(self) -> bool:
         return self.params.n_bars > 0
 
-    def magnetic_field_N(self) -> np.ndarray:
-        """The field model at each spacecraft's position now, T in N, shape (N, 3) (zeros without bars: the
-        field is only modelled for a spacecraft that can use it)."""
+    def magnetic_field_N(self, index: int | None = None) -> np.ndarray:
+        """The field model at each spacecraft's position now, T in N, shape (N, 3), or (3,) for spacecraft ``index``
+        (zeros without bars: the field is only modelled for a spacecraft that can use it)."""
         p = self.params
+        r_N = self.X[kn.R : kn.R + 3].T if index is None else self.X[kn.R : kn.R + 3, index]
         if not p.n_bars:
-            return np.zeros((self.n, 3))
-        return centered_dipole_N(self.r_BN_N, p.field_dipole_T, p.field_radius_m)
+            return np.zeros(r_N.shape)
+        return centered_dipole_N(r_N, p.field_dipole_T, p.field_radius_m)
 
-    def magnetic_field_B(self) -> np.ndarray:
-        """The field in body axes now, T, shape (N, 3) (what an ideal magnetometer reads)."""
+    def magnetic_field_B(self, index: int | None = None) -> np.ndarray:
+        """The field in body axes now, T, shape (N, 3), or (3,) for spacecraft ``index`` (what an ideal
+        magnetometer reads)."""
         from attitude_rl.dynamics.mrp import mrp_to_dcm
 
+        if index is not None:
+            return mrp_to_dcm(self.X[kn.SIGMA : kn.SIGMA + 3, index].copy()) @ self.magnetic_field_N(index)
         B_N = self.magnetic_field_N()
         sig = self.sigma_BN
         return np.stack([mrp_to_dcm(sig[i]) @ B_N[i] for i in range(self.n)]) if self.n else B_N

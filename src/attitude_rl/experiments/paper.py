@@ -126,6 +126,12 @@ def available_controllers(names=PAPER_CONTROLLERS) -> tuple[list[str], list[str]
     return ok, missing
 
 
+def _relative_cost(name: str) -> int:
+    """A rank of how long one controller's batch takes to fly (measured: a flight policy ~2x a residual one,
+    ~4x a classical controller), for the order the workers take them in."""
+    return 3 if name in FLIGHT else 2 if name in LEARNED else 1 if name in SHIPPED or name.startswith("pid") else 0
+
+
 def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int = 2,
               ensemble: EnsembleSpec = EnsembleSpec(), figures_dir: Path | None = None) -> list[ControllerResult]:
     sc = paper_scenario(quick)
@@ -133,8 +139,12 @@ def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int =
     scs = [sc, *ensemble_scenarios(sc, ensemble)] if ensemble.size > 0 else [sc]
     jobs = [(n, scs, figures_dir) for n in names]
     if workers > 1 and len(jobs) > 1:
+        # longest first (a flight policy flies pid-fdir and a network; a residual policy the PD and a network),
+        # so that no long job starts last while the other workers idle; the results keep the table's order
+        order = sorted(range(len(jobs)), key=lambda i: -_relative_cost(names[i]))
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            done = list(pool.map(_run_one, jobs))
+            futures = {i: pool.submit(_run_one, jobs[i]) for i in order}
+            done = [futures[i].result() for i in range(len(jobs))]
     else:
         done = [_run_one(j) for j in jobs]
     out = []

@@ -71,6 +71,34 @@ def test_action_rate_cost_penalises_changes_of_the_action_only():
     assert changed == pytest.approx(-0.2 * np.mean((b.astype(float) - a) ** 2))
 
 
+def test_log_rate_term_charges_the_rate_on_the_error_scale():
+    from attitude_rl.config.env import RewardConfig, TerminationConfig, alive_bonus, worst_step_charge
+    from attitude_rl.envs.rewards import compute_reward
+
+    rates = np.array([0.0, 0.01, 1.0, 10.0])
+    lin = RewardConfig(kind="fine_pointing")
+    log = RewardConfig(kind="fine_pointing", rate_term="log")
+    _, t_lin = compute_reward(np.zeros(4), np.zeros(4), rates, None, lin)
+    _, t_log = compute_reward(np.zeros(4), np.zeros(4), rates, None, log)
+    np.testing.assert_allclose(t_lin["r_rate"], -0.1 * rates)  # the default is unchanged
+    np.testing.assert_allclose(t_log["r_rate"], -np.log10(1.0 + rates / 0.01) / 4.0)
+    assert t_log["r_rate"][2] == pytest.approx(-np.log10(101.0) / 4.0)  # 1 deg/s costs what a 1 deg error does
+    _, t_point = compute_reward(np.ones(1), np.ones(1), np.zeros(1), None, log)
+    assert t_log["r_rate"][2] == pytest.approx(t_point["r_point"][0])
+    # the alive bonus covers the log term's worst charge (10 deg/s, the loss-of-control rate)
+    worst = worst_step_charge(log, TerminationConfig())
+    assert worst == pytest.approx(np.log10(18001.0) / 4 + np.log10(1001.0) / 4 + log.effort_weight)
+    assert alive_bonus(log) > worst
+    # in the env, the step's info carries the same term
+    env = AttitudeEnv(env={"reward": {"kind": "fine_pointing", "rate_term": "log"},
+                           "episode": {"fault_probability": 0.0}})
+    env.reset(seed=2)
+    _, r, _, _, info = env.step(np.zeros(4, np.float32))
+    rate = np.degrees(np.linalg.norm(env.task.plant.X[3:6, 0]))
+    assert info["r_rate"] == pytest.approx(-np.log10(1.0 + rate / 0.01) / 4.0)
+    assert info["r_point"] + info["r_rate"] + info["r_effort"] + info["r_alive"] == r
+
+
 def test_paper_reward_units():
     env = AttitudeEnv(env={"episode": {"fault_probability": 0.0}})
     _, info0 = env.reset(seed=0)

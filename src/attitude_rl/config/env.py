@@ -38,6 +38,11 @@ class RewardConfig(StrictModel):
     # -action_rate_weight mean((a_t - a_(t-1))^2), added to r_effort (both depend on the actions only, not on the
     # goal, so HER relabelling keeps them); a_(-1) = 0 at an episode's first step
     action_rate_weight: Annotated[float, Field(ge=0)] = 0.0
+    # fine_pointing only: the body rate's charge r_rate, ``linear`` (-0.1 |omega| / rate_limit_deg_s) or ``log``
+    # (-log10(1 + |omega| / rate_resolution_deg_s) / 4, the error's own scale: an oscillation of 1 deg/s costs what an
+    # error of 1 deg does, where the linear term charges it 0.1; the direct-torque configs, docs/envs.md)
+    rate_term: Literal["linear", "log"] = "linear"
+    rate_resolution_deg_s: Annotated[float, Field(gt=0)] = 0.01
     # paid on every step (``r_alive``), so that ending the episode forfeits what staying in control earns (the
     # paper leaves termination unpriced: without it every term is a charge and losing control early is the best
     # policy, docs/envs.md "Termination"); null: ``ALIVE_MARGIN`` x the worst charge of the other terms on a step
@@ -101,8 +106,9 @@ def worst_step_charge(reward: RewardConfig, termination: TerminationConfig) -> f
     ``fine_pointing``: ``r_point`` at 180 deg + ``r_rate`` at the rate limit + the effort terms at full scale."""
     if reward.kind == "paper":
         return abs(min(reward.rate_penalty, 0.0)) + reward.accuracy_bonus
-    return (math.log10(1.0 + 180.0 / 0.01) / 4.0 + 0.1 * termination.max_rate_deg_s / reward.rate_limit_deg_s
-            + reward.effort_weight + 4.0 * reward.action_rate_weight)
+    rate = (math.log10(1.0 + termination.max_rate_deg_s / reward.rate_resolution_deg_s) / 4.0
+            if reward.rate_term == "log" else 0.1 * termination.max_rate_deg_s / reward.rate_limit_deg_s)
+    return (math.log10(1.0 + 180.0 / 0.01) / 4.0 + rate + reward.effort_weight + 4.0 * reward.action_rate_weight)
 
 
 def alive_bonus(reward: RewardConfig, termination: TerminationConfig | None = None) -> float:

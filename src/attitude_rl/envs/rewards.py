@@ -7,7 +7,9 @@ no unit; in deg/s it separates settled pointing and moderate slews from tumbling
 ``r3 = +bonus`` (0.01) if ``e < accuracy_deg`` (0.25) else ``-bonus``.
 
 ``fine_pointing``: ``r_point = -log10(1 + e / 0.01 deg) / 4`` (keeps a gradient down to 0.01 deg where the
-paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit``, ``r_effort = -effort_weight mean(a^2)
+paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit`` (``rate_term: linear``, the default) or
+``-log10(1 + |omega| / rate_resolution) / 4`` (``rate_term: log``: the rate seen on the same log scale as the error,
+so that an oscillation of 1 deg/s costs as much as an error of 1 deg, docs/envs.md), ``r_effort = -effort_weight mean(a^2)
 - action_rate_weight mean((a - a_prev)^2)`` (the action's cost: its size and its rate of change).
 
 Both: ``r_alive`` = the alive bonus (``reward.alive_bonus``; by default 1.1 x the worst charge the other terms can
@@ -34,9 +36,9 @@ def reward_terms(kind: str) -> tuple[str, ...]:
 
 @njit(cache=True)
 def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
-                 rate_weight, alive, out):
+                 rate_weight, rate_resolution, alive, out):
     """``out[i] = (term_1, term_2, term_3, r_alive)`` of transition ``i``; the one implementation of both
-    rewards."""
+    rewards. ``rate_resolution`` > 0: fine_pointing's log rate term, else its linear one."""
     for i in range(e.shape[0]):
         out[i, 3] = alive
         if kind == 0:
@@ -45,7 +47,10 @@ def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty
             out[i, 2] = bonus if e[i] < accuracy else -bonus
         else:
             out[i, 0] = -np.log10(1.0 + e[i] / 0.01) / 4.0
-            out[i, 1] = -0.1 * rate[i] / rate_limit
+            if rate_resolution > 0.0:
+                out[i, 1] = -np.log10(1.0 + rate[i] / rate_resolution) / 4.0
+            else:
+                out[i, 1] = -0.1 * rate[i] / rate_limit
             a2 = 0.0
             for j in range(action.shape[1]):
                 a2 += float(action[i, j]) * float(action[i, j])
@@ -60,7 +65,8 @@ def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty
 
 def kernel_args(cfg: RewardConfig, termination: TerminationConfig | None = None) -> tuple:
     return (REWARD_TERMS.index(cfg.kind), cfg.rate_limit_deg_s, cfg.rate_penalty, cfg.accuracy_deg,
-            cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight, alive_bonus(cfg, termination))
+            cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight,
+            cfg.rate_resolution_deg_s if cfg.rate_term == "log" else 0.0, alive_bonus(cfg, termination))
 
 
 def compute_reward(e_prev_deg, e_deg, rate_deg_s, action, cfg: RewardConfig,

@@ -287,7 +287,8 @@ def _scaled(x, resolution, full_scale, out, col):
 
 @njit(cache=True)
 def _evaluate(sigma_BN, omega, sigma_RN, e_prev, action, prev_action, kind, rate_limit, penalty, accuracy,
-              bonus, effort_weight, rate_weight, alive, max_rate, wheel_limit, Omega, sigma_BR, e, terms, terminated):
+              bonus, effort_weight, rate_weight, rate_resolution, alive, max_rate, wheel_limit, Omega, sigma_BR, e,
+              terms, terminated):
     """One compiled pass after a step: attitude error, reward terms and the loss-of-control test (the body rate;
     a wheel at ``wheel_limit`` only where ``termination.wheel_speed_fraction`` is set, else infinite)."""
     mrp_sub_rows(sigma_BN, sigma_RN, sigma_BR)
@@ -300,4 +301,4 @@ def _evaluate(sigma_BN, omega, sigma_RN, e_prev, action, prev_action, kind, rate
             lost |= abs(Omega[i, j]) >= wheel_limit[j]
         terminated[i] = lost
     terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty, accuracy, bonus, effort_weight,
-                 rate_weight, alive, terms)
+                 rate_weight, rate_resolution, alive, terms)

@@ -1,5 +1,8 @@
 # configs/direct/td3hd.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive of
 # issue 21 that prices the end of an episode) instead of fine_pointing; everything else the same.
+# ("configs/direct/" here means the direct task of session 10, before issue 21's session 11: the default
+# observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
+# their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
 algo: td3hd
 source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the alive bonus); configs/direct/td3hd.yaml otherwise
 scenario: scenarios/paper.yaml

@@ -6,15 +6,21 @@
 # fine_pointing reward (a gradient at every error, where the paper's r1 has none below 0.25 deg), the log-uniform
 # initial errors in [0.01, 60] deg (small and large errors in every batch: the curriculum is the distribution) and
 # rwNullSpace damping.
+# Session 11 (issue 21): the observation's resolutions 1e-3 (sigma, ~0.46 deg) and 1e-3 rad/s (omega) instead of
+# 0.01 deg and 1e-4 deg/s, and fine_pointing's rate charge on the error's log scale (rate_term: log). With the
+# finer scales a network's ordinary slope near the target is a feedback gain 100x the PD's and 10x what a 1 s
+# control period can keep stable: every plain learner limit-cycled at ~1 deg (docs/envs.md, "Observation scale
+# of the direct task"; docs/policies.md). 500,000 env steps for every algorithm.
 algo: a2c
 source: the paper's direct-torque MDP; SB3 / rl-zoo3 A2C defaults
 scenario: scenarios/paper.yaml
 n_envs: 16
 env:
   redistribution: false
-  reward: {kind: fine_pointing}
+  reward: {kind: fine_pointing, rate_term: log}
   action_map: cubic
   action_mode: direct
+  observation: {sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
   null_space_gain_nms: 2.0e-5
   episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
             initial_angle_distribution: log_uniform}

@@ -6,17 +6,22 @@
 # action map (torque resolution near zero against exploration noise of 0.1), the fine_pointing reward (a gradient at
 # every error, where the paper's r1 has none below 0.25 deg), the log- uniform initial errors in [0.01, 60] deg (small
 # and large errors in every batch: the curriculum is the distribution) and rwNullSpace damping.
+# Session 11 (issue 21): the observation's resolutions 1e-3 (sigma, ~0.46 deg) and 1e-3 rad/s (omega) instead of
+# 0.01 deg and 1e-4 deg/s, and fine_pointing's rate charge on the error's log scale (rate_term: log). With the
+# finer scales a network's ordinary slope near the target is a feedback gain 100x the PD's and 10x what a 1 s
+# control period can keep stable: every plain learner limit-cycled at ~1 deg (docs/envs.md, "Observation scale
+# of the direct task"; docs/policies.md). 500,000 env steps for every algorithm.
 algo: td3hd
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 scenario: scenarios/paper.yaml
 n_envs: 64
 env:
   redistribution: true
-  reward: {kind: fine_pointing}
+  reward: {kind: fine_pointing, rate_term: log}
   action_map: cubic
   action_mode: direct
   null_space_gain_nms: 2.0e-5
-  observation: {features: [wheel_availability]}
+  observation: {features: [wheel_availability], sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
   episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
             initial_angle_distribution: log_uniform}
 hyperparameters:
@@ -32,4 +37,4 @@ hyperparameters:
 policy: {actor: [256], critic: [256, 256]}
 her: {enabled: true, n_sampled_goal: 4, goal_selection_strategy: future}
 dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot, reference_refresh: 100}
-training: {steps: 200000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1}

@@ -9,8 +9,9 @@ no unit; in deg/s it separates settled pointing and moderate slews from tumbling
 ``fine_pointing``: ``r_point = -log10(1 + e / 0.01 deg) / 4`` (keeps a gradient down to 0.01 deg where the
 paper's r1 vanishes), ``r_rate = -0.1 |omega| / rate_limit`` (``rate_term: linear``, the default) or
 ``-log10(1 + |omega| / rate_resolution) / 4`` (``rate_term: log``: the rate seen on the same log scale as the error,
-so that an oscillation of 1 deg/s costs as much as an error of 1 deg, docs/envs.md), ``r_effort = -effort_weight mean(a^2)
-- action_rate_weight mean((a - a_prev)^2)`` (the action's cost: its size and its rate of change).
+so that an oscillation of 1 deg/s costs as much as an error of 1 deg, docs/envs.md),
+``r_effort = -effort_weight mean(a^2) - action_rate_weight mean((a - a_prev)^2)`` (the action's cost: its size
+and its rate of change).
 
 Both: ``r_alive`` = the alive bonus (``reward.alive_bonus``; by default 1.1 x the worst charge the other terms can
 make on a step that keeps control), paid on every step, so that losing control forfeits it (docs/envs.md).

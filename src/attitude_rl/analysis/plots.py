@@ -104,7 +104,8 @@ def plot_error_metrics(traj, path: str | Path | None = None):
         _mark_faults(ax, traj)
     axes[3].legend(loc="upper right", fontsize=7)
     axes[0].set_title(f"error metrics - {traj.controller} ({traj.scenario_name})")
-    fig.tight_layout()
+    # fixed margins: tight_layout's measuring of the symlog axes' ticks was half of this figure's time (make run)
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.05, top=0.97, hspace=0.12)
     return _save(fig, path)
 
 
@@ -122,7 +123,7 @@ def plot_torque_history(traj, path: str | Path | None = None):
     axes[0].legend(loc="upper right", fontsize=7, ncol=3)
     axes[-1].set_xlabel("t [s]")
     axes[0].set_title(f"torque history - {traj.controller} ({traj.scenario_name})")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.1, right=0.98, bottom=0.07, top=0.95, hspace=0.12)  # as plot_error_metrics
     return _save(fig, path)
 
 

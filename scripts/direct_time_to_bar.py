@@ -1,6 +1,6 @@
 """Time to the bar of a direct-torque sweep from its own training-time evaluations (issue 21, point 5, partial):
 the post-fault RMS on the paper case that ``attitude-rl train`` logs every ``training.eval_every`` env steps
-(TensorBoard ``eval/rms_post_fault_deg``), against the PD's 0.267 deg, with the minutes since the run's first
+(TensorBoard ``eval/rms_post_fault_deg``), against the PD's own (flown here: 0.267 deg), with the minutes since the run's first
 logged scalar. Paper case only (``benchmarks/bench_learn.py`` adds the 16 validation episodes' mean).
 
     .venv/bin/python scripts/direct_time_to_bar.py runs/direct/td3hd-s0 runs/direct/td3hd-s1 runs/direct/td3hd-s2
@@ -13,17 +13,27 @@ import sys
 
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-PD_RMS_POST_DEG = 0.2669986140565897  # the paper PD on the paper case (docs/results/paper/metrics.csv)
+
+
+def pd_bar_deg() -> float:
+    """The paper PD's own post-fault RMS on the paper case (the bar of ``bench_learn.py --bar pd``), flown."""
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.paper import paper_scenario
+    from attitude_rl.experiments.simulate import run_closed_loop
+
+    sc = paper_scenario()
+    return float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)
 
 
 def main() -> None:
+    bar_deg = pd_bar_deg()
     for run in sys.argv[1:]:
         f = sorted(glob.glob(f"{run}/tb/*/events*"))[-1]
         ea = EventAccumulator(f)
         ea.Reload()
         first = min(e.wall_time for t in ea.Tags()["scalars"] for e in ea.Scalars(t))
         pts = [(e.step, e.value, (e.wall_time - first) / 60) for e in ea.Scalars("eval/rms_post_fault_deg")]
-        hit = next((p for p in pts if p[1] < PD_RMS_POST_DEG), None)
+        hit = next((p for p in pts if p[1] < bar_deg), None)
         curve = ", ".join(f"{st:,}: {v:.3g} deg ({m:.1f} min)" for st, v, m in pts)
         bar = f"{hit[0]:,} steps, {hit[2]:.1f} min" if hit else "not reached"
         print(f"{run}: {curve} | first below the PD: {bar}")

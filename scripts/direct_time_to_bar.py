@@ -14,7 +14,6 @@ import sys
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 
-
 def pd_bar_deg() -> float:
     """The paper PD's own post-fault RMS on the paper case (the bar of ``bench_learn.py --bar pd``), flown."""
     from attitude_rl.experiments.evaluate import summarize_run

@@ -1,7 +1,8 @@
 """Time to the bar of a direct-torque sweep from its own training-time evaluations (issue 21, point 5, partial):
 the post-fault RMS on the paper case that ``attitude-rl train`` logs every ``training.eval_every`` env steps
 (TensorBoard ``eval/rms_post_fault_deg``), against the PD's own (flown here: 0.267 deg), with the minutes
-since the run's first logged scalar. Paper case only (``benchmarks/bench_learn.py`` adds the 16 validation episodes' mean).
+since the run's first logged scalar. Paper case only (``benchmarks/bench_learn.py`` adds the 16 validation
+episodes' mean).
 
     .venv/bin/python scripts/direct_time_to_bar.py runs/direct/td3hd-s0 runs/direct/td3hd-s1 runs/direct/td3hd-s2
 """

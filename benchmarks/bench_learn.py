@@ -20,9 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from pathlib import Path
 
+from attitude_rl.experiments.workers import process_pool
 from attitude_rl.files import write_atomic
 from attitude_rl.machine import cpu_name
 
@@ -139,7 +140,7 @@ def main() -> None:
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
     out = Path(args.out) if args.out else None
     results: list[dict] = []
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+    with process_pool(args.workers) as pool:  # not forked from this process once it imported torch (the bar)
         futures = [pool.submit(run_one, j) for j in jobs]
         for fut in as_completed(futures):  # each finished run printed and saved at once (a long run can be cut)
             r = fut.result()

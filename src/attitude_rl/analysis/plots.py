@@ -51,25 +51,6 @@ def plot_trajectory(traj, path: str | Path | None = None):
     return fig
 
 
-def render_history(history, max_torque_nm) -> np.ndarray:
-    """RGB frame (H, W, 3) of an env's pointing-error and wheel-torque history (``render_mode="rgb_array"``)."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5, 4), dpi=80, sharex=True)
-    t = np.array([h[0] for h in history])
-    a1.semilogy(t, np.maximum([h[1] for h in history], 1e-6), color="k")
-    a1.axhline(0.25, color="gray", ls=":")
-    a1.set_ylabel("error [deg]")
-    u = np.array([h[2] for h in history]) * np.asarray(max_torque_nm) * 1e3
-    for j in range(u.shape[1]):
-        a2.step(t, u[:, j], where="post", label=f"RW{j}")
-    a2.set_ylabel("torque [mN m]")
-    a2.set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.canvas.draw()
-    frame = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-    plt.close(fig)
-    return frame
-
-
 def _save(fig, path):
     if path is not None:
         savefig_atomic(fig, path, dpi=100)

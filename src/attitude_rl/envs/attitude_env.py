@@ -113,6 +113,6 @@ class AttitudeEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        from attitude_rl.analysis.plots import render_history
+        from attitude_rl.envs.rendering import render_history
 
-        return render_history(self._history, self.task.max_torque_nm)
+        return render_history(self._history, self.task.max_torque_nm, self.task.cfg.reward.accuracy_deg)

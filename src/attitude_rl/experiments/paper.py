@@ -14,7 +14,6 @@ comes from each policy's manifest (``attitude-rl ship``).
 from __future__ import annotations
 
 import json
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -44,6 +43,7 @@ from attitude_rl.experiments.evaluate import (
 )
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 from attitude_rl.experiments.trajectory import Trajectory
+from attitude_rl.experiments.workers import process_pool
 from attitude_rl.files import write_csv_atomic, write_text_atomic
 from attitude_rl.resources import PAPER_SCENARIO
 
@@ -142,7 +142,7 @@ def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int =
         # longest first (a flight policy flies pid-fdir and a network; a residual policy the PD and a network),
         # so that no long job starts last while the other workers idle; the results keep the table's order
         order = sorted(range(len(jobs)), key=lambda i: -_relative_cost(names[i]))
-        with ProcessPoolExecutor(max_workers=workers) as pool:
+        with process_pool(workers) as pool:
             futures = {i: pool.submit(_run_one, jobs[i]) for i in order}
             done = [futures[i].result() for i in range(len(jobs))]
     else:

@@ -10,6 +10,22 @@ task beside a TD3 task (fewer plant calls per second to contend on).
 from __future__ import annotations
 
 import os
+import sys
+
+
+def process_pool(workers: int):
+    """A ``ProcessPoolExecutor`` of ``workers`` processes that do not inherit this process's thread pools.
+
+    Forked (workers start at once and share the kernels this process compiled) unless this process has imported
+    torch, spawned (fresh interpreters) if it has: forked children of a process that had imported torch trained
+    at a third of the speed even after :func:`use_one_core` (measured, ``benchmarks/bench_learn.py``, two TD3-HD
+    runs side by side, AMD EPYC 2 cores: 570 env-steps/s each forked after ``import torch``, 620 forked after
+    flying the PD's bar, 1,810-1,879 forked from a process without torch or spawned)."""
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    method = "spawn" if "torch" in sys.modules else "fork"
+    return ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method))
 
 
 def use_one_core() -> None:

@@ -1,8 +1,8 @@
 # configs/direct/ppo.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive of
-# issue 21 that prices the end of an episode) instead of fine_pointing; everything else the same.
-# ("configs/direct/" here means the direct task of session 10, before issue 21's session 11: the default
-# observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
-# their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
+# issue 21 that prices the end of an episode) instead of fine_pointing; everything else the same, including the
+# session-11 observation scale (sigma_resolution 1e-3, omega_resolution_rads 1e-3: docs/envs.md, "Observation scale
+# of the direct task") and 500,000 env steps (session 12). The session-10 task these configs held before (the default
+# observation scale, 200,000 steps for TD3 / TD3-HD) and its results: docs/results/direct-paper-s10/.
 algo: ppo
 source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the alive bonus); configs/direct/ppo.yaml otherwise
 scenario: scenarios/paper.yaml
@@ -12,6 +12,7 @@ env:
   reward: {kind: paper}
   action_map: cubic
   action_mode: direct
+  observation: {sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
   null_space_gain_nms: 2.0e-5
   episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
             initial_angle_distribution: log_uniform}

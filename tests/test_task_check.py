@@ -136,3 +136,33 @@ def test_train_sweep_and_check_task_refuse_a_task_that_pays_for_losing_control(t
     good = ROOT / "configs/direct/td3.yaml"
     res = CliRunner().invoke(app, ["check-task", "--config", str(good), "--reward", "both", "--episodes", "16"])
     assert res.exit_code == 0 and res.output.count("task check passes") == 2, res.output
+
+
+def test_a_trained_policy_is_flown_beside_the_references_and_shows_what_it_captured():
+    """The shipped direct TD3-HD on its own task earns most of the reference's margin over doing nothing (measured:
+    333.5 against the reference's 370.9 and the zero action's 239.6, 72 %); a policy is flown as it was trained or
+    not at all."""
+    from attitude_rl.experiments.task_check import load_policy, train_config_scenario
+
+    cfg = load_train_config(ROOT / "configs/direct/td3hd.yaml")
+    sc = train_config_scenario(cfg)
+    actor, mismatch = load_policy(ROOT / "policies/direct/td3hd.npz", sc)
+    assert mismatch == []
+    check = check_train_config(cfg, n_episodes=16, policies={"td3hd-direct": actor})
+    trained, = check.trained
+    assert check.passed and trained.lost_fraction == 0.0
+    assert check.captured(trained) > 0.5, check.message()
+    assert "trained td3hd-direct" in check.message()
+    # the residual flight policy reads another observation scale and commands a residual: refused, keys named
+    _, mismatch = load_policy(ROOT / "policies/td3hd.npz", sc)
+    assert [m.split(":")[0] for m in mismatch] == ["observation", "action_mode"]
+    res = CliRunner().invoke(app, ["check-task", "--config", str(ROOT / "configs/direct/td3hd.yaml"), "--policy",
+                                   str(ROOT / "policies/td3hd.npz")])
+    assert res.exit_code == 2 and "action_mode: the policy's 'residual', the task's 'direct'" in res.output
+    assert "Traceback" not in res.output
+    res = CliRunner().invoke(app, ["check-task", "--config", str(ROOT / "configs/direct/td3hd.yaml"), "--policy",
+                                   str(ROOT / "configs/direct/td3hd.yaml")])
+    assert res.exit_code == 2 and "--policy" in res.output and "Traceback" not in res.output, res.output
+    res = CliRunner().invoke(app, ["check-task", "--config", str(ROOT / "configs/direct/td3hd.yaml"), "--episodes", "4",
+                                   "--policy", str(ROOT / "policies/direct/td3hd.npz")])
+    assert res.exit_code == 0 and "trained" in res.output and "captured" in res.output, res.output

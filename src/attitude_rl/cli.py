@@ -391,6 +391,25 @@ TaskReference = Enum("TaskReference", {r.replace("-", "_"): r for r in ("best", 
                      type=str)
 
 
+def _trained_policies(paths: list[Path], sc) -> dict:
+    """``--policy`` of check-task: name -> actor of each policy, refused (exit 2) when it is not a policy file or
+    was trained on another observation or action than the task's."""
+    from attitude_rl.agents.controller import PolicyError
+    from attitude_rl.experiments.task_check import load_policy
+
+    trained = {}
+    for p in paths:
+        try:
+            actor, mismatch = load_policy(p, sc)
+        except PolicyError as exc:
+            _fail(f"--policy: {exc}")
+        if mismatch:
+            _fail(f"--policy {p}: not trained on this task's observation and action ({'; '.join(mismatch)}); fly "
+                  "it on the config it was trained with")
+        trained[str(p)] = actor
+    return trained
+
+
 @app.command("check-task")
 def check_task(
     config: Path = typer.Option(..., "--config", help="training config YAML (or a scenario file: its env section)"),
@@ -401,14 +420,19 @@ def check_task(
     reference: TaskReference = typer.Option(TaskReference.best, "--reference",
                                             help="controller the degenerate policies are held against (best: the "
                                                  "best of pd, pid-fdir and, for direct torque, pd-rate-limited)"),
+    policy: list[Path] = typer.Option([], "--policy",
+                                      help="a trained policy (NAME.npz with NAME.json, or a training run folder) "
+                                           "to fly on the same episodes beside them, deterministically: how much "
+                                           "of the reference's margin it captured; repeatable; not part of the "
+                                           "verdict"),
 ) -> None:
     """Does the task reward control? Fly a reference controller and degenerate policies (zero action, full torque
     in every sign pattern, null-space spin-up, uniform random) over the same training episodes; exit 2 if any
-    degenerate policy earns at least the reference's return."""
+    degenerate policy earns at least the reference's return. With --policy, trained policies beside them."""
     import yaml
 
     from attitude_rl.config.train import load_train_config
-    from attitude_rl.experiments.task_check import check_scenario, check_train_config
+    from attitude_rl.experiments.task_check import check_scenario, train_config_scenario
 
     try:
         raw = yaml.safe_load(config.read_text(encoding="utf-8")) if config.is_file() else None
@@ -421,26 +445,31 @@ def check_task(
     for kind in kinds:
         try:
             if is_train or not config.is_file():
-                check = check_train_config(load_train_config(config), episodes, seed, source=config, reward=kind,
-                                           reference=reference.value)
+                sc = train_config_scenario(load_train_config(config), reward=kind)
             else:
                 sc = _load(config)
                 if kind is not None:
                     sc = sc.model_copy(update={"env": sc.env.model_validate(
                         {**sc.env.model_dump(), "reward": {"kind": kind}})})
-                check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value)
+            check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value,
+                                   policies=_trained_policies(policy, sc))
         except ScenarioError as exc:
             _fail(str(exc))
         except ValueError as exc:
             _fail(f"{config}: {exc}")
         t = Table(title=f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})")
-        for col in ("policy", "role", "mean return", "median steps", "lost control"):
+        cols = ("policy", "role", "mean return", "median steps", "lost control") + (
+            ("captured",) if check.trained else ())
+        for col in cols:
             t.add_column(col, justify="right")
         ref = check.reference.mean_return
         for r in sorted(check.returns, key=lambda r: -r.mean_return):
-            style = "red" if r.role == "degenerate" and r.mean_return >= ref else None
-            t.add_row(r.name, r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}",
-                      style=style)
+            style = "red" if r.role == "degenerate" and r.mean_return >= ref else "cyan" if r.role == "trained" \
+                else None
+            row = [Text(r.name), r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}"]
+            if check.trained:  # of the reference's margin over the best degenerate policy
+                row.append(f"{check.captured(r):.0%}" if r.role != "degenerate" else "")
+            t.add_row(*row, style=style)
         console.print(t)
         console.print(check.message(), highlight=False, markup=False)
         failed |= not check.passed

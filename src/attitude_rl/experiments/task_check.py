@@ -15,6 +15,11 @@ inverted; over a residual base, the residual that takes the base's torques to it
 authority). For a residual task the zero action is not a degenerate policy: it is the base controller.
 Returns are undiscounted sums until the episode ends (loss
 of control or its step limit).
+
+Trained policies (``check-task --policy FILE``) can be flown on the same episodes beside them, deterministically:
+how much of the reference's margin over doing nothing a learner captured shows whether it learned the task it was
+paid for, or a task that pays too little for control (the paper's reward: docs/policies.md). They take no part in
+the verdict.
 """
 
 from __future__ import annotations
@@ -38,7 +43,7 @@ class PolicyReturn:
     """One policy's returns over the check's episodes."""
 
     name: str
-    role: str  # "reference" or "degenerate"
+    role: str  # "reference", "degenerate" or "trained"
     mean_return: float
     median_steps: float
     lost_fraction: float  # episodes ended by loss of control
@@ -65,6 +70,16 @@ class TaskCheck:
         return max((r for r in self.returns if r.role == "degenerate"), key=lambda r: r.mean_return)
 
     @property
+    def trained(self) -> list[PolicyReturn]:
+        return [r for r in self.returns if r.role == "trained"]
+
+    def captured(self, r: PolicyReturn) -> float:
+        """How far ``r``'s return is from the best degenerate policy's towards the reference's (0: no better than
+        the best degenerate policy, 1: as good as the reference; > 1 better)."""
+        lo, hi = self.best_degenerate.mean_return, self.reference.mean_return
+        return (r.mean_return - lo) / (hi - lo) if hi != lo else float("nan")
+
+    @property
     def offenders(self) -> list[PolicyReturn]:
         ref = self.reference.mean_return
         return [r for r in self.returns if r.role == "degenerate" and r.mean_return >= ref]
@@ -84,6 +99,9 @@ class TaskCheck:
                      + ", ".join(f"{r.name} {r.mean_return:.4g}" for r in self.offenders)
                      + ". A learner of this task is paid for that behaviour, not for control (docs/envs.md, "
                        "'Termination')")
+        for r in self.trained:
+            text += (f"; trained {r.name}: return {r.mean_return:.4g} ({self.captured(r):.0%} of the way from the "
+                     f"best degenerate policy to the reference, {r.lost_fraction:.0%} lost control)")
         return text
 
     def as_dict(self) -> dict:
@@ -148,16 +166,69 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1
             for b in blocks]
 
 
+class PolicyActions:
+    """A policy's deterministic action as the task's action, from what the task's flight software observes: its
+    observation, or for a goal-conditioned (HER) policy the goal env's rows (the previous and the current
+    measured attitude, as the batched goal env keeps them)."""
+
+    def __init__(self, actor):
+        self.actor = actor
+        self._sigma_prev = None
+
+    def __call__(self, k: int, venv) -> np.ndarray:
+        task = venv.task
+        if not self.actor.goal:
+            return self.actor.act(task.observation())
+        from attitude_rl.envs.goal_env import goal_observation
+
+        sigma = task.measurement.sigma_BN.copy()
+        prev = sigma if k == 0 or self._sigma_prev is None else self._sigma_prev
+        self._sigma_prev = sigma
+        return self.actor.act(goal_observation(task, prev))
+
+
+# what a policy reads and what its action means: a policy flown on a task that differs in one of these is not flown
+# as it was trained (the reward, the episodes and the termination may differ: that is what the check compares)
+POLICY_TASK_KEYS = ("observation", "action_mode", "action_map", "residual_base", "residual_scale", "redistribution")
+
+
+def load_policy(path: str | Path, scenario: Scenario):
+    """``(actor, mismatch)`` of a policy file for flying it on ``scenario``'s task: ``mismatch`` names the env keys
+    (:data:`POLICY_TASK_KEYS`) whose value differs between the policy's own training task (its manifest's config)
+    and this one, with both values; empty when it can be flown as trained. Raises ``PolicyError`` for a file that
+    is not a policy."""
+    from attitude_rl.agents.controller import PolicyError, load_actor
+    from attitude_rl.agents.factory import Ablations, _env_overrides
+    from attitude_rl.config.train import TrainConfig
+    from attitude_rl.envs.attitude_env import resolve_scenario
+
+    actor, manifest = load_actor(path)
+    try:
+        tcfg = TrainConfig.model_validate(manifest["config"])
+        abl = Ablations(**manifest.get("ablations", {}))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise PolicyError(f"{path}: its manifest holds no valid training config (key 'config'): {exc}") from None
+    own = resolve_scenario(scenario.model_copy(update={"env": type(scenario.env)()}),
+                           _env_overrides(tcfg, abl, evaluation=False)).env
+    if actor.action_dim != scenario.wheels.n_wheels:
+        raise PolicyError(f"{path}: the policy commands {actor.action_dim} wheels; the task has "
+                          f"{scenario.wheels.n_wheels}")
+    mismatch = [f"{k}: the policy's {getattr(own, k)!r}, the task's {getattr(scenario.env, k)!r}"
+                for k in POLICY_TASK_KEYS if getattr(own, k) != getattr(scenario.env, k)]
+    return actor, mismatch
+
+
 def _with_env(scenario: Scenario, **update) -> Scenario:
     env = scenario.env.model_copy(update=update)
     return scenario.model_copy(update={"env": type(scenario.env).model_validate(env.model_dump())})
 
 
 def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed: int = 0,
-                   source: str | None = None, reference: str = "best") -> TaskCheck:
+                   source: str | None = None, reference: str = "best", policies=None) -> TaskCheck:
     """The check of the task ``scenario`` defines (its ``env`` section: training episodes, action layer, reward);
     ``reference``: the controller the degenerate policies are held against (``best``: the best of
-    :data:`REFERENCES` that the task can fly)."""
+    :data:`REFERENCES` that the task can fly); ``policies``: name -> actor (:func:`load_policy`) of trained
+    policies flown beside them (role ``trained``, not part of the verdict)."""
     if isinstance(n_episodes, bool) or not isinstance(n_episodes, int) or n_episodes < 1:
         raise ValueError(f"n_episodes: a whole number >= 1 expected, got {n_episodes!r}")
     if reference not in ("best", *REFERENCES):
@@ -183,19 +254,21 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
                                     r.median_steps, r.lost_fraction))
     w = scenario.wheels
     torque_axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"), float)[:, None]
-    policies = {name: f for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items()
+    degenerate = {name: f for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items()
                 # a zero residual is the base controller, one of the references
                 if not (name == "zero action" and env.action_mode == "residual")}
-    batch = fly(scenario, lambda k, venv: np.concatenate([f(k, n_episodes) for f in policies.values()]),
-                n_episodes, seed, copies=len(policies))
-    for name, r in zip(policies, batch, strict=True):
+    batch = fly(scenario, lambda k, venv: np.concatenate([f(k, n_episodes) for f in degenerate.values()]),
+                n_episodes, seed, copies=len(degenerate))
+    for name, r in zip(degenerate, batch, strict=True):
         returns.append(PolicyReturn(name, "degenerate", r.mean_return, r.median_steps, r.lost_fraction))
+    for name, actor in (policies or {}).items():
+        r, = fly(scenario, PolicyActions(actor), n_episodes, seed)
+        returns.append(PolicyReturn(name, "trained", r.mean_return, r.median_steps, r.lost_fraction))
     return TaskCheck(source or scenario.name, env.reward.kind, n_episodes, returns)
 
 
-def check_train_config(cfg, n_episodes: int = DEFAULT_EPISODES, seed: int = 0, source: str | Path | None = None,
-                       reward: str | None = None, reference: str = "best", ablations=None) -> TaskCheck:
-    """The check of a training config's task (its scenario with its ``env`` section); ``reward``: fly it with
+def train_config_scenario(cfg, reward: str | None = None, ablations=None) -> Scenario:
+    """The task of a training config (its scenario with its ``env`` section, as training flies it); ``reward``:
     this reward kind instead of its own (the other reward's defaults)."""
     from attitude_rl.agents.factory import Ablations, _env_overrides
     from attitude_rl.envs.attitude_env import resolve_scenario
@@ -203,5 +276,13 @@ def check_train_config(cfg, n_episodes: int = DEFAULT_EPISODES, seed: int = 0, s
     env = _env_overrides(cfg, ablations or Ablations(), evaluation=False)
     if reward is not None:
         env["reward"] = {"kind": reward}
-    return check_scenario(resolve_scenario(cfg.scenario, env), n_episodes, seed, source=str(source or cfg.scenario),
-                          reference=reference)
+    return resolve_scenario(cfg.scenario, env)
+
+
+def check_train_config(cfg, n_episodes: int = DEFAULT_EPISODES, seed: int = 0, source: str | Path | None = None,
+                       reward: str | None = None, reference: str = "best", ablations=None,
+                       policies=None) -> TaskCheck:
+    """The check of a training config's task (:func:`train_config_scenario`); ``reward``: fly it with this reward
+    kind instead of its own (the other reward's defaults); ``policies`` as :func:`check_scenario`."""
+    return check_scenario(train_config_scenario(cfg, reward, ablations), n_episodes, seed,
+                          source=str(source or cfg.scenario), reference=reference, policies=policies)

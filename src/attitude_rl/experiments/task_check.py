@@ -255,8 +255,8 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
     w = scenario.wheels
     torque_axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"), float)[:, None]
     degenerate = {name: f for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items()
-                # a zero residual is the base controller, one of the references
-                if not (name == "zero action" and env.action_mode == "residual")}
+                  # a zero residual is the base controller, one of the references
+                  if not (name == "zero action" and env.action_mode == "residual")}
     batch = fly(scenario, lambda k, venv: np.concatenate([f(k, n_episodes) for f in degenerate.values()]),
                 n_episodes, seed, copies=len(degenerate))
     for name, r in zip(degenerate, batch, strict=True):

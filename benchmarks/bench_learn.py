@@ -124,12 +124,9 @@ def main() -> None:
                          "both have reached the bar; docs/performance.md, session 7)")
     args = ap.parse_args()
     if args.bar == "pd":
-        from attitude_rl.experiments.evaluate import summarize_run
-        from attitude_rl.experiments.paper import paper_scenario
-        from attitude_rl.experiments.simulate import run_closed_loop
+        from attitude_rl.experiments.validation import pd_bar_deg
 
-        sc = paper_scenario()
-        args.bar = float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)
+        args.bar = pd_bar_deg()
     else:
         args.bar = float(args.bar)
     configs = [c for c in args.configs.split(",") if c]

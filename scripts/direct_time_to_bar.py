@@ -14,15 +14,7 @@ import sys
 
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-
-def pd_bar_deg() -> float:
-    """The paper PD's own post-fault RMS on the paper case (the bar of ``bench_learn.py --bar pd``), flown."""
-    from attitude_rl.experiments.evaluate import summarize_run
-    from attitude_rl.experiments.paper import paper_scenario
-    from attitude_rl.experiments.simulate import run_closed_loop
-
-    sc = paper_scenario()
-    return float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)
+from attitude_rl.experiments.validation import pd_bar_deg  # the bar of bench_learn.py --bar pd
 
 
 def main() -> None:

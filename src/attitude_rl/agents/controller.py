@@ -221,6 +221,17 @@ def residual_monitor(sc, cfg, n: int):
     return ResidualMonitor(n, cfg.max_action_rate, cfg.time_s, sc.simulation.control_period_s, rearm)
 
 
+def policy_scenario(manifest: dict, sc, evaluation: bool = True):
+    """``sc`` with its ``env`` section replaced by the policy's training env settings (its manifest's config and
+    ablations; ``evaluation``: the settings its evaluation flew, else its training episodes')."""
+    from attitude_rl.agents.factory import Ablations, _env_overrides
+    from attitude_rl.config.train import TrainConfig
+
+    tcfg = TrainConfig.model_validate(manifest["config"])
+    abl = Ablations(**manifest.get("ablations", {}))
+    return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), _env_overrides(tcfg, abl, evaluation))
+
+
 class PolicyController:
     """:param actor: a :class:`CompiledActor` (or a trusted :class:`TorchActor`, or an SB3 model); :param manifest:
     its training manifest; :param sc: the scenario it flies, or a batch of them
@@ -228,8 +239,6 @@ class PolicyController:
     ``env`` section is replaced by the policy's training env settings."""
 
     def __init__(self, actor, manifest: dict, sc, name: str | None = None):
-        from attitude_rl.agents.factory import Ablations, _env_overrides
-        from attitude_rl.config.train import TrainConfig
         from attitude_rl.control.controllers import as_scenarios
 
         if not hasattr(actor, "act"):
@@ -237,11 +246,9 @@ class PolicyController:
         scs = as_scenarios(sc)
         self.n = len(scs)
         sc = scs[0]
-        tcfg = TrainConfig.model_validate(manifest["config"])
-        abl = Ablations(**manifest.get("ablations", {}))
-        self.sc = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), _env_overrides(tcfg, abl, True))
+        self.sc = policy_scenario(manifest, sc)
         self.actor = actor
-        self.name = name or manifest.get("name") or tcfg.algo
+        self.name = name or manifest.get("name") or manifest["config"]["algo"]
         self.goal = actor.goal
         w = self.sc.wheels
         n_act = actor.action_dim

@@ -9,12 +9,12 @@ import numpy as np
 def render_history(history, max_torque_nm, accuracy_deg: float) -> np.ndarray:
     """RGB frame (H, W, 3) of an env's history: ``(t_s, error_deg, normalised wheel torques)`` per step, with the
     reward's accuracy band (``accuracy_deg``) drawn as a guide."""
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(5, 4), dpi=80, sharex=True)
+    fig = Figure(figsize=(5, 4), dpi=80)  # its own Agg canvas: no pyplot state, the user's backend untouched
+    canvas = FigureCanvasAgg(fig)
+    a1, a2 = fig.subplots(2, 1, sharex=True)
     t = np.array([h[0] for h in history])
     a1.semilogy(t, np.maximum([h[1] for h in history], 1e-6), color="k")
     a1.axhline(accuracy_deg, color="gray", ls=":")
@@ -25,7 +25,5 @@ def render_history(history, max_torque_nm, accuracy_deg: float) -> np.ndarray:
     a2.set_ylabel("torque [mN m]")
     a2.set_xlabel("t [s]")
     fig.tight_layout()
-    fig.canvas.draw()
-    frame = np.asarray(fig.canvas.buffer_rgba())[..., :3].copy()
-    plt.close(fig)
-    return frame
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[..., :3].copy()

@@ -197,19 +197,13 @@ def load_policy(path: str | Path, scenario: Scenario):
     (:data:`POLICY_TASK_KEYS`) whose value differs between the policy's own training task (its manifest's config)
     and this one, with both values; empty when it can be flown as trained. Raises ``PolicyError`` for a file that
     is not a policy."""
-    from attitude_rl.agents.controller import PolicyError, load_actor
-    from attitude_rl.agents.factory import Ablations, _env_overrides
-    from attitude_rl.config.train import TrainConfig
-    from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.agents.controller import PolicyError, load_actor, policy_scenario
 
     actor, manifest = load_actor(path)
     try:
-        tcfg = TrainConfig.model_validate(manifest["config"])
-        abl = Ablations(**manifest.get("ablations", {}))
+        own = policy_scenario(manifest, scenario, evaluation=False).env
     except (KeyError, TypeError, ValueError) as exc:
         raise PolicyError(f"{path}: its manifest holds no valid training config (key 'config'): {exc}") from None
-    own = resolve_scenario(scenario.model_copy(update={"env": type(scenario.env)()}),
-                           _env_overrides(tcfg, abl, evaluation=False)).env
     if actor.action_dim != scenario.wheels.n_wheels:
         raise PolicyError(f"{path}: the policy commands {actor.action_dim} wheels; the task has "
                           f"{scenario.wheels.n_wheels}")

@@ -62,3 +62,14 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
     ep = np.asarray(rms[1:], float)
     return Validation(float(rms[0]), float(np.mean(ep)) if len(ep) else math.nan,
                       float(np.max(ep)) if len(ep) else math.nan)
+
+
+def pd_bar_deg() -> float:
+    """The paper PD's own post-fault RMS error on the paper case (0.267 deg): the bar of the direct-torque path
+    (``bench_learn.py --bar pd``, issue 21), flown."""
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.paper import paper_scenario
+    from attitude_rl.experiments.simulate import run_closed_loop
+
+    sc = paper_scenario()
+    return float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)

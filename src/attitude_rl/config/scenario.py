@@ -17,6 +17,14 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
 from attitude_rl.config.presets import WHEEL_PRESETS
+from attitude_rl.config.vehicle import (
+    Vehicle,
+    dumping_gain_per_s,
+    fdir_defaults,
+    pd_defaults,
+    pid_defaults,
+    vehicle_of,
+)
 
 Vec3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PositiveFloat = Annotated[float, Field(gt=0.0)]
@@ -373,17 +381,21 @@ class FdirConfig(StrictModel):
 
     A wheel is suspected when the torque it delivered over the last control period, estimated from measured
     wheel and body rates, differs from the command by more than ``threshold_nm + relative * |u_cmd|``; it is
-    declared failed after ``persistence_s`` of continuous suspicion.
+    declared failed after ``persistence_s`` of continuous suspicion. A key left out (None) is derived from the
+    vehicle when the scenario is loaded (:mod:`attitude_rl.config.vehicle`, docs/controllers.md).
     """
 
-    threshold_nm: NonNegFloat = 2.0e-7
+    threshold_nm: NonNegFloat | None = None  # None: derived from the vehicle (config/vehicle.py)
     relative: NonNegFloat = 0.25
-    persistence_s: NonNegFloat = 5.0
+    persistence_s: NonNegFloat | None = None  # None: derived (5 control periods)
 
 
 class PidConfig(StrictModel):
     """``pid-fdir`` / ``pid-oracle``: mrpFeedback with gated integral feedback and fault accommodation
-    (docs/controllers.md). Defaults: the gains tuned by ``scripts/tune_pid.py`` on the campaign's tuning seeds.
+    (docs/controllers.md). A key left out is derived from the vehicle when the scenario is loaded
+    (:func:`attitude_rl.config.vehicle.pid_defaults`: the gains ``scripts/tune_pid.py`` tuned on the paper vehicle,
+    scaled by its inertia, torque envelope, wheel inertia and control period); ``attitude-rl tune`` tunes them for
+    a vehicle and writes them in.
 
     ``gate_deg``: the integral of ``K sigma_BR`` grows only while the pointing error is below it (no wind-up
     during slews and re-targets; it keeps the disturbance estimate it had). ``min_gain``: a wheel found to
@@ -394,22 +406,24 @@ class PidConfig(StrictModel):
     ``null_space_gain_nms``: Basilisk ``rwNullSpace`` momentum management over the wheels in use (0: off):
     ``-K N Omega`` added to the commands damps the wheel speeds' null-space part with time constant ``J_s / K``
     and no body torque, so the momentum state at a later fault no longer depends on how earlier slews (their
-    saturated, not minimum-norm, commands, or a flight-mode residual) left it. Default 1e-5 N m s (47 s for these
-    wheels): ``scripts/tune_pid.py --null-space-gains`` on the tuning seeds (docs/controllers.md).
+    saturated, not minimum-norm, commands, or a flight-mode residual) left it. Derived default: a time constant of
+    47 s with the smallest wheel inertia (1e-5 N m s on the paper's wheels: ``scripts/tune_pid.py
+    --null-space-gains`` on the tuning seeds, docs/controllers.md).
     """
 
-    K_nm: PositiveFloat = 0.08
-    P_nms: PositiveFloat = 0.2
-    Ki: PositiveFloat = 0.1
-    integral_limit: PositiveFloat = 0.01
+    # None: derived from the vehicle when the scenario is loaded (attitude_rl.config.vehicle.pid_defaults)
+    K_nm: PositiveFloat | None = None
+    P_nms: PositiveFloat | None = None
+    Ki: PositiveFloat | None = None
+    integral_limit: PositiveFloat | None = None
     gate_deg: PositiveFloat = 1.0
     min_gain: Annotated[float, Field(gt=0.0, lt=1.0)] = 0.3
-    bias_time_s: PositiveFloat = 10.0
-    estimation_window_s: PositiveFloat = 20.0
+    bias_time_s: PositiveFloat | None = None
+    estimation_window_s: PositiveFloat | None = None
     # the FDIR's persistence for these kinds (the scenario's controller.fdir otherwise): a stuck wheel's torque
     # acts on the body unopposed until it is declared, so isolation time costs pointing directly
-    persistence_s: NonNegFloat = 2.0
-    null_space_gain_nms: NonNegFloat = 1e-5
+    persistence_s: NonNegFloat | None = None
+    null_space_gain_nms: NonNegFloat | None = None
 
 
 class ResidualMonitorConfig(StrictModel):
@@ -431,17 +445,19 @@ class MomentumManagementConfig(StrictModel):
     the torque that cancels the bars' body torque (so the attitude loop does not see it). ``gain_per_s`` 0: off.
     Default: ``scripts/tune_mtb.py`` on the campaign's tuning seeds (docs/controllers.md)."""
 
-    gain_per_s: NonNegFloat = 1.0e-2
+    gain_per_s: NonNegFloat | None = None  # None: derived (1e-2 /s at a 1 s control period)
     wheel_speed_bias_rpm: float | list[float] = 0.0
 
 
 class ControllerConfig(StrictModel):
     """Basilisk ``mrpFeedback`` (control law type 0) gains and the fault-handling variant (``pid``: the settings
-    of the ``pid-*`` kinds); ``momentum_management``: the bars' momentum dumping (only with magnetorquers)."""
+    of the ``pid-*`` kinds); ``momentum_management``: the bars' momentum dumping (only with magnetorquers). Gains a
+    scenario leaves out are derived from its vehicle when it is loaded (docs/controllers.md, "Vehicle-derived
+    defaults"); a number given wins."""
 
     kind: ControllerKind = "pd"
-    K_nm: PositiveFloat = 0.01
-    P_nms: PositiveFloat = 0.045
+    K_nm: PositiveFloat | None = None  # None: derived from the vehicle (attitude_rl.config.vehicle.pd_defaults)
+    P_nms: PositiveFloat | None = None
     Ki: PositiveFloat | None = None
     integral_limit: PositiveFloat = 1.0
     fdir: FdirConfig = FdirConfig()
@@ -484,7 +500,50 @@ class Scenario(StrictModel):
         if isinstance(bias, list) and len(bias) != n:
             raise ValueError(f"controller.momentum_management.wheel_speed_bias_rpm has {len(bias)} values for {n} "
                              "wheels")
+        check_wheel_mass(self.spacecraft, self.wheels)
+        object.__setattr__(self, "controller", derive_controller(self))
         return self
+
+    @property
+    def vehicle(self) -> Vehicle:
+        """The quantities the vehicle-derived defaults come from (:mod:`attitude_rl.config.vehicle`)."""
+        return vehicle_of(self.spacecraft, self.wheels, self.simulation, self.sensors)
+
+
+def _fill(section: StrictModel, values: dict) -> StrictModel:
+    """``section`` with the keys it leaves as None set to ``values``'."""
+    missing = {k: v for k, v in values.items() if getattr(section, k) is None}
+    return section.model_copy(update=missing) if missing else section
+
+
+def derive_controller(sc: Scenario) -> ControllerConfig:
+    """``sc.controller`` with every key the scenario left out filled from its vehicle (a number given wins)."""
+    c = sc.controller
+    fields = [c.K_nm, c.P_nms, c.fdir.threshold_nm, c.fdir.persistence_s, c.momentum_management.gain_per_s,
+              *(getattr(c.pid, k) for k in ("K_nm", "P_nms", "Ki", "integral_limit", "bias_time_s",
+                                            "estimation_window_s", "persistence_s", "null_space_gain_nms"))]
+    if all(f is not None for f in fields):
+        return c
+    v = sc.vehicle
+    pid = _fill(c.pid, pid_defaults(v, c.pid.K_nm, c.pid.P_nms, c.pid.Ki))
+    return _fill(c, pd_defaults(v)).model_copy(update={
+        "pid": pid, "fdir": _fill(c.fdir, fdir_defaults(v)),
+        "momentum_management": _fill(c.momentum_management, {"gain_per_s": dumping_gain_per_s(v)})})
+
+
+def check_wheel_mass(spacecraft: SpacecraftConfig, wheels: WheelsConfig) -> None:
+    """Refuse a spacecraft lighter than its own wheels: ``inertia_kgm2`` (wheels included, as Basilisk defines it)
+    must exceed the wheels' spin inertia along every direction, ``sum_i Js_i g_i g_i^T``."""
+    js = wheels.per_wheel("js_kgm2")
+    G = wheels.gs_B
+    J_w = (G.T * js) @ G
+    margin = np.linalg.eigvalsh(np.asarray(spacecraft.inertia_kgm2, float) - J_w)
+    if margin.min() <= 0.0:
+        raise ValueError(f"spacecraft.inertia_kgm2 (smallest principal moment "
+                         f"{np.linalg.eigvalsh(np.asarray(spacecraft.inertia_kgm2, float)).min():.4g} kg m^2) does not "
+                         f"exceed the wheels' own spin inertia (wheels.js_kgm2 {js.tolist()} along their axes, up to "
+                         f"{np.linalg.eigvalsh(J_w).max():.4g} kg m^2): the inertia includes the wheels, so it must "
+                         "be larger")
 
 
 def check_fault_overlap(faults) -> None:

@@ -323,7 +323,7 @@ def train(
     shared_actor: bool = typer.Option(False, "--shared-actor", help="TD3-HD ablation: one actor network"),
     no_redistribution: bool = typer.Option(False, "--no-redistribution", help="TD3-HD ablation: no eq. 7 layer"),
 ) -> None:
-    """Train ALGO with TensorBoard logs, periodic evaluation on the paper's fault case and checkpoints."""
+    """Train ALGO with TensorBoard logs, periodic evaluation on the config's own scenario and checkpoints."""
     from attitude_rl.agents.factory import Ablations
     from attitude_rl.config.train import load_train_config
     from attitude_rl.experiments.checkpoints import RunLocked
@@ -487,10 +487,9 @@ def ship(
     with_seeds: bool = typer.Option(False, "--with-seeds",
                                     help="also every seed's policy as POLICIES/seeds/ALGO-sSEED.npz + .json"),
 ) -> None:
-    """Evaluate each seed's run on the paper scenario; ship the best as policies/ALGO.npz + ALGO.json."""
+    """Evaluate each seed's run on the scenario it trained for; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
     from attitude_rl.experiments.evaluate import POLICY_DIR
-    from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.ship import ship as ship_runs
     from attitude_rl.resources import IN_CHECKOUT
 
@@ -499,8 +498,7 @@ def ship(
               "whose shipped policies `evaluate` and `paper` fly (ship into it from a source checkout)")
     _writable(policies or POLICY_DIR, "--policies", folder=True)
     try:
-        man = ship_runs(algo.value, runs, paper_scenario(), policies or POLICY_DIR, select.value,
-                        with_seeds=with_seeds)
+        man = ship_runs(algo.value, runs, None, policies or POLICY_DIR, select.value, with_seeds=with_seeds)
     except (PolicyError, ValueError, FileNotFoundError) as exc:
         _fail(str(exc))
     for e in man["seeds"]:
@@ -839,23 +837,45 @@ def paper(
     quick: bool = typer.Option(False, "--quick", help="shortened horizon for tests (the faults and 300 s after)"),
     ensemble: int = typer.Option(32, "--ensemble", min=0, max=4096,
                                  help="variations of the paper case flown beside it (0: the paper case only)"),
+    scenario: Path | None = typer.Option(None, "--scenario", "-s",
+                                         help="the same comparison for this vehicle's scenario (default: the paper's)"),
+    controllers: list[str] = typer.Option([], "--controllers",
+                                          help="controllers (comma-separated or repeated; default: all for the paper "
+                                               "scenario, pd, pd-fdir, pid-fdir, pid-oracle for another)"),
 ) -> None:
     """The paper's comparison: pd, pd-fdir, pid-fdir and the shipped PPO, A2C, TD3, TD3-HD and flight-mode TD3-HD
     policies on the paper scenario and an ensemble of its variations; tables, the paper's figures per controller,
     a comparison figure, metrics.csv/json, ensemble.csv, ensemble_paired.csv (each controller against pid-fdir,
     member by member) and report.html."""
     from attitude_rl.experiments.ensemble import EnsembleSpec
-    from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers
+    from attitude_rl.experiments.evaluate import make_any_controller
+    from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers, paper_scenario
     from attitude_rl.experiments.paper import paper as run_and_write
 
+    file = None if scenario is None else _scenario_path(scenario)
+    names = tuple(_names(controllers, "--controllers")) if controllers else None
+    if file is not None or names:
+        sc = _load(file) if file is not None else paper_scenario()
+        if quick:
+            try:
+                sc = paper_scenario(True, file)
+            except ValueError as exc:
+                _fail(f"--quick with {file}: {exc}")
+        for name in names or ():
+            try:  # a policy that cannot fly this vehicle (another wheel count, observation) is refused here
+                make_any_controller(name, [sc])
+            except (ValueError, FileNotFoundError) as exc:
+                _fail(f"--controllers {name}: {exc}")
     _writable(out, "--out", folder=True)
     with Progress(_bold_column("{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total}"),
                   console=err_console, transient=True) as bar:
-        task = bar.add_task(f"paper: {len(available_controllers()[0])} controllers x {1 + ensemble} runs", total=2)
+        n_ctrl = len(available_controllers(names)[0]) if names else len(available_controllers()[0])
+        task = bar.add_task(f"paper: {n_ctrl} controllers x {1 + ensemble} runs", total=2)
         stages = {"simulations": 0, "outputs": 1}
         try:
             run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
-                                progress=lambda stage: bar.update(task, completed=stages[stage], description=stage))
+                                progress=lambda stage: bar.update(task, completed=stages[stage], description=stage),
+                                scenario_file=file, controllers=names)
         except KeyboardInterrupt:  # every output is written whole or not at all (files.write_atomic)
             _say("interrupted", "yellow", f"nothing half-written in {out}; rerun the same command")
             raise typer.Exit(code=_interrupted_code()) from None

@@ -1,4 +1,4 @@
-"""Training callbacks: periodic pointing evaluation on the paper's fault case, and a rich progress bar."""
+"""Training callbacks: periodic pointing evaluation on the config's own scenario, and a rich progress bar."""
 
 from __future__ import annotations
 
@@ -32,7 +32,8 @@ def evaluate_pointing(model, env, fault_time_s: float | None) -> dict:
 
 
 class PointingEvalCallback(BaseCallback):
-    """Every ``every`` steps, evaluate on the paper's fault scenario and log ``eval/*`` (TensorBoard)."""
+    """Every ``every`` steps, evaluate on the config's scenario (its fault case, at its own horizon unless
+    ``training.eval_duration_s`` sets one) and log ``eval/*`` (TensorBoard)."""
 
     def __init__(self, eval_env, every: int, fault_time_s: float | None):
         super().__init__()

@@ -74,7 +74,8 @@ class TrainingConfig(StrictModel):
     steps: Annotated[int, Field(gt=0, le=MAX_STEPS)] = 200_000
     checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
     eval_every: Annotated[int, Field(gt=0)] = 10_000
-    eval_duration_s: Annotated[float, Field(gt=0)] = 8000.0
+    # the periodic evaluation flies the config's scenario over this horizon; None: the scenario's own
+    eval_duration_s: Annotated[float, Field(gt=0)] | None = None
     action_noise_std: Annotated[float, Field(ge=0)] = 0.1  # TD3 / TD3-HD exploration
     guide: GuideConfig | None = None  # TD3 / TD3-HD only; null: the plain learner
 

@@ -14,6 +14,7 @@ comes from each policy's manifest (``attitude-rl ship``).
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -74,11 +75,21 @@ class ControllerResult:
         return float(np.mean(v)), float(np.std(v, ddof=1)) if len(v) > 1 else 0.0, len(v)
 
 
-def paper_scenario(quick: bool = False) -> Scenario:
-    sc = load_scenario(PAPER_SCENARIO)
+def paper_scenario(quick: bool = False, file: Path | None = None) -> Scenario:
+    """The paper scenario (or the scenario ``file``: the same comparison for another vehicle); ``quick``: cut to
+    the last fault and 600 s after it (3600 s for the paper's)."""
+    sc = load_scenario(PAPER_SCENARIO if file is None else file)
     if quick:
-        sc = sc.model_copy(update={"simulation": sc.simulation.model_copy(update={"duration_s": QUICK_DURATION_S})})
+        last = max((f.start_s for f in sc.faults), default=0.0)
+        T = sc.simulation.control_period_s
+        short = QUICK_DURATION_S if file is None else math.ceil((last + 600.0) / T) * T
+        sc = sc.model_copy(update={"simulation": sc.simulation.with_duration(min(short, sc.simulation.duration_s))})
     return sc
+
+
+# the controllers compared on another vehicle: the shipped policies were trained on the paper's (name them with
+# --controllers to fly them anyway, where their observation and action fit)
+VEHICLE_CONTROLLERS = ("pd", "pd-fdir", "pid-fdir", "pid-oracle")
 
 
 # Spacecraft flown at once by one worker: the paper case and up to 63 members share one batch (the default ensemble
@@ -133,8 +144,9 @@ def _relative_cost(name: str) -> int:
 
 
 def run_paper(quick: bool = False, controllers=PAPER_CONTROLLERS, workers: int = 2,
-              ensemble: EnsembleSpec = EnsembleSpec(), figures_dir: Path | None = None) -> list[ControllerResult]:
-    sc = paper_scenario(quick)
+              ensemble: EnsembleSpec = EnsembleSpec(), figures_dir: Path | None = None,
+              scenario_file: Path | None = None) -> list[ControllerResult]:
+    sc = paper_scenario(quick, scenario_file)
     names, _ = available_controllers(controllers)
     scs = [sc, *ensemble_scenarios(sc, ensemble)] if ensemble.size > 0 else [sc]
     jobs = [(n, scs, figures_dir) for n in names]
@@ -174,17 +186,21 @@ class PaperRun:
     wall_s: float = 0.0
 
 
-def paper(out: Path, quick: bool = False, ensemble: EnsembleSpec = EnsembleSpec(), progress=None) -> PaperRun:
+def paper(out: Path, quick: bool = False, ensemble: EnsembleSpec = EnsembleSpec(), progress=None,
+          scenario_file: Path | None = None, controllers: tuple[str, ...] | None = None) -> PaperRun:
     """The whole comparison: fly (:func:`run_paper`), then write figures, tables and the report into ``out``.
-    ``progress(stage)`` is told ``"simulations"`` and ``"outputs"`` as each starts."""
+    ``progress(stage)`` is told ``"simulations"`` and ``"outputs"`` as each starts. ``scenario_file``: another
+    vehicle's scenario instead of the paper's (default controllers :data:`VEHICLE_CONTROLLERS`)."""
     import time
 
     t0 = time.perf_counter()
-    _, missing = available_controllers()
-    sc = paper_scenario(quick)
+    if controllers is None:
+        controllers = PAPER_CONTROLLERS if scenario_file is None else VEHICLE_CONTROLLERS
+    _, missing = available_controllers(controllers)
+    sc = paper_scenario(quick, scenario_file)
     if progress is not None:
         progress("simulations")
-    results = run_paper(quick, ensemble=ensemble, figures_dir=Path(out))
+    results = run_paper(quick, controllers, ensemble=ensemble, figures_dir=Path(out), scenario_file=scenario_file)
     if progress is not None:
         progress("outputs")
     files = write_outputs(results, out, sc, quick)

@@ -1,14 +1,16 @@
-"""``attitude-rl ship``: evaluate every seed's training run of one algorithm on the paper scenario, copy the best
+"""``attitude-rl ship``: evaluate every seed's training run of one algorithm on the runs' own scenario, copy the best
 one's data-only policy file to ``policies/ALGO.npz`` (its SB3 zip to ``policies/ALGO.zip``, the training
 artefact) and write ``policies/ALGO.json``: the training manifest of that run (its
 exact ``attitude-rl train`` command, config, seed, steps, wall time, library versions) plus every seed's
 evaluation (the spread that ``attitude-rl paper`` reports) and the commands that retrain all seeds.
 
-Selection (``selection``): ``paper``, the lowest post-fault RMS pointing error on the full paper scenario (choosing
-on the scenario that is also reported favours the shipped seed; the seeds' mean and spread, reported next to it,
-are not selected); or ``validation``, the highest success rate over the campaign's tuning cases (seeds 100-102,
-never reported: :func:`~attitude_rl.experiments.campaign.tuning_spec`), ties broken by the mean post-fault RMS over
-the cases every seed solves, as the gains were tuned. The second is for policies whose paper-case numbers cannot
+Selection (``selection``): ``paper``, the lowest post-fault RMS pointing error on the scenario the runs trained for
+(their config's ``scenario``, flown whole: the paper scenario for the shipped configs; choosing on the scenario that
+is also reported favours the shipped seed; the seeds' mean and spread, reported next to it, are not selected); or
+``validation``, the highest success rate over tuning cases drawn around that vehicle (seeds 100-102, never reported:
+for the paper vehicle the campaign's nine scenario files, :func:`~attitude_rl.experiments.campaign.tuning_spec`;
+for any other the runs' scenario file with the campaign's case generator), ties broken by the mean post-fault RMS
+over the cases every seed solves, as the gains were tuned. The second is for policies whose paper-case numbers cannot
 tell seeds apart (flight mode: after the fault its residual is gated off, and the seeds' post-fault RMS on the
 paper case differs in the seventh digit).
 """
@@ -28,9 +30,9 @@ from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.files import write_atomic
 
 SELECTIONS = {
-    "paper": "lowest rms_post_deg on scenarios/paper.yaml (8000 s, RW0 unresponsive at 3000 s)",
-    "validation": "highest success rate on the campaign's tuning cases (nine scenario files, seeds 100-102, 1500 s; "
-                  "never reported), ties: lowest mean rms_post_deg over the cases every seed solves",
+    "paper": "lowest rms_post_deg on the runs' own scenario (the paper's for the shipped configs)",
+    "validation": "highest success rate on tuning cases drawn around the runs' vehicle (seeds 100-102, 1500 s; never "
+                  "reported), ties: lowest mean rms_post_deg over the cases every seed solves",
 }
 VALIDATION_RUNS = 54
 
@@ -83,11 +85,51 @@ def _key(m: dict) -> float:
     return float("inf") if v in (None, "inf") else float(v)
 
 
-def validation_rows(run: Path, runs: int = VALIDATION_RUNS) -> list[dict]:
-    """The campaign rows of run ``run``'s exported policy over the first ``runs`` tuning cases."""
-    from attitude_rl.experiments.campaign import fly_cases, tuning_spec
+def run_scenario_file(run: Path) -> Path:
+    """The scenario file run ``run`` trained for (its manifest's ``config.scenario``; a path of the machine that
+    trained it, or a shipped name, finds the shipped file of that name)."""
+    from attitude_rl.resources import SCENARIO_DIR, locate
 
-    return fly_cases(tuning_spec(runs), str(Path(run) / "policy.npz"))
+    man = read_run_manifest(run)
+    scenario = (man.get("config") or {}).get("scenario")
+    if not isinstance(scenario, str):
+        raise PolicyError(f"{manifest_path(run)}: key 'config.scenario' is {scenario!r}: no scenario to judge it on")
+    path = locate(scenario, SCENARIO_DIR)
+    if not path.is_file():
+        raise PolicyError(f"{manifest_path(run)}: its scenario {scenario} (key 'config.scenario') is not here")
+    return path
+
+
+def runs_scenario(runs: list[Path]):
+    """``(scenario, file)`` the runs trained for; :class:`PolicyError` if they trained for different vehicles."""
+    from attitude_rl.config import load_scenario
+
+    files = [run_scenario_file(Path(r)) for r in runs]
+    scs = [load_scenario(f) for f in files]
+    for r, f, sc in zip(runs, files, scs, strict=True):
+        if sc.model_dump(exclude={"env"}) != scs[0].model_dump(exclude={"env"}):
+            raise PolicyError(f"{r} trained for {f}, {runs[0]} for {files[0]}: ship the runs of one scenario at a "
+                              "time")
+    return scs[0], files[0]
+
+
+def validation_spec(scenario_file: Path | None, runs: int = VALIDATION_RUNS):
+    """The tuning cases drawn around the vehicle of ``scenario_file`` (None or the paper's: the campaign's nine
+    files of the paper vehicle)."""
+    from attitude_rl.experiments.campaign import TUNING_SEEDS, CampaignSpec, tuning_spec
+    from attitude_rl.resources import PAPER_SCENARIO
+
+    if scenario_file is None or Path(scenario_file).resolve() == PAPER_SCENARIO.resolve():
+        return tuning_spec(runs)
+    return CampaignSpec(controllers=(), seeds=TUNING_SEEDS, runs=runs, duration_s=1500.0,
+                        scenarios=(str(scenario_file),))
+
+
+def validation_rows(run: Path, runs: int = VALIDATION_RUNS, scenario_file: Path | None = None) -> list[dict]:
+    """The campaign rows of run ``run``'s exported policy over the first ``runs`` tuning cases of its vehicle."""
+    from attitude_rl.experiments.campaign import fly_cases
+
+    return fly_cases(validation_spec(scenario_file, runs), str(Path(run) / "policy.npz"))
 
 
 def _finite_mean(rows: list[dict], key: str) -> float | None:
@@ -114,20 +156,24 @@ def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict
     return best, summaries
 
 
-def ship(algo: str, runs: list[Path], sc, policies: Path = POLICY_DIR, selection: str = "paper",
+def ship(algo: str, runs: list[Path], sc=None, policies: Path = POLICY_DIR, selection: str = "paper",
          validation_runs: int = VALIDATION_RUNS, with_seeds: bool = False) -> dict:
     """Ship the best of ``runs`` as ``policies/ALGO.npz`` + ``.json`` (+ its SB3 ``.zip``); ``with_seeds``: also
     every seed's exported policy as ``policies/seeds/ALGO-sSEED.npz`` + ``.json`` (its own manifest, retrain command
-    and paper-case metrics), so that each seed can be flown."""
+    and paper-case metrics), so that each seed can be flown. ``sc``: the scenario to judge on (None: the one the
+    runs trained for, :func:`runs_scenario`)."""
     if selection not in SELECTIONS:
         raise ValueError(f"selection {selection!r}; allowed: {', '.join(SELECTIONS)}")
     for r in runs:
         man = read_run_manifest(Path(r))
         if man["algo"] != algo:
             raise ValueError(f"{r}: a {man['algo']} run, not {algo}")
+    file = None
+    if sc is None:
+        sc, file = runs_scenario(runs)
     evals = [evaluate_run(Path(r), sc) for r in runs]
     if selection == "validation":
-        best_i, summaries = select_on_validation([validation_rows(Path(r), validation_runs) for r in runs])
+        best_i, summaries = select_on_validation([validation_rows(Path(r), validation_runs, file) for r in runs])
         for e, v in zip(evals, summaries, strict=True):
             e["validation"] = v
     else:

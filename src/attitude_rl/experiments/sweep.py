@@ -178,12 +178,11 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
 
 
 def ship_all(runs: list[SweepRun], policies: Path, scenario=None, selection: str = "paper") -> dict[str, dict]:
-    """Ship each algorithm's finished runs (the best seed on ``scenario``, default the paper scenario, or on the
-    tuning cases: ``selection``, :func:`~attitude_rl.experiments.ship.ship`) into ``policies``."""
-    from attitude_rl.experiments.paper import paper_scenario
+    """Ship each algorithm's finished runs (the best seed on ``scenario``, default the one the runs trained for, or
+    on the tuning cases around it: ``selection``, :func:`~attitude_rl.experiments.ship.ship`) into ``policies``."""
     from attitude_rl.experiments.ship import ship
 
-    sc = scenario if scenario is not None else paper_scenario()
+    sc = scenario
     out = {}
     for algo in dict.fromkeys(r.algo for r in runs):
         dirs = [Path(r.out) for r in runs if r.algo == algo and status(r) == "done"]

@@ -29,4 +29,4 @@ hyperparameters:
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 50000, checkpoint_every: 10000, eval_every: 25000, action_noise_std: 0.1}

@@ -26,5 +26,5 @@ hyperparameters:
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 200000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1,
+training: {steps: 200000, checkpoint_every: 100000, eval_every: 100000, action_noise_std: 0.1,
            guide: {controller: pd-rate-limited, max_rate_deg_s: 0.8, noise_std: 0.1, bc_steps: 2000, critic_warmup_steps: 5000}}

@@ -31,4 +31,4 @@ hyperparameters:
   gae_lambda: 1.0
   ent_coef: 0.0
 policy: {net_arch: [256, 256]}
-training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000}

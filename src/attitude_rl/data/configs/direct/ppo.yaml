@@ -34,4 +34,4 @@ hyperparameters:
   clip_range: 0.2
   ent_coef: 0.0
 policy: {net_arch: [256, 256]}
-training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000, eval_duration_s: 8000}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000}

@@ -35,4 +35,4 @@ hyperparameters:
   gamma: 0.99
   tau: 0.005
 policy: {actor: [256, 256], critic: [256, 256]}
-training: {steps: 500000, checkpoint_every: 100000, eval_every: 100000, eval_duration_s: 8000, action_noise_std: 0.1}
+training: {steps: 500000, checkpoint_every: 100000, eval_every: 100000, action_noise_std: 0.1}

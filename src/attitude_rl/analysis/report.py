@@ -124,7 +124,7 @@ def write_report(path: Path, results, comparison: Path, sc, rows: list[dict], qu
         parts.append(f"<h2>{html.escape(r.name)}</h2>")
         for title, fig in r.figures.items():
             parts.append(f"<h3>{html.escape(title)}</h3>{_img(fig)}")
-    parts.append("<h2>Scenario</h2><pre>" + html.escape(yaml.safe_dump(sc.model_dump(mode="json"),
+    parts.append("<h2>Scenario</h2><pre>" + html.escape(yaml.safe_dump(sc.model_dump(mode="json", derived=True),
                                                                        sort_keys=False)) + "</pre>")
     parts.append("<h2>Policy manifests</h2>")
     for r in results:

@@ -12,7 +12,7 @@ import typing
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
@@ -483,6 +483,7 @@ class Scenario(StrictModel):
     sensors: SensorsConfig = SensorsConfig()
     controller: ControllerConfig = ControllerConfig()
     env: EnvConfig = EnvConfig()
+    _derived: dict[str, float] = PrivateAttr(default_factory=dict)  # controller keys filled from the vehicle
 
     @model_validator(mode="after")
     def _cross(self):
@@ -501,13 +502,59 @@ class Scenario(StrictModel):
             raise ValueError(f"controller.momentum_management.wheel_speed_bias_rpm has {len(bias)} values for {n} "
                              "wheels")
         check_wheel_mass(self.spacecraft, self.wheels)
-        object.__setattr__(self, "controller", derive_controller(self))
+        controller = derive_controller(self)
+        self._derived = _derived_values(self.controller, controller)
+        object.__setattr__(self, "controller", controller)
         return self
+
+    def model_dump(self, *, derived: bool = False, **kwargs) -> dict:
+        """The scenario as data, with the keys derived from the vehicle (and unchanged since) left out as None, as
+        the file left them: loading the dump derives them again, from the vehicle it then holds. ``derived``: with
+        the derived numbers instead (what is flown, for a report)."""
+        data = super().model_dump(**kwargs)
+        if derived:
+            return data
+        sections: dict[str, list[tuple[str, float]]] = {}
+        for dotted, value in self._derived.items():
+            sections.setdefault(dotted.rpartition(".")[0], []).append((dotted.rpartition(".")[2], value))
+        for section, items in sections.items():
+            node = data
+            for part in section.split("."):
+                node = node.get(part) if isinstance(node, dict) else None
+            # a section changed since (a tuning candidate) keeps all its numbers: its derived keys depend on the
+            # ones given (Ki on K and P), so leaving some out would not give back the same section
+            if isinstance(node, dict) and all(node.get(k) == v and _get(self, f"{section}.{k}") == v for k, v in items):
+                for k, _ in items:
+                    node[k] = None
+        return data
+
+    @property
+    def derived_keys(self) -> list[str]:
+        """The controller keys the scenario left out, filled from its vehicle (dotted, e.g. ``controller.pid.K_nm``)."""
+        return sorted(k for k, v in self._derived.items() if _get(self, k) == v)
 
     @property
     def vehicle(self) -> Vehicle:
         """The quantities the vehicle-derived defaults come from (:mod:`attitude_rl.config.vehicle`)."""
         return vehicle_of(self.spacecraft, self.wheels, self.simulation, self.sensors)
+
+
+def _get(obj, dotted: str):
+    for part in dotted.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def _derived_values(given: ControllerConfig, filled: ControllerConfig) -> dict[str, float]:
+    """``{"controller.<key>": value}`` of each key None in ``given`` and set in ``filled``."""
+    out = {}
+    a, b = given.model_dump(), filled.model_dump()
+    for key, value in b.items():
+        if isinstance(value, dict):
+            out.update({f"controller.{key}.{k}": v for k, v in value.items() if a[key].get(k) is None and v is not None})
+        elif a.get(key) is None and value is not None:
+            out[f"controller.{key}"] = value
+    return out
 
 
 def _fill(section: StrictModel, values: dict) -> StrictModel:

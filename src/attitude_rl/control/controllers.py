@@ -23,7 +23,7 @@ import numpy as np
 
 from attitude_rl.config.scenario import Scenario
 from attitude_rl.control.accommodation import FaultAccommodation
-from attitude_rl.control.allocation import Allocator
+from attitude_rl.control.allocation import Allocator, spans_three_axes
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.momentum_management import MtbMomentumManagement
@@ -154,17 +154,22 @@ class PDController:
             self.detections[k] = []
         self.law.int_sigma[index] = 0.0
 
+    def can_drop(self, k: int, wheel: int) -> bool:
+        """Whether spacecraft ``k`` keeps three axes of control with ``wheel`` dropped (its backup, if any, in)."""
+        remaining = self.available[k].copy()
+        remaining[wheel] = False
+        backup = backup_after(wheel, self.spares[k])
+        if backup is not None:
+            remaining[backup] = True
+        return spans_three_axes(self.gs_B[remaining])
+
     def _declare_failed(self, k: int, wheel: int, t_s: float) -> None:
         available, spares = self.available[k], self.spares[k]
         if not available[wheel] and wheel not in spares:
             return
-        remaining = available.copy()
-        remaining[wheel] = False
-        backup = backup_after(wheel, spares)
-        if backup is not None:
-            remaining[backup] = True
-        if np.linalg.matrix_rank(self.gs_B[remaining], tol=1e-6) < 3:
+        if not self.can_drop(k, wheel):
             return  # dropping it would leave the remaining wheels unable to control 3 axes: keep using it
+        backup = backup_after(wheel, spares)
         available[wheel] = False
         if wheel in spares:
             spares.remove(wheel)
@@ -239,6 +244,8 @@ class PIDController(PDController):
                 # a wheel with extra Coulomb friction (>= 5 % of its torque limit in the campaign) cannot deliver the
                 # micro-N m torques of fine pointing near zero speed (stick-slip): retired like the FDIR does
                 gain = {"unresponsive": 0.0, "degraded": f.factor, "stuck_torque": 0.0, "friction": 0.0}[f.kind]
+                if f.kind == "friction" and not self.can_drop(k, f.wheel):
+                    gain = 1.0  # no redundancy to retire it into: its motor still works, its friction is fed forward
                 # a retired friction wheel stops within a second or so (its friction brakes it; it is commanded 0),
                 # after which it delivers nothing: start its bias at 0 and let the telemetry filter follow it
                 bias = f.torque_nm if f.kind == "stuck_torque" else 0.0

@@ -13,9 +13,8 @@ initial: {sigma_BN: [0.1, 0.2, -0.3], omega_BN_B_rads: [0.001, 0.01, -0.01]}
 target: {sigma_RN: [0, 0, 0]}
 faults: [{wheel: 0, kind: unresponsive, start_s: 3000}]
 simulation: {duration_s: 8000, dt_s: 0.1, control_period_s: 1.0, log_period_s: 1.0}
-# pid-fdir on this vehicle: the defaults of controller.pid are tuned for the 20 kg reference spacecraft of the other
-# scenarios and lose this one (97 deg RMS). Here: the PD gains above plus the gated integral, Ki picked by hand on this
-# scenario among 3e-5, 1e-4, 3e-4, 1e-3, 3e-3 (post-fault RMS 0.118, 0.044, 0.015, 0.29, 1.9 deg; pd-fdir 0.16). In
-# Basilisk's form the integral feeds back P Ki [I] omega, so Ki scales with 1 / inertia (docs/controllers.md).
+# pid-fdir on this vehicle: a hand-picked block (without it the vehicle-derived defaults apply, docs/controllers.md):
+# the PD gains above plus the gated integral, Ki picked by hand on this scenario among 3e-5, 1e-4, 3e-4, 1e-3, 3e-3
+# (post-fault RMS 0.118, 0.044, 0.015, 0.29, 1.9 deg; pd-fdir 0.16).
 controller: {kind: pd, K_nm: 3.5, P_nms: 30.0, Ki: null,
              pid: {K_nm: 3.5, P_nms: 30.0, Ki: 3.0e-4, integral_limit: 0.5}}

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import subprocess
 import sys
 import time
@@ -39,10 +40,16 @@ def vehicles() -> list[Path]:
 def tune(file: Path, out: Path) -> Path:
     dest = out / "tuned" / file.name
     if not dest.exists():
-        cmd = [str(Path(sys.executable).with_name("attitude-rl")), "tune", "--scenario", str(file), "--out",
-               str(dest), "--duration-s", f"{DURATION_S:g}"]
+        cmd = [str(Path(sys.executable).with_name("attitude-rl")), "tune", "--scenario", _relative(file), "--out",
+               _relative(dest), "--duration-s", f"{DURATION_S:g}"]
         subprocess.run(cmd, check=True)
     return dest
+
+
+def _relative(path: Path) -> str:
+    """``path`` relative to the working directory (the repository root): the files written name no machine's
+    path."""
+    return os.path.relpath(path)
 
 
 def own_case(file: Path, tuned: Path) -> dict[str, dict]:

@@ -207,3 +207,36 @@ def test_spacecraft_lighter_than_its_wheels_is_refused(tmp_path):
     res = runner.invoke(app, ["evaluate", "-c", "pd", "-s", str(f)])
     assert res.exit_code == 2
     assert "spacecraft.inertia_kgm2" in res.output and "wheels.js_kgm2" in res.output and "Traceback" not in res.output
+
+
+def test_evaluate_and_campaign_run_on_every_fleet_vehicle(tmp_path):
+    """The commands on the fleet: ``evaluate -c pid-fdir`` on each vehicle's own case (cut short) and one campaign
+    over all of them (Ray), no errors in its rows."""
+    for f in FLEET:
+        data = yaml.safe_load(f.read_text())
+        data["simulation"]["duration_s"] = 1800
+        short = tmp_path / f.name
+        short.write_text(yaml.safe_dump(data))
+        res = runner.invoke(app, ["evaluate", "-c", "pid-fdir", "-s", str(short)])
+        assert res.exit_code == 0 and data["name"] in res.output, res.output
+    res = runner.invoke(app, ["campaign", "--controllers", "pd-fdir,pid-fdir", "--runs", str(len(FLEET)),
+                              "--duration-s", "600", "--out", str(tmp_path / "c"),
+                              "--scenarios", ",".join(str(f) for f in FLEET)])
+    assert res.exit_code == 0, res.output
+    import csv
+
+    rows = list(csv.DictReader((tmp_path / "c" / "campaign.csv").open()))
+    assert len(rows) == 2 * len(FLEET) and not any(r["error"] for r in rows)
+    assert {r["scenario"] for r in rows} == {load_scenario(f).name for f in FLEET}
+
+
+def test_a_fault_that_loses_an_axis_is_said(tmp_path):
+    f = tmp_path / "two.yaml"
+    data = yaml.safe_load(PAPER.read_text())
+    data["faults"] = [{"wheel": 0, "kind": "unresponsive", "start_s": 100},
+                      {"wheel": 1, "kind": "stuck_torque", "torque_nm": 1e-4, "start_s": 200}]
+    data["simulation"]["duration_s"] = 300
+    f.write_text(yaml.safe_dump(data))
+    res = runner.invoke(app, ["evaluate", "-c", "pd-fdir", "-s", str(f)])
+    assert res.exit_code == 0
+    assert "faults.1, wheel 1" in res.output and "[2, 3]" in res.output and "plane" in res.output

@@ -90,7 +90,9 @@ def test_alive_bonus_exceeds_every_charge_of_a_step_that_keeps_control():
 
     env = EnvConfig.model_validate({"reward": {"kind": "fine_pointing"}})
     # the worst state of a step that keeps control: 180 deg off, at the rate limit, full action
-    r, terms = compute_reward(170.0, 180.0, env.termination.max_rate_deg_s, np.ones((1, 4)), env.reward,
+    from attitude_rl.config.env import filled
+
+    r, terms = compute_reward(170.0, 180.0, filled(env.termination).max_rate_deg_s, np.ones((1, 4)), env.reward,
                               env.termination)
     assert float(terms["r_effort"]) == -env.reward.effort_weight and float(r) > 0
 

@@ -219,6 +219,25 @@ def simulate(
                     inputs={"the scenario": _scenario_path(scenario)})
 
 
+def axes_lost_to_faults(sc) -> str | None:
+    """A sentence when the scenario's faults that take a wheel's torque (unresponsive, stuck) leave the wheels in use
+    (backups switched in) unable to torque three axes: the controllers fly what those wheels can, and say so."""
+    import numpy as np
+
+    from attitude_rl.control.allocation import span_deficit
+    from attitude_rl.control.controllers import active_wheels
+
+    failed = np.zeros(sc.wheels.n_wheels, bool)
+    for f in sorted(sc.faults, key=lambda f: f.start_s):
+        if f.kind in ("unresponsive", "stuck_torque") and f.end_s is None:
+            failed[f.wheel] = True
+            deficit = span_deficit(sc.wheels.gs_B, active_wheels(failed, list(sc.wheels.backup)))
+            if deficit is not None:
+                return (f"{sc.name}: from t = {f.start_s:g} s (faults.{sc.faults.index(f)}, wheel {f.wheel}) {deficit}:"
+                        " the controllers fly the torque those wheels can give (least squares), the other axis drifts")
+    return None
+
+
 def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False,
                     inputs: dict | None = None) -> None:
     from attitude_rl.agents.controller import PolicyError
@@ -240,6 +259,8 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
             _fail(str(exc))
     s, traj = ev.summary, ev.trajectory
     console.print(summary_table([s], title=f"{sc.name}: {ev.controller}, {duration:g} s"))
+    if (lost := axes_lost_to_faults(sc)) is not None:
+        _say("note", "yellow", lost)
     for e in traj.events:
         backup = f", backup RW{e['backup']} activated" if e["backup"] is not None else ""
         who = "oracle (told the truth)" if kind.endswith("-oracle") else "FDIR"
@@ -322,6 +343,8 @@ def train(
     no_dwc: bool = typer.Option(False, "--no-dwc", help="TD3-HD ablation: TD3's actor loss"),
     shared_actor: bool = typer.Option(False, "--shared-actor", help="TD3-HD ablation: one actor network"),
     no_redistribution: bool = typer.Option(False, "--no-redistribution", help="TD3-HD ablation: no eq. 7 layer"),
+    scenario: Path | None = typer.Option(None, "--scenario", help="train for this scenario instead of the config's "
+                                                                  "(the config otherwise as it is)"),
 ) -> None:
     """Train ALGO with TensorBoard logs, periodic evaluation on the config's own scenario and checkpoints."""
     from attitude_rl.agents.factory import Ablations
@@ -336,6 +359,11 @@ def train(
         _fail(str(exc))
     if cfg.algo != algo.value:
         _fail(f"{config}: algo is {cfg.algo!r} but --algo {algo.value} was given")
+    if scenario is not None:
+        from attitude_rl.experiments.sweep import with_scenario
+
+        _load(scenario)
+        cfg = with_scenario(cfg, str(_scenario_path(scenario)))
     out = out or Path("runs") / f"{algo.value}-s{seed}"
     _writable(out, "--out", folder=True)
     ablations = Ablations(no_her=no_her, no_dwc=no_dwc, shared_actor=shared_actor,
@@ -380,9 +408,10 @@ def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
 def _task_checks_or_fail(runs) -> None:
     """:func:`_task_check_or_fail` of each config of a sweep's runs, once each, before Ray or any run starts."""
     from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.sweep import with_scenario
 
-    for cfg_path in dict.fromkeys(r.config for r in runs):
-        _task_check_or_fail(load_train_config(cfg_path), cfg_path)
+    for cfg_path, scenario in dict.fromkeys((r.config, r.scenario) for r in runs):
+        _task_check_or_fail(with_scenario(load_train_config(cfg_path), scenario), cfg_path)
 
 
 TaskReward = Enum("TaskReward", {"own": "own", "paper": "paper", "fine_pointing": "fine_pointing", "both": "both"},
@@ -526,6 +555,8 @@ def sweep(
     policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),
     ship_runs: bool = typer.Option(True, "--ship/--no-ship", help="ship each algorithm's best seed at the end"),
     select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
+    scenario: Path | None = typer.Option(None, "--scenario", help="train every run for this scenario instead of the "
+                                                                  "configs' (the configs otherwise as they are)"),
 ) -> None:
     """Train algorithms x seeds as Ray tasks (one core each), resumable: a rerun skips finished runs and resumes
     unfinished ones from their checkpoints; then ship each algorithm's best seed."""
@@ -543,7 +574,9 @@ def sweep(
     _writable(policies, "--policies", folder=True)
     seed_list = _seeds(seeds)
     try:
-        runs = plan(names, seed_list, out, steps, config)
+        if scenario is not None:
+            _load(scenario)
+        runs = plan(names, seed_list, out, steps, config, None if scenario is None else str(_scenario_path(scenario)))
     except ValueError as exc:
         _fail(f"--config: {exc}")
     except ScenarioError as exc:
@@ -701,7 +734,10 @@ def tune(
     work = out.with_name(out.name + ".tune")
     _distinct({"--scenario": path}, {"--out": out})
     _writable(out, "--out")
-    spec = TuneSpec(scenario=str(path.resolve()), controller=controller, seeds=seed_list, cases=cases,
+    import hashlib
+
+    spec = TuneSpec(scenario=str(path), scenario_sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
+                    controller=controller, seeds=seed_list, cases=cases,
                     check_seeds=check_list, check_cases=check_cases, duration_s=duration_s)
     with Progress(_bold_column("tune"), BarColumn(), TextColumn("{task.completed}/{task.total} candidates"),
                   TimeRemainingColumn(), console=err_console) as bar:

@@ -1,7 +1,10 @@
 """The ``env`` section of a scenario file: observation, reward, episodes and action layer of the RL tasks.
 
 Every key has the paper's value as its default, so ``scenarios/paper.yaml`` without an ``env`` section is the
-paper's MDP (state ``[MRP_error, omega]``, four wheel torques, reward eq. 8-11, trajectories of 100 steps).
+paper's MDP (state ``[MRP_error, omega]``, four wheel torques, reward eq. 8-11, trajectories of 100 steps). The
+vehicle-sized keys (rates, rate resolutions, wheel speeds, the episode length, the null-space gain) left out are
+derived from the scenario's vehicle when it is loaded, the paper's numbers scaled by the rule of
+:mod:`attitude_rl.config.vehicle` (exactly the paper's numbers on the paper vehicle; docs/envs.md).
 """
 
 from __future__ import annotations
@@ -21,15 +24,16 @@ class ObservationConfig(StrictModel):
 
     features: list[Literal["wheel_speeds", "wheel_availability", "previous_action"]] = []
     sigma_resolution: Annotated[float, Field(gt=0)] = 4.363e-5  # MRP of 0.01 deg: tan(0.01 deg / 4)
-    omega_resolution_rads: Annotated[float, Field(gt=0)] = 1.745e-6  # 1e-4 deg/s
-    omega_full_scale_rads: Annotated[float, Field(gt=0)] = 0.1
+    # None: derived from the vehicle (1e-4 deg/s and 0.1 rad/s on the paper's; config/vehicle.py TASK_KEYS)
+    omega_resolution_rads: Annotated[float, Field(gt=0)] | None = None
+    omega_full_scale_rads: Annotated[float, Field(gt=0)] | None = None
 
 
 class RewardConfig(StrictModel):
     """``paper``: eq. 8-11 with the error ``e`` in degrees; ``fine_pointing``: log-precision + rate + effort."""
 
     kind: Literal["paper", "fine_pointing"] = "paper"
-    rate_limit_deg_s: Annotated[float, Field(gt=0)] = 1.0
+    rate_limit_deg_s: Annotated[float, Field(gt=0)] | None = None  # None: derived (1 deg/s on the paper vehicle)
     rate_penalty: float = -10.0
     accuracy_deg: Annotated[float, Field(gt=0)] = 0.25
     accuracy_bonus: Annotated[float, Field(ge=0)] = 0.01
@@ -42,7 +46,7 @@ class RewardConfig(StrictModel):
     # (-log10(1 + |omega| / rate_resolution_deg_s) / 4, the error's own scale: an oscillation of 1 deg/s costs what an
     # error of 1 deg does, where the linear term charges it 0.1; the direct-torque configs, docs/envs.md)
     rate_term: Literal["linear", "log"] = "linear"
-    rate_resolution_deg_s: Annotated[float, Field(gt=0)] = 0.01
+    rate_resolution_deg_s: Annotated[float, Field(gt=0)] | None = None  # None: derived (0.01 deg/s on the paper's)
     # paid on every step (``r_alive``), so that ending the episode forfeits what staying in control earns (the
     # paper leaves termination unpriced: without it every term is a charge and losing control early is the best
     # policy, docs/envs.md "Termination"); null: ``ALIVE_MARGIN`` x the worst charge of the other terms on a step
@@ -57,15 +61,15 @@ class EpisodeConfig(StrictModel):
     scenario's own initial state, faults and duration (the paper's 8000 s case)."""
 
     mode: Literal["train", "eval"] = "train"
-    steps: Annotated[int, Field(gt=0)] = 100
+    steps: Annotated[int, Field(gt=0)] | None = None  # None: derived (100 on the paper vehicle)
     max_initial_angle_deg: Annotated[float, Field(ge=0, le=180)] = 30.0
     # ``uniform`` on [0, max] (the paper's), or ``log_uniform`` on [min, max]: as many episodes start within
     # 0.1 deg as within 10 deg, so fine pointing is trained as much as slewing; the rate bound then scales
     # with angle / max_initial_angle_deg (an episode that starts near the goal starts near rest)
     initial_angle_distribution: Literal["uniform", "log_uniform"] = "uniform"
     min_initial_angle_deg: Annotated[float, Field(gt=0)] = 0.01
-    max_initial_rate_deg_s: Annotated[float, Field(ge=0)] = 0.2
-    max_initial_wheel_speed_rpm: Annotated[float, Field(ge=0)] = 300.0
+    max_initial_rate_deg_s: Annotated[float, Field(ge=0)] | None = None  # None: derived (0.2 on the paper's)
+    max_initial_wheel_speed_rpm: Annotated[float, Field(ge=0)] | None = None  # None: derived (300 on the paper's)
     fault_probability: Annotated[float, Field(ge=0, le=1)] = 0.5
     fault_kinds: list[Literal["unresponsive", "degraded", "stuck_torque", "friction"]] = ["unresponsive"]
     fault_time_fraction: Annotated[list[Annotated[float, Field(ge=0, le=1)]], Field(min_length=2, max_length=2)] = [
@@ -90,7 +94,7 @@ class TerminationConfig(StrictModel):
     """Loss of control: body rate above ``max_rate_deg_s``. A wheel at its speed limit is an actuator limit (the
     wheel model stops accelerating it), not an end of the episode: the policy must live with what it did."""
 
-    max_rate_deg_s: Annotated[float, Field(gt=0)] = 10.0
+    max_rate_deg_s: Annotated[float, Field(gt=0)] | None = None  # None: derived (10 deg/s on the paper vehicle)
     # null (the default): no end at the wheel-speed limit. A fraction of the limit restores the task as it landed
     # before issue 21 (an end at 99.9 %, which paid a policy for spinning the wheels up), for studies of that task
     wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
@@ -98,12 +102,30 @@ class TerminationConfig(StrictModel):
 
 ALIVE_MARGIN = 1.1  # the default alive bonus over the worst per-step charge
 
+# the paper vehicle's numbers of the vehicle-sized keys (a section used on its own, outside a scenario, has no
+# vehicle to derive them from: it gets these; inside a scenario they are scaled, config/vehicle.py TASK_KEYS)
+PAPER_VEHICLE_VALUES = {
+    "ObservationConfig": {"omega_resolution_rads": 1.745e-6, "omega_full_scale_rads": 0.1},
+    "RewardConfig": {"rate_limit_deg_s": 1.0, "rate_resolution_deg_s": 0.01},
+    "TerminationConfig": {"max_rate_deg_s": 10.0},
+    "EpisodeConfig": {"max_initial_rate_deg_s": 0.2, "max_initial_wheel_speed_rpm": 300.0, "steps": 100},
+}
+
+
+def filled(section):
+    """``section`` (an observation, reward, termination or episode config) with the vehicle-sized keys it leaves
+    None set to the paper vehicle's numbers: what a section used outside a scenario means."""
+    values = PAPER_VEHICLE_VALUES.get(type(section).__name__, {})
+    missing = {k: v for k, v in values.items() if getattr(section, k) is None}
+    return section.model_copy(update=missing) if missing else section
+
 
 def worst_step_charge(reward: RewardConfig, termination: TerminationConfig) -> float:
     """The largest charge the reward's state and action terms can make on one step that does not end the episode
     (rate <= ``termination.max_rate_deg_s``, actions in [-1, 1]). ``paper``: ``|r2| + r3`` (r1 = e_prev - e is not
     counted: it telescopes, its sum over any episode is e_0 - e_end, so ending early gains nothing from it);
     ``fine_pointing``: ``r_point`` at 180 deg + ``r_rate`` at the rate limit + the effort terms at full scale."""
+    reward, termination = filled(reward), filled(termination)
     if reward.kind == "paper":
         return abs(min(reward.rate_penalty, 0.0)) + reward.accuracy_bonus
     rate = (math.log10(1.0 + termination.max_rate_deg_s / reward.rate_resolution_deg_s) / 4.0
@@ -125,7 +147,11 @@ class EnvConfig(StrictModel):
     termination: TerminationConfig = TerminationConfig()
     redistribution: bool = False  # paper eq. 7 torque redistribution (on for TD3-HD)
     # Basilisk rwNullSpace gain on the action layer (0: off, the paper's MDP); see control/null_space.py
-    null_space_gain_nms: Annotated[float, Field(ge=0)] = 0.0
+    null_space_gain_nms: Annotated[float, Field(ge=0)] | None = None  # None: 0 (off)
+    # the vehicle-sized numbers given in this section (TASK_KEYS of config/vehicle.py) are the paper vehicle's, to be
+    # scaled to the scenario's vehicle by the rule (docs/envs.md): a config written for the paper vehicle then
+    # means the same task on any other; false: they are this vehicle's own numbers, used as given
+    in_reference_units: bool = False
     # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (a^3: resolution near zero)
     action_map: Literal["linear", "cubic"] = "linear"
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD

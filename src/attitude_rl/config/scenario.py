@@ -22,7 +22,10 @@ from attitude_rl.config.vehicle import (
     dumping_gain_per_s,
     fdir_defaults,
     pd_defaults,
+    TASK_KEYS,
     pid_defaults,
+    scaled,
+    task_scales,
     vehicle_of,
 )
 
@@ -505,6 +508,9 @@ class Scenario(StrictModel):
         controller = derive_controller(self)
         self._derived = _derived_values(self.controller, controller)
         object.__setattr__(self, "controller", controller)
+        env, as_given = derive_env(self)
+        self._derived.update(as_given)
+        object.__setattr__(self, "env", env)
         return self
 
     def model_dump(self, *, derived: bool = False, **kwargs) -> dict:
@@ -514,24 +520,27 @@ class Scenario(StrictModel):
         data = super().model_dump(**kwargs)
         if derived:
             return data
-        sections: dict[str, list[tuple[str, float]]] = {}
+        sections: dict[str, list[tuple[str, object, object]]] = {}
         for dotted, value in self._derived.items():
-            sections.setdefault(dotted.rpartition(".")[0], []).append((dotted.rpartition(".")[2], value))
+            flown, dumped = value if isinstance(value, tuple) else (value, None)
+            sections.setdefault(dotted.rpartition(".")[0], []).append((dotted.rpartition(".")[2], flown, dumped))
         for section, items in sections.items():
             node = data
             for part in section.split("."):
                 node = node.get(part) if isinstance(node, dict) else None
             # a section changed since (a tuning candidate) keeps all its numbers: its derived keys depend on the
             # ones given (Ki on K and P), so leaving some out would not give back the same section
-            if isinstance(node, dict) and all(node.get(k) == v and _get(self, f"{section}.{k}") == v for k, v in items):
-                for k, _ in items:
-                    node[k] = None
+            if isinstance(node, dict) and all(node.get(k) == v and _get(self, f"{section}.{k}".strip(".")) == v
+                                              for k, v, _ in items):
+                for k, _, dumped in items:
+                    node[k] = dumped
         return data
 
     @property
     def derived_keys(self) -> list[str]:
-        """The controller keys the scenario left out, filled from its vehicle (dotted, e.g. ``controller.pid.K_nm``)."""
-        return sorted(k for k, v in self._derived.items() if _get(self, k) == v)
+        """The keys the scenario left out (or gave in paper-vehicle units), filled from its vehicle (dotted, e.g.
+        ``controller.pid.K_nm``, ``env.termination.max_rate_deg_s``)."""
+        return sorted(k for k, v in self._derived.items() if _get(self, k) == (v[0] if isinstance(v, tuple) else v))
 
     @property
     def vehicle(self) -> Vehicle:
@@ -576,6 +585,28 @@ def derive_controller(sc: Scenario) -> ControllerConfig:
     return _fill(c, pd_defaults(v)).model_copy(update={
         "pid": pid, "fdir": _fill(c.fdir, fdir_defaults(v)),
         "momentum_management": _fill(c.momentum_management, {"gain_per_s": dumping_gain_per_s(v)})})
+
+
+def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
+    """``sc.env`` with its vehicle-sized keys (:data:`~attitude_rl.config.vehicle.TASK_KEYS`) in the vehicle's
+    units: a key left out is the paper vehicle's number scaled; a key given is used as given, or scaled too when
+    ``env.in_reference_units``. Also ``{"env.<key>": (flown, dumped)}`` for the dump (None for a derived key, the
+    number as given for a scaled one)."""
+    env = sc.env
+    scales = task_scales(sc.spacecraft, sc.wheels, sc.simulation, sc.controller.pid)
+    updates: dict[str, dict] = {}
+    record = {}
+    for (section, key), (reference, _) in TASK_KEYS.items():
+        node = getattr(env, section) if section else env
+        given = getattr(node, key)
+        if given is not None and not env.in_reference_units:
+            continue
+        value = scaled(reference if given is None else given, (section, key), scales)
+        updates.setdefault(section, {})[key] = value
+        record["env." + (f"{section}.{key}" if section else key)] = (value, given)
+    top = updates.pop("", {})
+    sections = {name: getattr(env, name).model_copy(update=values) for name, values in updates.items()}
+    return env.model_copy(update={**sections, **top}), record
 
 
 def check_wheel_mass(spacecraft: SpacecraftConfig, wheels: WheelsConfig) -> None:

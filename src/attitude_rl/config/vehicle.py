@@ -181,3 +181,99 @@ def describe(v: Vehicle) -> str:
 
 __all__ = ["REFERENCE", "Reference", "Vehicle", "attitude_gains", "describe", "dumping_gain_per_s",
            "fdir_defaults", "flyable_sets", "pd_defaults", "pid_defaults", "torque_envelope", "vehicle_of"]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The RL task's vehicle-sized numbers (the env section): docs/envs.md, "Task quantities in vehicle units"
+
+
+def momentum_envelope(inertia_kgm2, gs_B, max_momentum_nms, backup: list[int]) -> float:
+    """The smallest wheel momentum the minimum-norm distribution holds along a principal axis before a wheel reaches
+    its speed limit, over the flyable wheel sets (as :func:`torque_envelope`, with ``J_s Omega_max`` per wheel)."""
+    return torque_envelope(inertia_kgm2, gs_B, max_momentum_nms, backup)
+
+
+@dataclass(frozen=True)
+class TaskScales:
+    """Ratios of a vehicle's scales to the paper vehicle's (each exactly 1.0 on the paper vehicle).
+
+    ``rate``: the momentum-limited body rate ``h / I_max`` (the fastest rate the wheels can take out of the body);
+    ``resolution``: the rate one control period at the torque envelope makes, ``tau T / I_min``; ``time``: control
+    periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's settling);
+    ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
+
+    rate: float
+    resolution: float
+    time: float
+    wheel_speed: float
+    js: float
+
+
+@dataclass(frozen=True)
+class _TaskVehicle:
+    rate_rads: float
+    resolution_rads: float
+    control_period_s: float
+    max_speed_rpm: float
+    js_kgm2: float
+
+
+def _task_vehicle(inertia_kgm2, gs_B, max_torque_nm, js_kgm2, max_speed_rpm, backup, control_period_s):
+    eig = np.sort(np.linalg.eigvalsh(np.asarray(inertia_kgm2, float)))
+    js = np.asarray(js_kgm2, float)
+    speed = np.asarray(max_speed_rpm, float)
+    h = momentum_envelope(inertia_kgm2, gs_B, js * speed * (2.0 * math.pi / 60.0), backup)
+    tau = torque_envelope(inertia_kgm2, gs_B, max_torque_nm, backup)
+    return _TaskVehicle(rate_rads=h / float(eig[2]), resolution_rads=tau * control_period_s / float(eig[0]),
+                        control_period_s=float(control_period_s), max_speed_rpm=float(np.min(speed)),
+                        js_kgm2=float(np.min(js)))
+
+
+_REF_TASK = _task_vehicle(_PAPER_INERTIA, _PYRAMID, np.full(4, 0.005), np.full(4, 4.67e-4), np.full(4, 1500.0), [],
+                          1.0)
+
+
+SLEW_DEG = 60.0  # the slew of the time scale: the direct configs' largest initial error
+
+
+def task_time_s(rate_limit_deg_s: float, K_nm: float, P_nms: float) -> float:
+    """The time scale of the task: a ``SLEW_DEG`` slew at the rate limit, then the attitude loop's settling time
+    ``4 P / K`` (70 s on the paper vehicle: 60 s + 10 s)."""
+    return SLEW_DEG / rate_limit_deg_s + 4.0 * P_nms / K_nm
+
+
+def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
+    """The :class:`TaskScales` of a scenario's sections (``pid``: its ``controller.pid``, derived or given)."""
+    v = _task_vehicle(spacecraft.inertia_kgm2, wheels.gs_B, wheels.per_wheel("max_torque_nm"),
+                      wheels.per_wheel("js_kgm2"), wheels.per_wheel("max_speed_rpm"), list(wheels.backup),
+                      simulation.control_period_s)
+    r = _REF_TASK
+    rate = v.rate_rads / r.rate_rads
+    t = task_time_s(1.0 * rate, pid.K_nm, pid.P_nms) / task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
+    return TaskScales(rate=rate, resolution=v.resolution_rads / r.resolution_rads,
+                      time=t * (r.control_period_s / v.control_period_s),
+                      wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2)
+
+
+# (section, key) -> (the paper vehicle's number, the scale it goes by)
+TASK_KEYS: dict[tuple[str, str], tuple[float, str]] = {
+    ("observation", "omega_resolution_rads"): (1.745e-6, "resolution"),
+    ("observation", "omega_full_scale_rads"): (0.1, "rate"),
+    ("reward", "rate_limit_deg_s"): (1.0, "rate"),
+    ("reward", "rate_resolution_deg_s"): (0.01, "resolution"),
+    ("termination", "max_rate_deg_s"): (10.0, "rate"),
+    ("episode", "max_initial_rate_deg_s"): (0.2, "rate"),
+    ("episode", "max_initial_wheel_speed_rpm"): (300.0, "wheel_speed"),
+    ("episode", "steps"): (100, "time"),
+    ("", "null_space_gain_nms"): (0.0, "js"),
+}
+MAX_EPISODE_STEPS = 5000  # a derived episode length is capped here (a vehicle 25x slower than the paper's)
+
+
+def scaled(value: float, key: tuple[str, str], scales: TaskScales):
+    """``value`` (a number for the paper vehicle) in the vehicle's units; an episode length stays a whole number of
+    steps (exact for the paper vehicle)."""
+    factor = getattr(scales, TASK_KEYS[key][1])
+    if key == ("episode", "steps"):
+        return int(value) if factor == 1.0 else max(1, min(MAX_EPISODE_STEPS, int(math.ceil(value * factor))))
+    return value * factor

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from attitude_rl.config.env import REWARDS, RewardConfig, TerminationConfig, alive_bonus
+from attitude_rl.config.env import REWARDS, RewardConfig, TerminationConfig, alive_bonus, filled
 
 REWARD_TERMS = list(REWARDS)  # kind codes of the compiled kernel
 _TERM_NAMES = {"paper": ("r1_error_reduction", "r2_rate_penalty", "r3_accuracy", "r_alive"),
@@ -65,6 +65,7 @@ def terms_kernel(e_prev, e, rate, action, prev_action, kind, rate_limit, penalty
 
 
 def kernel_args(cfg: RewardConfig, termination: TerminationConfig | None = None) -> tuple:
+    cfg = filled(cfg)  # a reward config outside a scenario: the paper vehicle's rates
     return (REWARD_TERMS.index(cfg.kind), cfg.rate_limit_deg_s, cfg.rate_penalty, cfg.accuracy_deg,
             cfg.accuracy_bonus, cfg.effort_weight, cfg.action_rate_weight,
             cfg.rate_resolution_deg_s if cfg.rate_term == "log" else 0.0, alive_bonus(cfg, termination))

@@ -29,6 +29,7 @@ class SweepRun:
     steps: int
     out: str
     n_envs: int = 1
+    scenario: str | None = None  # --scenario: the config's scenario replaced (only ``scenario:`` changed)
 
     @property
     def name(self) -> str:
@@ -42,7 +43,7 @@ class SweepRun:
 
 
 def plan(algos: list[str], seeds: list[int], out: Path, steps: int | None = None,
-         config: Path | None = None) -> list[SweepRun]:
+         config: Path | None = None, scenario: str | None = None) -> list[SweepRun]:
     """The runs of a sweep. ``config``: a training config file (a sweep of one algorithm) or a folder holding
     ``ALGO.yaml`` for each algorithm (e.g. ``configs/direct``); default ``configs/ALGO.yaml``."""
     from attitude_rl.config.train import load_train_config
@@ -58,13 +59,23 @@ def plan(algos: list[str], seeds: list[int], out: Path, steps: int | None = None
                     else CONFIG_DIR / f"{algo}.yaml")
         if not cfg_path.is_file():
             raise ValueError(f"{cfg_path}: no such training config")
-        cfg = load_train_config(cfg_path)
+        cfg = with_scenario(load_train_config(cfg_path), scenario)
         if cfg.algo != algo:
             raise ValueError(f"{cfg_path}: algo is {cfg.algo!r}, not {algo!r}")
         for seed in seeds:
             runs.append(SweepRun(algo, seed, str(cfg_path), steps or cfg.training.steps,
-                                 str(Path(out) / f"{algo}-s{seed}"), cfg.n_envs))
+                                 str(Path(out) / f"{algo}-s{seed}"), cfg.n_envs, scenario))
     return runs
+
+
+def with_scenario(cfg, scenario: str | None):
+    """``cfg`` with its ``scenario`` replaced by ``scenario`` (None: as it is), validated as a config's would be."""
+    if scenario is None:
+        return cfg
+    from attitude_rl.config.loading import load_scenario
+
+    load_scenario(scenario)  # ScenarioError naming the file and key
+    return cfg.model_copy(update={"scenario": str(scenario)})
 
 
 def status(run: SweepRun) -> str:
@@ -124,7 +135,7 @@ def train_run(run: SweepRun) -> dict:
     from attitude_rl.experiments.workers import use_one_core
 
     use_one_core()  # torch and numba: one thread each (one core per task)
-    cfg = load_train_config(run.config)
+    cfg = with_scenario(load_train_config(run.config), run.scenario)
     try:
         return run_training(cfg, Path(run.out), seed=run.seed, steps=run.steps, resume=status(run) == "resume",
                             config_file=run.config, progress=False, callback=_progress_callback(run))

@@ -84,24 +84,31 @@ def _previous_run(out: Path) -> str:
     return ", ".join(found)
 
 
-def _shipped_config_name(path: Path) -> str:
-    """``configs/...`` for a config of the package (wherever it is installed or checked out), else the path as
-    given (relative to here when inside)."""
+def _package_name(path: Path, folder: str) -> str:
+    """``FOLDER/...`` for a file of the package's ``data/FOLDER`` (wherever it is installed or checked out), else the
+    path as given (relative to here when inside)."""
     p, here = path.resolve(), Path.cwd().resolve()
     for i in range(len(p.parts) - 2):
-        if p.parts[i:i + 3] == ("attitude_rl", "data", "configs"):
-            return str(Path("configs", *p.parts[i + 3:]))
+        if p.parts[i:i + 3] == ("attitude_rl", "data", folder):
+            return str(Path(folder, *p.parts[i + 3:]))
     return str(p.relative_to(here)) if p.is_relative_to(here) else str(path)
 
 
+def _shipped_config_name(path: Path) -> str:
+    """``configs/...`` for a config of the package, else the path as given (relative to here when inside)."""
+    return _package_name(path, "configs")
+
+
 def train_command(algo: str, seed: int, steps: int, out: Path, config_file: str | None,
-                  ablations: Ablations) -> str:
+                  ablations: Ablations, scenario: str | None = None) -> str:
     """The ``attitude-rl train`` command that makes this run (also when a sweep ran it), resumed or not."""
     parts = ["attitude-rl", "train", "--algo", algo, "--seed", str(seed), "--steps", str(steps)]
     if config_file is not None:
         cfg = _shipped_config_name(Path(config_file))
         if cfg != f"configs/{algo}.yaml":  # the default
             parts += ["--config", cfg]
+    if scenario is not None:
+        parts += ["--scenario", _package_name(Path(scenario), "scenarios")]
     parts += ["--out", str(out)]
     flags = {"no_her": "--no-her", "no_dwc": "--no-dwc", "shared_actor": "--shared-actor",
              "no_redistribution": "--no-redistribution"}
@@ -156,7 +163,7 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
     write_atomic(out / "model.zip", buf.getvalue())
     final_eval = evaluate_pointing(model, eval_env, t_fault)
     manifest = {
-        "command": train_command(cfg.algo, seed, steps, out, config_file, ablations),
+        "command": train_command(cfg.algo, seed, steps, out, config_file, ablations, _scenario_override(cfg, config_file)),
         "invoked_as": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
@@ -171,6 +178,16 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
 
     export_policy(out)  # policy.npz + policy.json: what evaluate, paper, campaign and ship fly
     return manifest
+
+
+def _scenario_override(cfg: TrainConfig, config_file: str | None) -> str | None:
+    """``cfg.scenario`` when it is not the config file's own (``--scenario``), else None."""
+    if config_file is None or not Path(config_file).is_file():
+        return None
+    from attitude_rl.config.train import load_train_config
+
+    own = load_train_config(config_file).scenario
+    return None if Path(own).resolve() == Path(cfg.scenario).resolve() else cfg.scenario
 
 
 def _fault_time(cfg: TrainConfig) -> float | None:

@@ -42,7 +42,8 @@ TUNABLE = ("pid-fdir", "pid-oracle")
 
 @dataclass(frozen=True)
 class TuneSpec:
-    scenario: str
+    scenario: str  # the file as given (tune.json names no machine's path); its content is scenario_sha256
+    scenario_sha256: str = ""
     controller: str = "pid-fdir"
     seeds: tuple[int, ...] = TUNING_SEEDS
     cases: int = 24

@@ -3,7 +3,7 @@
 # 8000 rpm; e.g. Sinclair RW-0.003/CubeSpace CW0017-class data sheets, rounded up to the fleet's 2 mN m floor).
 # Three wheels cannot lose one: the fault is a wheel degraded to 40 % of its torque (bearing wear, a motor
 # driver brown-out), which the flight software must fly through with the wheel it has.
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/cubesat-1u-three-wheels.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/cubesat-1u-three-wheels.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: cubesat-1u-rw1-degraded
 spacecraft:
   inertia_kgm2:

@@ -2,7 +2,7 @@
 # skewed fourth one along (1, 1, 1)/sqrt(3) kept idle as the backup: the class of 3U ADCS units (2 mN m, 15 mN m s
 # at 6000 rpm; e.g. Blue Canyon RWp015 / CubeSpace CW0057-class data sheets, rounded). RW0 unresponsive: the FDIR
 # must find it and switch the backup in (without it the body has no torque about x).
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/cubesat-3u-orthogonal-backup.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/cubesat-3u-orthogonal-backup.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: cubesat-3u-rw0-fault
 spacecraft:
   inertia_kgm2:

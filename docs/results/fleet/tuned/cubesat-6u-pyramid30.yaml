@@ -1,7 +1,7 @@
 # A 6U CubeSat (12 kg, 10 x 22 x 34 cm, products of inertia from an off-centre payload) with four wheels in a
 # pyramid whose spin axes are 30 deg above the xy plane (more torque about x and y than about z): the class of 6U
 # wheels (6 mN m, 50 mN m s at 6000 rpm; e.g. Blue Canyon RWp050-class data sheets, rounded). RW2 unresponsive.
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/cubesat-6u-pyramid30.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/cubesat-6u-pyramid30.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: cubesat-6u-rw2-fault
 spacecraft:
   inertia_kgm2:

@@ -2,7 +2,7 @@
 # wheels (Basilisk's rwFactory preset: 0.2 N m, 50 N m s at 6000 rpm, Coulomb friction 5e-4 N m) in the standard
 # pyramid, started near their speed limit (75-85 % of 6000 rpm, momentum left from a long slew campaign). RW0
 # unresponsive: the three left must hold the pointing with the momentum margin they have.
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/hr16-750kg-near-limit.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/hr16-750kg-near-limit.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: hr16-750kg-rw0-fault-near-limit
 spacecraft:
   inertia_kgm2:

@@ -2,7 +2,7 @@
 # magnetic torque bars that dump the wheels' momentum: the class of microsatellite wheels (20 mN m, 0.4 N m s at
 # 5000 rpm; e.g. Rocket Lab RW-0.06 / RW-0.4-class data sheets, rounded) and 5 A m^2 bars. RW3 stuck at a third of
 # its torque limit.
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/microsat-50kg-five-wheels-mtb.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/microsat-50kg-five-wheels-mtb.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: microsat-50kg-rw3-stuck
 spacecraft:
   inertia_kgm2:

@@ -1,7 +1,7 @@
 # The source paper's case: small LEO satellite, four pyramid wheels, RW0 unresponsive at t = 3000 s,
 # telemetry over 8000 s. Numbers the paper does not give (inertia, torque limit, gains, initial state) are
 # our documented choices (docs/truth-model.md).
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/paper.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/paper.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: paper-rw0-fault
 spacecraft:
   inertia_kgm2:

@@ -2,7 +2,7 @@
 # above the xy plane, 60 deg apart, all in use: the class of small-satellite wheels (0.1 N m, 4 N m s at 6000 rpm;
 # e.g. Rocket Lab RW-4 / Collins RSI-4-class data sheets, rounded). RW4 with extra Coulomb friction (a bearing going
 # bad).
-# controller.pid: tuned by `attitude-rl tune --scenario /work/main/src/attitude_rl/data/scenarios/fleet/smallsat-150kg-six-wheels.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
+# controller.pid: tuned by `attitude-rl tune --scenario src/attitude_rl/data/scenarios/fleet/smallsat-150kg-six-wheels.yaml --controller pid-fdir --seeds 100,101,102 --cases 24` (attitude_rl.experiments.tune).
 name: smallsat-150kg-rw4-friction
 spacecraft:
   inertia_kgm2:

@@ -16,6 +16,7 @@ source: the paper's direct-torque MDP; SB3 / rl-zoo3 A2C defaults
 scenario: scenarios/paper.yaml
 n_envs: 16
 env:
+  in_reference_units: true  # the numbers below are the paper vehicle's, scaled to the scenario's vehicle (docs/envs.md)
   redistribution: false
   reward: {kind: fine_pointing, rate_term: log}
   action_map: cubic

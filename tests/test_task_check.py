@@ -168,3 +168,23 @@ def test_a_trained_policy_is_flown_beside_the_references_and_shows_what_it_captu
     res = CliRunner().invoke(app, ["check-task", "--config", str(ROOT / "configs/direct/td3hd.yaml"), "--episodes", "4",
                                    "--policy", str(ROOT / "policies/direct/td3hd.npz")])
     assert res.exit_code == 0 and "trained" in res.output and "captured" in res.output, res.output
+
+
+def test_references_pay_the_tasks_action_charge(tmp_path):
+    """A direct task whose effort charge makes doing nothing its optimum (effort_weight 1e6) fails: pid-fdir's zero
+    residual credits nothing, so the check charges its torques as the task would a direct policy commanding them;
+    train and sweep refuse it."""
+    raw = yaml.safe_load((ROOT / "configs/direct/td3.yaml").read_text())
+    raw["env"]["reward"]["effort_weight"] = 1.0e6
+    bad = tmp_path / "effort.yaml"
+    bad.write_text(yaml.safe_dump(raw))
+    check = check_train_config(load_train_config(bad), n_episodes=8)
+    assert not check.passed and check.best_degenerate.name == "zero action", check.message()
+    ref = {r.name: r.mean_return for r in check.returns}
+    assert ref["pid-fdir (zero residual)"] < ref["zero action"]
+    res = CliRunner().invoke(app, ["train", "--algo", "td3", "--config", str(bad), "--steps", "64", "--out",
+                                   str(tmp_path / "run")])
+    assert res.exit_code == 2 and "task check FAILS" in res.output
+    res = CliRunner().invoke(app, ["sweep", "--algos", "td3", "--seeds", "0", "--config", str(bad), "--out",
+                                   str(tmp_path / "sweep"), "--no-ship"])
+    assert res.exit_code == 2 and "task check FAILS" in res.output

@@ -8,7 +8,9 @@ sufficient: the check guards against the hole; training shows the rest.
 
 The reference is the best of three controllers, on the same episodes (the episode draws do not depend on the
 action layer): the scenario's fault-unaware PD and ``pid-fdir``, each flown as the task with a zero residual over
-it (``action_mode: residual``), and the same PD with its slew rate limited to ``RATE_LIMIT_FRACTION`` of the
+it (``action_mode: residual``) and charged what the task charges for its torques (a zero residual over ``pd``
+credits the PD's torque fractions, as a direct task does; over ``pid-fdir`` it credits nothing, so the task's effort
+and action-rate terms for ``pid-fdir``'s torques are added: :class:`ActionCharge`), and the same PD with its slew rate limited to ``RATE_LIMIT_FRACTION`` of the
 reward's rate limit (the proportional term saturated, a standard rate-limited eigenaxis slew: a reward that charges
 slews above a rate is asking for one), given to the task's own action layer as its action (the action map
 inverted; over a residual base, the residual that takes the base's torques to it, within the residual's
@@ -138,10 +140,36 @@ def degenerate_policies(n_wheels: int, torque_axes: np.ndarray, seed: int = 0) -
     return out
 
 
-def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1) -> list[PolicyReturn]:
+class ActionCharge:
+    """What a task whose action is the wheel torques (``direct``, or ``residual`` over ``pd``: both credit the
+    applied torque fractions) charges for the torques of the ``pid-fdir`` base of a zero-residual flight, which
+    itself credits nothing: the effort and action-rate terms of ``reward`` for the credited action
+    ``clip(u / max_torque_nm, -1, 1)``, step by step (the previous action 0 at the start, as the task's)."""
+
+    def __init__(self, reward, max_torque_nm: np.ndarray):
+        self.effort = float(reward.effort_weight) if reward.kind == "fine_pointing" else 0.0
+        self.rate = float(reward.action_rate_weight) if reward.kind == "fine_pointing" else 0.0
+        self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self.prev = None
+
+    def __call__(self, venv) -> np.ndarray:
+        """The charge (<= 0) of the step about to be taken, one per env (call before ``venv.step``)."""
+        u = venv.task.base_torque_nm
+        a = np.clip(np.asarray(u, float) / self.max_torque_nm, -1.0, 1.0).astype(np.float32).astype(float)
+        prev = np.zeros_like(a) if self.prev is None else self.prev
+        self.prev = a
+        charge = -self.effort * np.mean(a * a, axis=1)
+        if self.rate > 0.0:
+            charge = charge - self.rate * np.mean((a - prev) ** 2, axis=1)
+        return charge
+
+
+def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1,
+        charge: ActionCharge | None = None) -> list[PolicyReturn]:
     """Mean undiscounted return over the first episode of ``n_episodes`` envs (env ``i`` seeded ``seed + i``) of
     ``actions(step, venv)`` -> (copies x n_episodes, n_wheels): ``copies`` policies flown side by side in one batch,
-    each on the same episodes (block ``p`` of the rows is policy ``p``). One result per copy."""
+    each on the same episodes (block ``p`` of the rows is policy ``p``). One result per copy. ``charge``: added to
+    each step's reward (:class:`ActionCharge`: the action charge of the task the flight stands for)."""
     from attitude_rl.envs import make_vec
 
     n = n_episodes * copies
@@ -153,7 +181,9 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1
     lost = np.zeros(n, bool)
     live = np.ones(n, bool)
     for k in range(scenario.env.episode.steps):
+        extra = charge(venv) if charge is not None else 0.0
         _, reward, dones, infos = venv.step(np.asarray(actions(k, venv), np.float32))
+        reward = reward + extra
         total[live] += reward[live]
         steps[live] += 1
         for i in np.flatnonzero(live & dones):
@@ -235,10 +265,15 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
         if reference not in ("best", ref):
             continue
         update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None}
+        charge = None
         if ref == "pid-fdir":
             update["redistribution"] = False
+            # its zero residual credits nothing; a task that credits torques charges them (pd's zero residual
+            # credits its torque fractions already: the direct task's credit)
+            if not (env.action_mode == "residual" and env.residual_base == "pid-fdir"):
+                charge = ActionCharge(env.reward, scenario.wheels.per_wheel("max_torque_nm"))
         r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
-                 n_episodes, seed)
+                 n_episodes, seed, charge=charge)
         returns.append(PolicyReturn(f"{ref} (zero residual)", "reference", r.mean_return, r.median_steps,
                                     r.lost_fraction))
     if reference in ("best", "pd-rate-limited"):

@@ -1,0 +1,99 @@
+"""Direct TD3-HD (or another algorithm) trained for every fleet vehicle from the default direct config with only the
+scenario changed (``attitude-rl train --scenario``), two runs at a time with one core each, then each run flown on its
+vehicle's own case beside the vehicle's PD.
+
+    .venv/bin/python scripts/fleet_train.py [--algos td3hd] [--seeds 0,1,2] [--out runs/fleet] [--summary-only]
+        [--results docs/results/fleet/learned.csv]
+
+A run already finished is skipped; one with checkpoints is resumed (``--resume``): the script can be killed and
+rerun. The summary (``--results``) has one row per run: vehicle, algorithm, seed, wall time, the post-fault RMS of
+the policy on the vehicle's own case and of the vehicle's ``pd`` and ``pd-fdir`` (deg).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from attitude_rl.config import load_scenario
+from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
+from attitude_rl.experiments.simulate import run_closed_loop_batch
+
+FLEET = sorted(Path("scenarios/fleet").glob("*.yaml"))
+
+
+def command(algo: str, scenario: Path, seed: int, out: Path) -> list[str]:
+    cmd = [str(Path(sys.executable).with_name("attitude-rl")), "train", "--algo", algo, "--config",
+           f"configs/direct/{algo}.yaml", "--scenario", str(scenario), "--seed", str(seed), "--out", str(out)]
+    if (out / "checkpoints").is_dir() and not (out / "manifest.json").exists():
+        cmd.append("--resume")
+    return cmd
+
+
+def train(job) -> tuple[str, int]:
+    algo, scenario, seed, out = job
+    if (out / "manifest.json").exists():
+        return str(out), 0
+    out.parent.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    with (out.parent / f"{out.name}.log").open("a") as log:
+        rc = subprocess.run(command(algo, scenario, seed, out), env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+    return str(out), rc
+
+
+def rms_post(kind: str, sc) -> float:
+    tr = run_closed_loop_batch([sc], make_any_controller(kind, [sc]))[0]
+    return float(summarize_run(tr, sc).rms_post_deg)
+
+
+def summary(jobs, results: Path) -> None:
+    rows, refs = [], {}
+    for algo, scenario, seed, out in jobs:
+        if not (out / "policy.npz").exists():
+            continue
+        sc = load_scenario(scenario)
+        if scenario not in refs:
+            refs[scenario] = {k: rms_post(k, sc) for k in ("pd", "pd-fdir", "pid-fdir")}
+        man = json.loads((out / "manifest.json").read_text())
+        rows.append({"vehicle": scenario.stem, "algo": algo, "seed": seed, "steps": man["num_timesteps"],
+                     "wall_time_s": round(man["wall_time_s"], 1), "rms_post_deg": rms_post(str(out / "policy.npz"), sc),
+                     **{f"{k}_rms_post_deg": v for k, v in refs[scenario].items()}})
+        r = rows[-1]
+        print(f"{r['vehicle']:34s} {algo} s{seed}: {r['rms_post_deg']:.4g} deg after the fault (pd {r['pd_rms_post_deg']:.4g}"
+              f", pd-fdir {r['pd-fdir_rms_post_deg']:.4g}); {r['wall_time_s']:.0f} s", flush=True)
+    if rows:
+        results.parent.mkdir(parents=True, exist_ok=True)
+        with results.open("w", newline="") as fh:
+            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+            w.writeheader()
+            w.writerows(rows)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--algos", default="td3hd")
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--out", type=Path, default=Path("runs/fleet"))
+    ap.add_argument("--vehicles", default="", help="comma-separated stems of scenarios/fleet/ (default: all)")
+    ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
+    ap.add_argument("--summary-only", action="store_true")
+    args = ap.parse_args()
+    fleet = [f for f in FLEET if not args.vehicles or f.stem in args.vehicles.split(",")]
+    # seed by seed over the vehicles: a partial sweep has every vehicle's first seed
+    jobs = [(algo, f, int(seed), args.out / f.stem / f"{algo}-s{seed}") for seed in args.seeds.split(",")
+            for algo in args.algos.split(",") for f in fleet]
+    if not args.summary_only:
+        with ThreadPoolExecutor(2) as pool:  # two trainings at a time, one core each
+            for out, rc in pool.map(train, jobs):
+                print(f"{out}: exit {rc}", flush=True)
+    summary(jobs, args.results)
+
+
+if __name__ == "__main__":
+    main()

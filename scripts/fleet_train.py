@@ -43,7 +43,8 @@ def train(job) -> tuple[str, int]:
     out.parent.mkdir(parents=True, exist_ok=True)
     env = {**os.environ, "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
     with (out.parent / f"{out.name}.log").open("a") as log:
-        rc = subprocess.run(command(algo, scenario, seed, out), env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+        rc = subprocess.run(command(algo, scenario, seed, out), env=env, stdout=log,
+                            stderr=subprocess.STDOUT).returncode
     return str(out), rc
 
 
@@ -65,8 +66,9 @@ def summary(jobs, results: Path) -> None:
                      "wall_time_s": round(man["wall_time_s"], 1), "rms_post_deg": rms_post(str(out / "policy.npz"), sc),
                      **{f"{k}_rms_post_deg": v for k, v in refs[scenario].items()}})
         r = rows[-1]
-        print(f"{r['vehicle']:34s} {algo} s{seed}: {r['rms_post_deg']:.4g} deg after the fault (pd {r['pd_rms_post_deg']:.4g}"
-              f", pd-fdir {r['pd-fdir_rms_post_deg']:.4g}); {r['wall_time_s']:.0f} s", flush=True)
+        print(f"{r['vehicle']:34s} {algo} s{seed}: {r['rms_post_deg']:.4g} deg after the fault (pd "
+              f"{r['pd_rms_post_deg']:.4g}, pd-fdir {r['pd-fdir_rms_post_deg']:.4g}); {r['wall_time_s']:.0f} s",
+              flush=True)
     if rows:
         results.parent.mkdir(parents=True, exist_ok=True)
         with results.open("w", newline="") as fh:

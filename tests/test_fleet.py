@@ -53,7 +53,8 @@ def test_derived_defaults_are_the_reference_numbers_on_the_paper_vehicle(paper):
 def test_rule_scales_with_the_vehicle(paper):
     """Doubling the inertia at the same wheels and period: the torque bound holds K, P grows as sqrt(I); a given
     key wins over the rule; the dump leaves derived keys out so another vehicle derives its own."""
-    big = {**paper.model_dump(), "spacecraft": {"inertia_kgm2": (2 * np.asarray(paper.spacecraft.inertia_kgm2)).tolist()}}
+    inertia = (2 * np.asarray(paper.spacecraft.inertia_kgm2)).tolist()
+    big = {**paper.model_dump(), "spacecraft": {"inertia_kgm2": inertia}}
     sc = scenario_from_dict(big)
     assert sc.controller.pid.K_nm == pytest.approx(0.08)
     assert sc.controller.pid.P_nms == pytest.approx(0.2 * np.sqrt(2.0))

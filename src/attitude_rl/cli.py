@@ -265,6 +265,10 @@ def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zi
         backup = f", backup RW{e['backup']} activated" if e["backup"] is not None else ""
         who = "oracle (told the truth)" if kind.endswith("-oracle") else "FDIR"
         console.print(f"{who}: RW{e['wheel']} declared failed at t = {e['t_s']:.1f} s{backup}")
+    if s.false_alarms:
+        console.print(f"false alarm: {s.false_alarms} declaration{'s' if s.false_alarms > 1 else ''} before the fault"
+                      f"{'' if s.fault_time_s is None else f' at t = {s.fault_time_s:g} s'}, the first at t = "
+                      f"{s.first_false_alarm_s:.1f} s")
     if s.detection_delay_s is not None:
         console.print(f"detection delay: {s.detection_delay_s:.1f} s after the fault at t = {s.fault_time_s:g} s")
     if csv is not None:
@@ -311,6 +315,15 @@ def export(
 
     _writable(out, "--out")
     _writable(onnx, "--onnx")
+    dest = export_path(source, out)
+    src = Path(source)
+    zip_path, man_path = (src / "model.zip", src / "manifest.json") if src.is_dir() else (src, src.with_suffix(".json"))
+    if out is not None and Path(out).suffix not in ("", ".npz"):
+        _fail(f"--out {out}: a policy file is NAME.npz (its manifest NAME.json is written beside it)")
+    # the policy file's manifest may update the source's own (NAME.zip -> NAME.npz + NAME.json): not a clash
+    _distinct({"SOURCE": zip_path}, {"--out": dest, "--onnx": onnx})
+    _distinct({"SOURCE": zip_path, "SOURCE's manifest": man_path, "--out": dest, "the manifest of --out":
+               dest.with_suffix(".json")}, {"--onnx": onnx})
     try:
         man = export_policy(source, out, onnx)
     except (PolicyError, PolicyFileError, FileNotFoundError) as exc:
@@ -318,7 +331,6 @@ def export(
     except ImportError as exc:
         _fail(f"--onnx needs the onnx extra (pip install onnx onnxruntime): {exc}")
     pf = man["policy_file"]
-    dest = export_path(source, out)
     console.print(f"policy file written: {dest} (sha256 {pf['sha256'][:16]}...), manifest {dest.with_suffix('.json')}"
                   + (f", ONNX {onnx}" if onnx else ""))
 
@@ -349,6 +361,7 @@ def train(
     """Train ALGO with TensorBoard logs, periodic evaluation on the config's own scenario and checkpoints."""
     from attitude_rl.agents.factory import Ablations
     from attitude_rl.config.train import load_train_config
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.train import TrainingInterrupted, run_training
 
@@ -362,8 +375,7 @@ def train(
     if scenario is not None:
         from attitude_rl.experiments.sweep import with_scenario
 
-        _load(scenario)
-        cfg = with_scenario(cfg, str(_scenario_path(scenario)))
+        cfg = with_scenario(cfg, _scenario_option(scenario))
     out = out or Path("runs") / f"{algo.value}-s{seed}"
     _writable(out, "--out", folder=True)
     ablations = Ablations(no_her=no_her, no_dwc=no_dwc, shared_actor=shared_actor,
@@ -377,6 +389,8 @@ def train(
     except TrainingInterrupted as exc:
         _say("interrupted", "yellow", f"{exc}; continue with --resume")
         raise typer.Exit(code=_interrupted_code()) from None
+    except SimulationDiverged as exc:
+        _fail(f"the training simulation diverged: {exc}; the checkpoints in {out} are kept (--resume)")
     except (FileNotFoundError, ScenarioError, TypeError, ValueError, RunLocked) as exc:
         _fail(str(exc))
     for skipped in manifest.get("skipped_checkpoints", []):
@@ -394,10 +408,13 @@ def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
     """Refuse (exit 2, the returns in the message) a training config whose task pays a degenerate policy at least
     as much as the reference controller (``check-task``)."""
     from attitude_rl.agents.factory import Ablations
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.task_check import check_train_config
 
     try:
         check = check_train_config(cfg, source=config_path, ablations=ablations or Ablations())
+    except SimulationDiverged as exc:
+        _fail(f"{config_path}: the task's simulation diverged in the task check: {exc}; nothing was trained")
     except (ScenarioError, ValueError) as exc:
         _fail(f"{config_path}: {exc}")
     if not check.passed:
@@ -427,6 +444,7 @@ def _trained_policies(paths: list[Path], sc) -> dict:
     from attitude_rl.experiments.task_check import load_policy
 
     trained = {}
+    _same_file_twice(paths, "--policy", "it would be flown twice")
     for p in paths:
         try:
             actor, mismatch = load_policy(p, sc)
@@ -458,15 +476,16 @@ def check_task(
     """Does the task reward control? Fly a reference controller and degenerate policies (zero action, full torque
     in every sign pattern, null-space spin-up, uniform random) over the same training episodes; exit 2 if any
     degenerate policy earns at least the reference's return. With --policy, trained policies beside them."""
-    import yaml
 
+    from attitude_rl.config.loading import read_yaml
     from attitude_rl.config.train import load_train_config
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.task_check import check_scenario, train_config_scenario
 
-    try:
-        raw = yaml.safe_load(config.read_text(encoding="utf-8")) if config.is_file() else None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError):
-        raw = None
+    try:  # the one bounded reader: size, encoding, duplicate keys, aliases (a 50 MB file is refused at once)
+        raw = read_yaml(config, "training config") if config.is_file() else None
+    except ScenarioError as exc:
+        _fail(str(exc))
     is_train = isinstance(raw, dict) and "algo" in raw
     kinds = ["paper", "fine_pointing"] if reward.value == "both" else [None if reward.value == "own" else
                                                                         reward.value]
@@ -484,6 +503,8 @@ def check_task(
                                    policies=_trained_policies(policy, sc))
         except ScenarioError as exc:
             _fail(str(exc))
+        except SimulationDiverged as exc:
+            _fail(f"{config}: the task's simulation diverged: {exc}")
         except ValueError as exc:
             _fail(f"{config}: {exc}")
         t = Table(title=f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})")
@@ -518,6 +539,7 @@ def ship(
 ) -> None:
     """Evaluate each seed's run on the scenario it trained for; ship the best as policies/ALGO.npz + ALGO.json."""
     from attitude_rl.agents.controller import PolicyError
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import POLICY_DIR
     from attitude_rl.experiments.ship import ship as ship_runs
     from attitude_rl.resources import IN_CHECKOUT
@@ -526,9 +548,14 @@ def ship(
         _fail(f"--policies: give the destination folder; the default is the installed package's own {POLICY_DIR}, "
               "whose shipped policies `evaluate` and `paper` fly (ship into it from a source checkout)")
     _writable(policies or POLICY_DIR, "--policies", folder=True)
+    dest = Path(policies or POLICY_DIR)
+    inputs = {f"{r}/{name}": Path(r) / name for r in runs for name in ("policy.npz", "model.zip", "policy.json",
+                                                                        "manifest.json")}
+    outputs = {f"--policies {dest}/{algo.value}{ext}": dest / f"{algo.value}{ext}" for ext in (".npz", ".zip", ".json")}
+    _distinct(inputs, outputs)  # shipping a run onto its own files would replace what it reads
     try:
         man = ship_runs(algo.value, runs, None, policies or POLICY_DIR, select.value, with_seeds=with_seeds)
-    except (PolicyError, ValueError, FileNotFoundError) as exc:
+    except (PolicyError, ValueError, FileNotFoundError, SimulationDiverged) as exc:
         _fail(str(exc))
     for e in man["seeds"]:
         v = e.get("validation")
@@ -574,9 +601,7 @@ def sweep(
     _writable(policies, "--policies", folder=True)
     seed_list = _seeds(seeds)
     try:
-        if scenario is not None:
-            _load(scenario)
-        runs = plan(names, seed_list, out, steps, config, None if scenario is None else str(_scenario_path(scenario)))
+        runs = plan(names, seed_list, out, steps, config, _scenario_option(scenario))
     except ValueError as exc:
         _fail(f"--config: {exc}")
     except ScenarioError as exc:
@@ -607,6 +632,14 @@ def sweep(
             console.print(f"{algo}: shipped seed {man['seed']} -> {(policies or out / 'policies') / (algo + '.npz')}")
 
 
+def _scenario_option(scenario: Path | None) -> str | None:
+    """``--scenario`` of train and sweep: the scenario file's path (a shipped one by its bare name), validated."""
+    if scenario is None:
+        return None
+    _load(scenario)
+    return str(_scenario_path(scenario))
+
+
 def _split(values: list[str]) -> list[str]:
     return [v.strip() for item in values for v in item.split(",") if v.strip()]
 
@@ -626,14 +659,25 @@ def _names(values: list[str], option: str) -> list[str]:
 MAX_CAMPAIGN_RUNS = 100_000  # cases per seed (each flown by every controller); 100 take minutes on two cores
 
 
+def _same_file_twice(paths, option: str, why: str) -> None:
+    """Exit 2 if two of ``paths`` are one file (a link, ``./x`` beside ``x``, an absolute path: resolved)."""
+    import os
+
+    seen: dict[str, str] = {}
+    for p in paths:
+        key = os.path.realpath(p)
+        if key in seen:
+            _fail(f"{option}: {p} and {seen[key]} are the same file ({why}); give each once")
+        seen[key] = str(p)
+
+
 def _campaign_names(controllers: list[str], scenarios: list[Path], success_window_s: float):
     """The campaign's controllers and scenario paths (as its cases read them), or exit 2."""
     from attitude_rl.experiments.evaluate import SHIPPED, controller_names, policy_file
 
     ctrls = _names(controllers, "--controllers")
     files = [str(_scenario_path(p)) for p in _names([str(s) for s in scenarios], "--scenarios")]
-    if len(set(files)) < len(files):
-        _fail("--scenarios: a scenario file is given twice (its cases would count twice); give each once")
+    _same_file_twice(files, "--scenarios", "its cases would count twice")
     if not (math.isfinite(success_window_s) and success_window_s > 0):
         _fail(f"--success-window-s: a positive number of seconds expected, got {success_window_s:g}")
     for c in ctrls:
@@ -679,6 +723,11 @@ def campaign(
             except ValueError as exc:
                 _fail(f"--duration-s {duration_s:g} with {f}: {exc}")
     seed_list = tuple(_seeds(seeds))
+    for option, given in (("--seeds", seed_list), ("--scenarios", files)):
+        if runs < len(given):  # case k takes seeds[k % n] and scenarios[k % m]: the rest would never be flown
+            _fail(f"--runs {runs}: fewer cases than the {len(given)} {option} given (case k takes entry k modulo "
+                  f"{len(given)}): {', '.join(map(str, given[runs:]))} would never be flown; raise --runs to at "
+                  f"least {len(given)} or give fewer")
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s,
                         requirement_deg=requirement_deg)
     _writable(out, "--out", folder=True)
@@ -883,6 +932,7 @@ def paper(
     policies on the paper scenario and an ensemble of its variations; tables, the paper's figures per controller,
     a comparison figure, metrics.csv/json, ensemble.csv, ensemble_paired.csv (each controller against pid-fdir,
     member by member) and report.html."""
+    from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.ensemble import EnsembleSpec
     from attitude_rl.experiments.evaluate import make_any_controller
     from attitude_rl.experiments.paper import PAIRED_REFERENCE, available_controllers, paper_scenario
@@ -912,6 +962,8 @@ def paper(
             run = run_and_write(out, quick, EnsembleSpec(size=ensemble),
                                 progress=lambda stage: bar.update(task, completed=stages[stage], description=stage),
                                 scenario_file=file, controllers=names)
+        except SimulationDiverged as exc:
+            _fail(f"the simulation diverged: {exc}")
         except KeyboardInterrupt:  # every output is written whole or not at all (files.write_atomic)
             _say("interrupted", "yellow", f"nothing half-written in {out}; rerun the same command")
             raise typer.Exit(code=_interrupted_code()) from None

@@ -64,6 +64,9 @@ class PointingSummary:
     effort_nms: float = float("nan")
     saturated_fraction: float = float("nan")
     torque_tv_nm_per_s: float = float("nan")
+    # FDIR declarations before the first fault: false alarms (their count and the first one's time), not a delay
+    false_alarms: int = 0
+    first_false_alarm_s: float | None = None
 
     def as_dict(self) -> dict:
         return asdict(self)
@@ -111,9 +114,11 @@ def summarize(traj, max_torque_nm=None, max_speed_rads=None) -> PointingSummary:
     start = t_acq if np.isfinite(t_acq) else 0.0
     pre = (t >= start - 1e-9) & (t < t_end_pre - 1e-9)
     post = t >= t_fault - 1e-9 if t_fault is not None else np.zeros_like(t, bool)
-    delay = None
-    if t_fault is not None and traj.events:
-        delay = float(min(ev["t_s"] for ev in traj.events) - t_fault)
+    delay, early = None, []
+    if traj.events:
+        early = sorted(ev["t_s"] for ev in traj.events if t_fault is None or ev["t_s"] < t_fault - 1e-9)
+        after = [ev["t_s"] for ev in traj.events if t_fault is not None and ev["t_s"] >= t_fault - 1e-9]
+        delay = float(min(after) - t_fault) if after else None
     return PointingSummary(
         controller=traj.controller,
         t_acquire_s=t_acq,
@@ -125,6 +130,8 @@ def summarize(traj, max_torque_nm=None, max_speed_rads=None) -> PointingSummary:
         peak_wheel_speed_rpm=float(np.max(np.abs(traj.Omega)) * 60.0 / (2.0 * np.pi)),
         fault_time_s=t_fault,
         detection_delay_s=delay,
+        false_alarms=len(early),
+        first_false_alarm_s=float(early[0]) if early else None,
         steady_state_deg=_rms(e[t >= t[-1] - STEADY_STATE_WINDOW_S - 1e-9]),
         rate_rms_deg_s=_rms(np.degrees(np.linalg.norm(traj.omega_BR_B, axis=1))),
         effort_nms=control_effort_nms(t, traj.u_app),

@@ -18,11 +18,11 @@ from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
 from attitude_rl.config.presets import WHEEL_PRESETS
 from attitude_rl.config.vehicle import (
+    TASK_KEYS,
     Vehicle,
     dumping_gain_per_s,
     fdir_defaults,
     pd_defaults,
-    TASK_KEYS,
     pid_defaults,
     scaled,
     task_scales,
@@ -77,7 +77,8 @@ class WheelsConfig(StrictModel):
 
     ``spin_axes`` is ``pyramid`` (four wheels, axes (+-1, +-1, 1)/sqrt(3)) or a list of unit vectors in B.
     Scalars apply to every wheel; a list gives one value per wheel. ``preset`` fills the keys not given
-    (see :data:`attitude_rl.config.presets.WHEEL_PRESETS`). ``backup`` wheels are idle until the flight
+    (see :data:`attitude_rl.config.presets.WHEEL_PRESETS`; its ``friction`` merged key by key with a partial
+    ``friction`` given). ``backup`` wheels are idle until the flight
     software detects a fault.
     """
 
@@ -100,6 +101,9 @@ class WheelsConfig(StrictModel):
                 raise ValueError(f"unknown wheel preset {name!r}; allowed: {sorted(WHEEL_PRESETS)}")
             merged = dict(WHEEL_PRESETS[name])
             merged.update(data)
+            preset_friction, given = WHEEL_PRESETS[name].get("friction"), data.get("friction")
+            if isinstance(preset_friction, dict) and isinstance(given, dict):  # key by key: a partial override keeps
+                merged["friction"] = {**preset_friction, **given}  # the preset's other friction term
             return merged
         return data
 
@@ -560,7 +564,8 @@ def _derived_values(given: ControllerConfig, filled: ControllerConfig) -> dict[s
     a, b = given.model_dump(), filled.model_dump()
     for key, value in b.items():
         if isinstance(value, dict):
-            out.update({f"controller.{key}.{k}": v for k, v in value.items() if a[key].get(k) is None and v is not None})
+            out.update({f"controller.{key}.{k}": v for k, v in value.items()
+                        if a[key].get(k) is None and v is not None})
         elif a.get(key) is None and value is not None:
             out[f"controller.{key}"] = value
     return out

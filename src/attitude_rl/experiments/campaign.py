@@ -43,6 +43,7 @@ COLUMNS = ("case", "seed", "scenario", "controller", "fault_wheel", "fault_kind"
            "steady_state_deg", "effort_nms", "torque_tv_nm_per_s", "peak_wheel_speed_rpm", "success", "error",
            "requirement_deg", "inside_post_frac", "settle_0p25_s", "inside_0p25_frac", "success_0p25",
            "settle_0p01_s", "inside_0p01_frac", "success_0p01", "momentum_feasible", "momentum_margin",
+           "detection_delay_s", "false_alarms", "first_false_alarm_s",
            "wall_s")  # wall_s last: a row cut short by a kill lacks it (read_done)
 # the two requirements every campaign reports (the paper's band and a fine-pointing one), as column suffixes
 LEVELS = {0.25: "0p25", 0.01: "0p01"}
@@ -143,7 +144,9 @@ def _metrics(s, tr, sc: Scenario, fault: FaultConfig, success_window_s: float, r
     t, e, t_f = tr.t_s, tr.err_deg, fault.start_s
     row = dict(rms_pre_deg=s.rms_pre_deg, rms_post_deg=s.rms_post_deg, max_post_deg=s.max_post_deg,
                steady_state_deg=s.steady_state_deg, effort_nms=s.effort_nms, torque_tv_nm_per_s=s.torque_tv_nm_per_s,
-               peak_wheel_speed_rpm=s.peak_wheel_speed_rpm, error="", requirement_deg=requirement_deg)
+               peak_wheel_speed_rpm=s.peak_wheel_speed_rpm, error="", requirement_deg=requirement_deg,
+               detection_delay_s=s.detection_delay_s, false_alarms=s.false_alarms,
+               first_false_alarm_s=s.first_false_alarm_s)
     for level, suffix in ((requirement_deg, None), *LEVELS.items()):
         settle = settle_time(t, e, t_f, threshold_deg=level)
         inside = inside_fraction(t, e, t_f, level)
@@ -261,6 +264,21 @@ class CampaignMismatch(ValueError):
     pass
 
 
+def input_hashes(spec: CampaignSpec) -> dict[str, str]:
+    """SHA-256 of every file the campaign's rows are computed from: each scenario file and each policy file flown
+    (a shipped name's file, or a NAME.npz given), keyed by the name the campaign gives it."""
+    import hashlib
+
+    from attitude_rl.experiments.controllers import SHIPPED, policy_file
+
+    files = {f: Path(f) for f in spec.scenarios}
+    for c in spec.controllers:
+        path = policy_file(c) if c in SHIPPED else Path(c) if c.endswith(".npz") else None
+        if path is not None and path.is_file():
+            files[c] = path
+    return {k: hashlib.sha256(p.read_bytes()).hexdigest() for k, p in files.items() if p.is_file()}
+
+
 BATCH_SIZE = 8  # cases per Ray task: the batched loop's gain with tasks enough for every worker
 
 
@@ -273,25 +291,39 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
         return _run_campaign(spec, out, address, progress, batch_size)
 
 
+def _check_spec_file(spec_file: Path, spec: CampaignSpec, inputs: dict, out: Path) -> None:
+    """:class:`CampaignMismatch` unless ``spec_file`` (if there) describes this campaign: its settings and the
+    contents of the files it was computed from."""
+    if not spec_file.exists():
+        return
+    try:
+        old = json.loads(spec_file.read_bytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+        old = None
+    if not isinstance(old, dict):
+        raise CampaignMismatch(f"{spec_file} is not a campaign description (not the JSON object this command "
+                               "writes): use another --out, or remove it to take the rows in campaign.csv "
+                               "as this campaign's")
+    old_inputs = old.pop("inputs", None)
+    old = {**CampaignSpec.defaults_json(), **old}  # a setting added since: the value it had implicitly
+    if old != spec.to_json():
+        diff = [k for k in old if old[k] != spec.to_json().get(k)]
+        raise CampaignMismatch(f"{out} holds a campaign with other settings ({', '.join(diff)}); resume it "
+                               "with the same arguments or use another --out")
+    if old_inputs is not None and old_inputs != inputs:
+        changed = sorted(k for k in set(inputs) | set(old_inputs) if inputs.get(k) != old_inputs.get(k))
+        raise CampaignMismatch(f"{out} holds a campaign computed from other file contents ({', '.join(changed)} "
+                               "changed since its rows were written): its rows are not this campaign's; use "
+                               "another --out, or remove the folder to compute them again")
+
+
 def _run_campaign(spec: CampaignSpec, out: Path, address: str | None, progress, batch_size: int) -> list[dict]:
     import ray
 
     spec_file, csv_file = out / "campaign.json", out / "campaign.csv"
-    if spec_file.exists():
-        try:
-            old = json.loads(spec_file.read_bytes().decode("utf-8"))
-        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
-            old = None
-        if not isinstance(old, dict):
-            raise CampaignMismatch(f"{spec_file} is not a campaign description (not the JSON object this command "
-                                   "writes): use another --out, or remove it to take the rows in campaign.csv "
-                                   "as this campaign's")
-        old = {**CampaignSpec.defaults_json(), **old}  # a setting added since: the value it had implicitly
-        if old != spec.to_json():
-            diff = [k for k in old if old[k] != spec.to_json().get(k)]
-            raise CampaignMismatch(f"{out} holds a campaign with other settings ({', '.join(diff)}); resume it "
-                                   "with the same arguments or use another --out")
-    write_atomic(spec_file, json.dumps(spec.to_json(), indent=2).encode())
+    inputs = input_hashes(spec)
+    _check_spec_file(spec_file, spec, inputs, out)
+    write_atomic(spec_file, json.dumps({**spec.to_json(), "inputs": inputs}, indent=2).encode())
     rows = read_done(csv_file)
     done = {(int(r["case"]), r["controller"]) for r in rows}
     cases = [draw_case(spec, k) for k in range(spec.runs)]

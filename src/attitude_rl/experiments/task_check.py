@@ -10,7 +10,8 @@ The reference is the best of three controllers, on the same episodes (the episod
 action layer): the scenario's fault-unaware PD and ``pid-fdir``, each flown as the task with a zero residual over
 it (``action_mode: residual``) and charged what the task charges for its torques (a zero residual over ``pd``
 credits the PD's torque fractions, as a direct task does; over ``pid-fdir`` it credits nothing, so the task's effort
-and action-rate terms for ``pid-fdir``'s torques are added: :class:`ActionCharge`), and the same PD with its slew rate limited to ``RATE_LIMIT_FRACTION`` of the
+and action-rate terms for ``pid-fdir``'s torques are added: :class:`ActionCharge`),
+and the same PD with its slew rate limited to ``RATE_LIMIT_FRACTION`` of the
 reward's rate limit (the proportional term saturated, a standard rate-limited eigenaxis slew: a reward that charges
 slews above a rate is asking for one), given to the task's own action layer as its action (the action map
 inverted; over a residual base, the residual that takes the base's torques to it, within the residual's

@@ -71,8 +71,44 @@ def run_training(cfg: TrainConfig, out: Path, seed: int = 0, steps: int | None =
             raise ValueError(f"{out} holds a previous run ({found}): --resume continues it, another --out starts a "
                              "new one (a new run here would overwrite its model and mix its checkpoints with "
                              "those of the old one)")
+        _check_run_inputs(out, cfg, seed, ablations, resume)
         return _run_training(cfg, out, seed, steps or cfg.training.steps, resume, ablations, config_file, progress,
                              callback)
+
+
+def _run_inputs(cfg: TrainConfig, seed: int, ablations: Ablations) -> dict:
+    """What a run is computed from: its config (by content), seed, ablations and its scenario file's SHA-256."""
+    import hashlib
+
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    scenario = locate(cfg.scenario, SCENARIO_DIR)
+    return {"config": json.loads(json.dumps(cfg.model_dump(), default=str)), "seed": seed,
+            "ablations": dict(ablations.__dict__),
+            "scenario_sha256": hashlib.sha256(scenario.read_bytes()).hexdigest() if scenario.is_file() else None}
+
+
+def _check_run_inputs(out: Path, cfg: TrainConfig, seed: int, ablations: Ablations, resume: bool) -> None:
+    """A fresh run records its inputs in ``out/inputs.json``; ``--resume`` refuses (``ValueError`` naming what
+    changed) to continue a run from other inputs: an edited config or scenario would mix two trainings."""
+    path = out / "inputs.json"
+    mine = _run_inputs(cfg, seed, ablations)
+    if resume and path.is_file():
+        try:
+            old = json.loads(path.read_bytes().decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError, RecursionError):
+            old = None
+        if old != mine:
+            keys = ["unreadable"] if not isinstance(old, dict) else sorted(
+                k for k in mine if old.get(k) != mine[k])
+            if "config" in keys and isinstance(old, dict) and isinstance(old.get("config"), dict):
+                keys = [f"config.{k}" for k in sorted(mine["config"]) if old["config"].get(k) != mine["config"][k]] + [
+                    k for k in keys if k != "config"]
+            raise ValueError(f"{out} was trained from other inputs ({', '.join(keys)} differ from its "
+                             f"{path.name}): --resume continues a run with the config, scenario and seed it started "
+                             "with; use another --out for the new ones")
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(path, json.dumps(mine, indent=2).encode())
 
 
 def _previous_run(out: Path) -> str:
@@ -163,7 +199,8 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
     write_atomic(out / "model.zip", buf.getvalue())
     final_eval = evaluate_pointing(model, eval_env, t_fault)
     manifest = {
-        "command": train_command(cfg.algo, seed, steps, out, config_file, ablations, _scenario_override(cfg, config_file)),
+        "command": train_command(cfg.algo, seed, steps, out, config_file, ablations,
+                                 _scenario_override(cfg, config_file)),
         "invoked_as": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,

@@ -71,6 +71,7 @@ class ActionLayer:
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
                  residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self.gs_B = np.asarray(gs_B, float)
         self.backup = list(backup)
         self.redistribution = redistribution
         if action_map not in ("linear", "cubic"):
@@ -124,7 +125,7 @@ class ActionLayer:
             a_pd = (self.pd.torque(t_s, sigma_BR, omega_BN_B) / self.max_torque_nm).astype(np.float32)
             a = np.clip(a_pd + np.float32(self.residual_scale) * a, -1.0, 1.0)
         if self.redistribution:
-            lam = redistribution_weights(failed, self.backup)
+            lam = redistribution_weights(failed, self.backup, self.gs_B)
             a = apply_redistribution(a, lam)
             active = lam > 0
         else:  # a fault-unaware policy: the layer keeps using every nominal wheel

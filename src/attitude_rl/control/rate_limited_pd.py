@@ -61,6 +61,6 @@ class RateLimitedPd:
                 base = task.base_torque_nm / self.pd.max_torque_nm
             a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
         elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
-            lam = redistribution_weights(failed, self.backup)
+            lam = redistribution_weights(failed, self.backup, self.allocator.gs_B)
             a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
         return np.cbrt(a) if self.cubic else a

@@ -708,9 +708,7 @@ def campaign(
                                                "also reports 0.25 and 0.01"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.experiments.campaign import CampaignMismatch, CampaignSpec, run_campaign
-    from attitude_rl.experiments.checkpoints import RunLocked
-    from attitude_rl.experiments.workers import RayUnavailable
+    from attitude_rl.experiments.campaign import CampaignSpec, run_campaign
 
     ctrls, files = _campaign_names(controllers, scenarios, success_window_s)
     if not (math.isfinite(requirement_deg) and 0 < requirement_deg < 180):
@@ -731,18 +729,8 @@ def campaign(
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s,
                         requirement_deg=requirement_deg)
     _writable(out, "--out", folder=True)
-    with Progress(_bold_column("campaign"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
-                  TimeRemainingColumn(), console=err_console) as bar:
-        task = bar.add_task("campaign", total=None)
-        try:
-            rows = run_campaign(spec, out, address,
-                                progress=lambda done, total: bar.update(task, completed=done, total=total))
-        except (CampaignMismatch, RayUnavailable, RunLocked) as exc:
-            _fail(str(exc))
-        except KeyboardInterrupt:
-            _say("interrupted", "yellow", f"finished runs are in {out / 'campaign.csv'}; rerun the same command to "
-                                          "resume")
-            raise typer.Exit(code=_interrupted_code()) from None
+    rows = _resumable("campaign", "runs", lambda progress: run_campaign(spec, out, address, progress=progress),
+                      f"finished runs are in {out / 'campaign.csv'}")
     _campaign_report(rows, ctrls, runs, files, out, success_window_s)
 
 
@@ -763,10 +751,7 @@ def tune(
     """Tune CONTROLLER's gains for the vehicle of SCENARIO on fault cases drawn around it, starting from the
     vehicle-derived defaults; write the scenario with the tuned block; print derived vs tuned on check cases.
     Resumable: the work is kept in OUT.tune/."""
-    from attitude_rl.experiments.campaign import CampaignMismatch
-    from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.tune import TUNABLE, TuneSpec, run_tune, tuned_yaml
-    from attitude_rl.experiments.workers import RayUnavailable
 
     if controller not in TUNABLE:
         _fail(f"--controller {controller!r}: tune tunes {', '.join(TUNABLE)}")
@@ -788,18 +773,8 @@ def tune(
     spec = TuneSpec(scenario=str(path), scenario_sha256=hashlib.sha256(path.read_bytes()).hexdigest(),
                     controller=controller, seeds=seed_list, cases=cases,
                     check_seeds=check_list, check_cases=check_cases, duration_s=duration_s)
-    with Progress(_bold_column("tune"), BarColumn(), TextColumn("{task.completed}/{task.total} candidates"),
-                  TimeRemainingColumn(), console=err_console) as bar:
-        task = bar.add_task("tune", total=None)
-        try:
-            result = run_tune(spec, work, sc, address,
-                              progress=lambda done, total: bar.update(task, completed=done, total=total))
-        except (CampaignMismatch, RayUnavailable, RunLocked) as exc:
-            _fail(str(exc))
-        except KeyboardInterrupt:
-            _say("interrupted", "yellow", f"finished candidates are in {work / 'tuning.csv'}; rerun the same command "
-                                          "to resume")
-            raise typer.Exit(code=_interrupted_code()) from None
+    result = _resumable("tune", "candidates", lambda progress: run_tune(spec, work, sc, address, progress=progress),
+                        f"finished candidates are in {work / 'tuning.csv'}")
     from attitude_rl.files import write_atomic
 
     command = (f"attitude-rl tune --scenario {scenario} --controller {controller} --seeds "
@@ -817,6 +792,25 @@ def tune(
     console.print(table)
     kept = " (the tuned gains did worse on the check cases: the derived ones written)" if result.kept_derived else ""
     console.print(f"written: {out}{kept}")
+
+
+def _resumable(label: str, unit: str, run, done_where: str):
+    """``run(progress)`` under a progress bar of ``unit``; a settings mismatch, a missing Ray cluster or a folder in
+    use exits 2; Ctrl-C says where the finished work is (a rerun of the same command resumes)."""
+    from attitude_rl.experiments.campaign import CampaignMismatch
+    from attitude_rl.experiments.checkpoints import RunLocked
+    from attitude_rl.experiments.workers import RayUnavailable
+
+    with Progress(_bold_column(label), BarColumn(), TextColumn("{task.completed}/{task.total} " + unit),
+                  TimeRemainingColumn(), console=err_console) as bar:
+        task = bar.add_task(label, total=None)
+        try:
+            return run(lambda done, total: bar.update(task, completed=done, total=total))
+        except (CampaignMismatch, RayUnavailable, RunLocked) as exc:
+            _fail(str(exc))
+        except KeyboardInterrupt:
+            _say("interrupted", "yellow", f"{done_where}; rerun the same command to resume")
+            raise typer.Exit(code=_interrupted_code()) from None
 
 
 def _campaign_report(rows: list[dict], ctrls: list[str], runs: int, files: list[str], out: Path,

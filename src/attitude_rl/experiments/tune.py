@@ -8,9 +8,10 @@ attitude loop's bandwidth scaled by 1/2 to 2 at the derived damping (``K`` by ``
 the integral gain ``Ki`` at 1/3, 1 and 3 times its derived value (the integral limit follows ``P Ki``, the rule's).
 Every candidate flies every tuning case; the score is the success rate at the requirement (0.25 deg within
 300 s of the fault, held), ties broken by the mean post-fault RMS over the cases every candidate solves (the
-method of ``scripts/tune_pid.py``). The winner and the derived defaults then fly check cases drawn with other seeds
-(200-201 by default); the winner is written only if it does at least as well there as the derived defaults
-(success, then mean RMS), else the derived numbers are written (and the command says so).
+method of ``scripts/tune_pid.py``); a candidate that loses a tuning case the derived gains hold ranks below them.
+The winner and the derived defaults then fly check cases drawn with other seeds (200-201 by default); the winner is
+written only if it holds every check case the derived defaults hold and does at least as well overall (success, then
+mean RMS), else the derived numbers are written (and the command says so).
 
 The work is kept beside the output (``<out>.tune/``: ``tune.json`` the settings, ``tuning.csv`` one row per
 candidate and case, appended as each batch finishes), so an interrupted tuning rerun with the same arguments
@@ -99,12 +100,17 @@ def _truthy(v) -> bool:
 
 
 def rank(rows: list[dict], cands: list[dict]) -> list[tuple[float, float, dict]]:
-    """Success, then the mean post-fault RMS over the cases every candidate solves (paired)."""
+    """Success, then the mean post-fault RMS over the cases every candidate solves (paired). A candidate that loses
+    a case the first one (the derived gains) holds ranks below it whatever its score: a tuning never trades a case
+    the vehicle's own defaults hold for others."""
     solved = {r["case"] for r in rows} - {r["case"] for r in rows if not _truthy(r["success"])}
+    held = {r["case"] for r in rows if int(r["candidate"]) == 0 and _truthy(r["success"])}
     out = []
     for i, cand in enumerate(cands):
         mine = [r for r in rows if int(r["candidate"]) == i]
         succ = float(np.mean([_truthy(r["success"]) for r in mine]))
+        if i > 0 and not held <= {r["case"] for r in mine if _truthy(r["success"])}:
+            succ = -1.0 + succ  # a regression: below every candidate that keeps the derived gains' cases
         rms = [float(r["rms_post_deg"]) for r in mine if r["case"] in solved]
         out.append((succ, float(np.mean(rms)) if rms else math.inf, cand))
     return sorted(out, key=lambda r: (-r[0], r[1]))
@@ -174,16 +180,19 @@ def _run_tune(spec: TuneSpec, work: Path, sc, address, progress) -> TuneResult:
     best = ranking[0][2]
     derived = cands[0]
     check_cases = _cases_by_file(spec.campaign(check=True))
-    check = {}
+    check, solved = {}, {}
     for name, cand in (("derived", derived), ("tuned", best)):
         r = _fly(check_cases, spec, cand)
         check[name] = {"success": float(np.mean([x["success"] for x in r])),
                        "success_0p01": float(np.mean([x["success_0p01"] for x in r])),
                        "rms_post_deg": float(np.mean([x["rms_post_deg"] for x in r]))}
+        solved[name] = {x["case"] for x in r if x["success"]}
         if progress is not None:
             progress(len(cands) + (1 if name == "derived" else 2), total)
     d, t = check["derived"], check["tuned"]
-    keep_derived = (t["success"], -t["rms_post_deg"]) < (d["success"], -d["rms_post_deg"])
+    # written only if it holds every check case the derived gains hold and does at least as well overall
+    keep_derived = (not solved["derived"] <= solved["tuned"]
+                    or (t["success"], -t["rms_post_deg"]) < (d["success"], -d["rms_post_deg"]))
     return TuneResult(derived=derived, tuned=best, written=derived if keep_derived else best, ranking=ranking,
                       check=check, kept_derived=keep_derived)
 

@@ -30,4 +30,4 @@ faults:
 - {wheel: 1, kind: degraded, factor: 0.4, start_s: 1500}
 simulation: {duration_s: 4000, dt_s: 0.1, control_period_s: 1.0, log_period_s: 1.0}
 controller:
-  pid: {K_nm: 0.0016879326848362104, P_nms: 0.002984322285778307, Ki: 9.476188324152336, integral_limit: 0.0024529592875353477}
+  pid: {K_nm: 0.0008442212972498747, P_nms: 0.002110553243124687, Ki: 9.476188324152336, integral_limit: 0.003468484432574981}

@@ -94,7 +94,10 @@ def run_scenario_file(run: Path) -> Path:
     scenario = (man.get("config") or {}).get("scenario")
     if not isinstance(scenario, str):
         raise PolicyError(f"{manifest_path(run)}: key 'config.scenario' is {scenario!r}: no scenario to judge it on")
-    path = locate(scenario, SCENARIO_DIR)
+    path = Path(scenario)
+    if not path.is_file() and path.parts[:1] == ("scenarios",):  # a shipped scenario's portable name
+        path = SCENARIO_DIR.joinpath(*path.parts[1:])
+    path = locate(path, SCENARIO_DIR) if not path.is_file() else path
     if not path.is_file():
         raise PolicyError(f"{manifest_path(run)}: its scenario {scenario} (key 'config.scenario') is not here")
     return path

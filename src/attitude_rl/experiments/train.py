@@ -202,7 +202,9 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
         "command": train_command(cfg.algo, seed, steps, out, config_file, ablations,
                                  _scenario_override(cfg, config_file)),
         "invoked_as": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
-        "algo": cfg.algo, "config_file": config_file, "config": cfg.model_dump(), "seed": seed, "steps": steps,
+        "algo": cfg.algo, "config_file": None if config_file is None else _shipped_config_name(Path(config_file)),
+        "config": {**cfg.model_dump(), "scenario": _package_name(Path(cfg.scenario), "scenarios")},
+        "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
         "skipped_checkpoints": [{"file": str(p), "reason": r} for p, r in skipped],
         # over every session of the run (None when a checkpoint it resumed from recorded none)

@@ -58,7 +58,30 @@ def retrain_command(manifest: dict, run: Path) -> str:
     from attitude_rl.experiments.train import train_command
 
     return train_command(manifest["algo"], manifest["seed"], manifest["steps"], Path(run),
-                         manifest.get("config_file"), Ablations(**manifest.get("ablations", {})))
+                         manifest.get("config_file"), Ablations(**manifest.get("ablations", {})),
+                         _scenario_option(manifest))
+
+
+def _scenario_option(manifest: dict) -> str | None:
+    """The ``--scenario`` a run was trained with: its config's scenario where it is not its config file's own."""
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.train import _package_name
+    from attitude_rl.resources import CONFIG_DIR
+
+    theirs, file = (manifest.get("config") or {}).get("scenario"), manifest.get("config_file")
+    if not isinstance(theirs, str) or not isinstance(file, str):
+        return None
+    path = Path(file)
+    if not path.is_file() and path.parts[:1] == ("configs",):
+        path = CONFIG_DIR.joinpath(*path.parts[1:])
+    if not path.is_file():
+        return None
+    try:
+        own = load_train_config(path).scenario
+    except ValueError:
+        return None
+    mine = _package_name(Path(theirs), "scenarios")
+    return None if _package_name(Path(own), "scenarios") == mine else mine
 
 
 RUN_KEYS = {"seed": int, "steps": int, "wall_time_s": (int, float)}

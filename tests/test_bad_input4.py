@@ -7,6 +7,7 @@ import json
 import shutil
 import time
 
+import pytest
 import yaml
 from conftest import PAPER, ROOT
 from typer.testing import CliRunner
@@ -43,7 +44,8 @@ def _config(tmp_path, scenario, name="c", **env) -> str:
 
 def _clean(res, code=2):
     assert res.exit_code == code, res.output
-    assert "Traceback" not in res.output
+    if code != 0:  # a refusal is a message; a run's output may hold Ray's own log lines
+        assert "Traceback" not in res.output
 
 
 def test_a_diverging_plant_is_a_clear_error_in_check_task_train_and_evaluate(tmp_path):
@@ -104,6 +106,7 @@ def test_a_campaign_computed_from_other_scenario_contents_is_refused(tmp_path):
     assert (out / "campaign.csv").read_bytes() == first
 
 
+@pytest.mark.slow
 def test_train_resume_with_an_edited_config_is_refused(tmp_path):
     sc = _scenario(tmp_path)
     cfg = _config(tmp_path, sc)

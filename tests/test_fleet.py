@@ -17,6 +17,9 @@ from attitude_rl.experiments.paper import paper_scenario
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 
 FLEET = sorted((ROOT / "scenarios" / "fleet").glob("*.yaml"))
+# in CI: the two extremes (three wheels and no spare; 750 kg with HR16 wheels near their limit); the rest marked slow
+CI_FLEET = ("cubesat-1u-three-wheels", "hr16-750kg-near-limit")
+FLEET_CI = [f if f.stem in CI_FLEET else pytest.param(f, marks=pytest.mark.slow) for f in FLEET]
 runner = CliRunner()
 
 
@@ -91,7 +94,7 @@ def _config(tmp_path, file, **training) -> str:
     return str(path)
 
 
-@pytest.mark.parametrize("file", FLEET, ids=lambda f: f.stem)
+@pytest.mark.parametrize("file", FLEET_CI, ids=lambda f: f.stem)
 def test_check_task_runs_on_every_fleet_vehicle(tmp_path, file):
     res = runner.invoke(app, ["check-task", "--config", _config(tmp_path, file), "--episodes", "4"])
     assert res.exit_code in (0, 2), res.output
@@ -99,7 +102,7 @@ def test_check_task_runs_on_every_fleet_vehicle(tmp_path, file):
     assert ("task check passes" in res.output) or ("degenerate" in res.output), res.output
 
 
-@pytest.mark.parametrize("file", FLEET, ids=lambda f: f.stem)
+@pytest.mark.parametrize("file", FLEET_CI, ids=lambda f: f.stem)
 def test_train_2000_steps_on_every_fleet_vehicle(tmp_path, file):
     """A 2,000-step direct TD3-HD run on the vehicle (its task check is the test above; the command runs both in
     test_ship_judges_the_runs_own_vehicle), evaluated at the end on that vehicle; without
@@ -210,6 +213,7 @@ def test_spacecraft_lighter_than_its_wheels_is_refused(tmp_path):
     assert "spacecraft.inertia_kgm2" in res.output and "wheels.js_kgm2" in res.output and "Traceback" not in res.output
 
 
+@pytest.mark.slow
 def test_evaluate_and_campaign_run_on_every_fleet_vehicle(tmp_path):
     """The commands on the fleet: ``evaluate -c pid-fdir`` on each vehicle's own case (cut short) and one campaign
     over all of them (Ray), no errors in its rows."""

@@ -24,6 +24,20 @@ SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "
                + [f"{p}_{i}" for p in ("u_cmd", "u_app", "Omega") for i in range(4)])
 
 
+def _resolved_env(cfg: dict, scenario: Path) -> dict:
+    from attitude_rl.config.train import TrainConfig
+    from attitude_rl.experiments.task_check import train_config_scenario
+
+    c = TrainConfig.model_validate({**cfg, "scenario": str(ROOT / "scenarios" / Path(*scenario.parts[-2:]))
+                                    if scenario.parent.name == "mtb" else str(ROOT / "scenarios" / scenario.name)})
+    return {k: v for k, v in train_config_scenario(c).env.model_dump().items() if k != "in_reference_units"}
+
+
+def _duration(scenario: Path) -> float:
+    sub = Path(*scenario.parts[-2:]) if scenario.parent.name == "mtb" else Path(scenario.name)
+    return load_scenario(ROOT / "scenarios" / sub).simulation.duration_s
+
+
 @pytest.mark.parametrize("name", [n for n in SHIPPED if policy_file(n).exists() or n in (*LEARNED, *FLIGHT)])
 def test_shipped_policy_and_manifest(name):
     path = policy_file(name)
@@ -43,6 +57,12 @@ def test_shipped_policy_and_manifest(name):
     committed = load_train_config(ROOT / (rel or f"configs/{FLIGHT.get(name, name)}.yaml")).model_dump()
     trained_on, committed_on = Path(cfg.pop("scenario")), Path(committed.pop("scenario"))
     assert trained_on.parts[-2:] == committed_on.parts[-2:] and trained_on.name.startswith("paper")
+    # the same task on the paper vehicle, bit for bit: the env as the task resolves it (a committed config may say
+    # its numbers are paper-vehicle units, which on the paper vehicle are the numbers), the evaluation's horizon
+    # (None: the scenario's own)
+    for c in (cfg, committed):
+        c["env"] = _resolved_env(c, committed_on)
+        c["training"]["eval_duration_s"] = c["training"]["eval_duration_s"] or _duration(committed_on)
     assert cfg == committed
     # a batched run (n_envs episodes per step) stops at the last whole batched step within its step count
     steps, n_envs = man["config"]["training"]["steps"], man["config"].get("n_envs", 1)
@@ -52,7 +72,7 @@ def test_shipped_policy_and_manifest(name):
     assert len({s["seed"] for s in seeds}) >= 3  # three seeds each
     assert man["seed"] in {s["seed"] for s in seeds}
     shipped = next(s for s in seeds if s["seed"] == man["seed"])
-    if man["selection"] == SELECTIONS["validation"]:
+    if man["selection"].startswith("highest success rate"):  # the validation rule (its wording names the cases)
         # ship chose the seed with the highest success on the tuning cases, ties by the RMS over the common ones
         score = [(-s["validation"]["success_rate"], s["validation"]["rms_post_mean_deg_solved_by_every_seed"])
                  for s in seeds]
@@ -61,7 +81,7 @@ def test_shipped_policy_and_manifest(name):
     else:
         # ship chose the seed with the lowest post-fault RMS (as measured then); its entry now holds the metrics of
         # the exported file, flown by the deterministic path
-        assert man["selection"] == SELECTIONS["paper"]
+        assert man["selection"].startswith("lowest rms_post_deg")  # the paper rule
         at_selection = [s.get("metrics_at_selection", s["metrics"])["rms_post_deg"] for s in seeds]
         assert shipped.get("metrics_at_selection", shipped["metrics"])["rms_post_deg"] == min(at_selection)
     assert shipped["metrics"] == man["paper_metrics"]

@@ -182,6 +182,14 @@ def test_references_pay_the_tasks_action_charge(tmp_path):
     assert not check.passed and check.best_degenerate.name == "zero action", check.message()
     ref = {r.name: r.mean_return for r in check.returns}
     assert ref["pid-fdir (zero residual)"] < ref["zero action"]
+
+
+@pytest.mark.slow
+def test_train_and_sweep_refuse_a_task_whose_optimum_is_doing_nothing(tmp_path):
+    raw = yaml.safe_load((ROOT / "configs/direct/td3.yaml").read_text())
+    raw["env"]["reward"]["effort_weight"] = 1.0e6
+    bad = tmp_path / "effort.yaml"
+    bad.write_text(yaml.safe_dump(raw))
     res = CliRunner().invoke(app, ["train", "--algo", "td3", "--config", str(bad), "--steps", "64", "--out",
                                    str(tmp_path / "run")])
     assert res.exit_code == 2 and "task check FAILS" in res.output

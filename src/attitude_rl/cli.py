@@ -321,9 +321,8 @@ def export(
     if out is not None and Path(out).suffix not in ("", ".npz"):
         _fail(f"--out {out}: a policy file is NAME.npz (its manifest NAME.json is written beside it)")
     # the policy file's manifest may update the source's own (NAME.zip -> NAME.npz + NAME.json): not a clash
-    _distinct({"SOURCE": zip_path}, {"--out": dest, "--onnx": onnx})
-    _distinct({"SOURCE": zip_path, "SOURCE's manifest": man_path, "--out": dest, "the manifest of --out":
-               dest.with_suffix(".json")}, {"--onnx": onnx})
+    _distinct({"SOURCE": zip_path, "SOURCE's manifest": man_path}, {"--out": dest, "--onnx": onnx})
+    _distinct({"SOURCE": zip_path}, {"the manifest of --out": dest.with_suffix(".json"), "--onnx": onnx})
     try:
         man = export_policy(source, out, onnx)
     except (PolicyError, PolicyFileError, FileNotFoundError) as exc:

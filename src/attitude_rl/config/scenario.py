@@ -592,6 +592,16 @@ def derive_controller(sc: Scenario) -> ControllerConfig:
         "momentum_management": _fill(c.momentum_management, {"gain_per_s": dumping_gain_per_s(v)})})
 
 
+def ensure_derived(sc: Scenario) -> Scenario:
+    """``sc``, or when a section was swapped in after loading (``model_copy``) with vehicle-sized keys left None,
+    ``sc`` validated again so that they are derived from its vehicle."""
+    env = sc.env
+    missing = any(getattr(getattr(env, section) if section else env, key) is None for section, key in TASK_KEYS)
+    c = sc.controller
+    missing |= any(v is None for v in (c.K_nm, c.P_nms, c.pid.K_nm, c.fdir.threshold_nm))
+    return type(sc).model_validate(sc.model_dump()) if missing else sc
+
+
 def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
     """``sc.env`` with its vehicle-sized keys (:data:`~attitude_rl.config.vehicle.TASK_KEYS`) in the vehicle's
     units: a key left out is the paper vehicle's number scaled; a key given is used as given, or scaled too when

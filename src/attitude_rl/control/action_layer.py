@@ -95,6 +95,9 @@ class ActionLayer:
     @classmethod
     def from_scenario(cls, sc) -> ActionLayer:
         """The layer of scenario ``sc``'s ``env`` settings (the one construction of the envs and of flight)."""
+        from attitude_rl.config.scenario import ensure_derived
+
+        sc = ensure_derived(sc)
         w, env = sc.wheels, sc.env
         base = env.residual_base if env.action_mode == "residual" else None
         return cls(w.gs_B, w.per_wheel("max_torque_nm"), list(w.backup), env.redistribution, env.null_space_gain_nms,

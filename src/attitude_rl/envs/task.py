@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from attitude_rl.config.scenario import Scenario
+from attitude_rl.config.scenario import Scenario, ensure_derived
 from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.control.sensors import ARCSEC, Measurement
@@ -42,7 +42,7 @@ class AttitudeTask:
         if backend == "basilisk" and scenario.magnetorquers is not None:  # its env has no magnetometer yet
             raise ValueError("the Basilisk env backend does not fly torque bars (magnetorquers); use the numba one, "
                              "or a scenario without them")
-        self.scenario = sc = scenario
+        self.scenario = sc = ensure_derived(scenario)
         self.cfg = sc.env
         self.n = n
         self.backend = backend

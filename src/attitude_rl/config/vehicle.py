@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -106,11 +107,20 @@ def axis_torque_nm(gs_B: np.ndarray, active: np.ndarray, max_torque_nm: np.ndarr
 
 def torque_envelope(inertia_kgm2, gs_B, max_torque_nm, backup: list[int]) -> float:
     """``tau`` of the module docstring: the smallest minimum-norm torque along a principal axis over the flyable
-    wheel sets."""
-    _, axes = np.linalg.eigh(np.asarray(inertia_kgm2, float))
-    gs_B, max_torque_nm = np.asarray(gs_B, float), np.asarray(max_torque_nm, float)
+    wheel sets (computed once per vehicle: scenarios are validated often)."""
+    inertia = np.asarray(inertia_kgm2, float)
+    gs = np.asarray(gs_B, float)
+    limits = np.asarray(max_torque_nm, float)
+    return _torque_envelope(inertia.tobytes(), gs.tobytes(), len(gs), limits.tobytes(), tuple(int(b) for b in backup))
+
+
+@lru_cache(maxsize=1024)
+def _torque_envelope(inertia: bytes, gs: bytes, n: int, limits: bytes, backup: tuple[int, ...]) -> float:
+    _, axes = np.linalg.eigh(np.frombuffer(inertia, float).reshape(3, 3))
+    gs_B = np.frombuffer(gs, float).reshape(n, 3)
+    max_torque_nm = np.frombuffer(limits, float)
     return min(axis_torque_nm(gs_B, s, max_torque_nm, axes[:, j])
-               for s in flyable_sets(gs_B, backup) for j in range(3))
+               for s in flyable_sets(gs_B, list(backup)) for j in range(3))
 
 
 _PAPER_INERTIA = [[0.30, 0.0, 0.0], [0.0, 0.28, 0.0], [0.0, 0.0, 0.18]]

@@ -1,10 +1,10 @@
-# Ablation of configs/direct/td3hd.yaml (session 12, towards issue 21's stretch goal, below pd-fdir's 0.0695 deg after
+# Ablation of configs/direct/td3hd.yaml (towards the stretch goal of the direct task, below pd-fdir's 0.0695 deg after
 # the fault): the linear action map instead of the cubic one, everything else the same. The hypothesis: the cubic
 # map's local gain 3 a^2 tau_max vanishes near zero torque, and the plain TD3-HD's attitude gain near the target was
 # 0.005 N m per MRP (half the PD's 0.01; central differences as in docs/envs.md), which sets its steady error under the
 # constant disturbance. Measured (seed 0, 500,000 steps, 300 s, deterministic path on the paper case): 0.0365 deg before the
 # fault (the cubic map: 0.079; the PD 0.0697), 0.401 deg after it (the cubic map: 0.132): finer pointing, worse
-# fault handling. Not adopted; docs/policies.md, "Session 12".
+# fault handling. Not adopted; docs/policies.md.
 algo: td3hd
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 scenario: scenarios/paper.yaml

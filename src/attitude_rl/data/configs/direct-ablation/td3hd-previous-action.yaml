@@ -1,10 +1,10 @@
-# Ablation of configs/direct/td3hd.yaml (session 12, towards issue 21's stretch goal, below pd-fdir's 0.0695 deg after
+# Ablation of configs/direct/td3hd.yaml (towards the stretch goal of the direct task, below pd-fdir's 0.0695 deg after
 # the fault): the previous action appended to the observation (`features: [wheel_availability, previous_action]`),
 # everything else the same. The hypothesis: with its previous action as input a memoryless policy can act
 # incrementally (a_t = a_(t-1) + k e), i.e. integrate, and so hold the attitude against the constant disturbance as
 # pid-fdir does. Measured (seed 0, 500,000 steps, 302 s, deterministic path on the paper case): 0.0376 deg before the
 # fault (without it: 0.079; the PD 0.0697), 0.458 deg after it (without it: 0.132): finer pointing, worse fault
-# handling. Not adopted; docs/policies.md, "Session 12".
+# handling. Not adopted; docs/policies.md.
 algo: td3hd
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 scenario: scenarios/paper.yaml

@@ -1,7 +1,7 @@
 # configs/direct-guided/td3hd.yaml (the paper's direct-torque MDP, guided start) with one change: training.guide.anchor,
 # the DWC reference held at the behaviour-cloned actor for the whole run (a per-wheel trust region around the clone)
 # instead of a snapshot refreshed every 100 gradient steps (docs/td3hd.md, "Guided start").
-# ("configs/direct/" here means the direct task of session 10, before issue 21's session 11: the default
+# ("configs/direct/" here means the direct task with the finer observation scale that preceded today's: the default
 # observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
 # their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
 algo: td3hd

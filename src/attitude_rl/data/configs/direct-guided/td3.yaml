@@ -1,6 +1,6 @@
 # configs/direct/td3.yaml (plain TD3 on the paper's direct-torque MDP) with the guided start of
 # configs/direct-guided/td3hd.yaml, so that the guided TD3-HD has a guided baseline (docs/td3hd.md "Guided start").
-# ("configs/direct/" here means the direct task of session 10, before issue 21's session 11: the default
+# ("configs/direct/" here means the direct task with the finer observation scale that preceded today's: the default
 # observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
 # their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
 algo: td3

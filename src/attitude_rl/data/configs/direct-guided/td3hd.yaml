@@ -1,8 +1,8 @@
 # configs/direct/td3hd.yaml (the paper's direct-torque MDP, plain) with one change: a guided start (training.guide,
 # docs/td3hd.md "Guided start"): the 13,440 warm-up steps flown by the rate-limited PD plus noise instead of uniform
 # random actions, the actor cloned from it, then held for 5000 gradient steps while the critic learns. An option
-# beside the plain result, never in its place (issue 21, point 3).
-# ("configs/direct/" here means the direct task of session 10, before issue 21's session 11: the default
+# beside the plain result, never in its place.
+# ("configs/direct/" here means the direct task with the finer observation scale that preceded today's: the default
 # observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
 # their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
 algo: td3hd

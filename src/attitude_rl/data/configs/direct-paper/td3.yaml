@@ -1,8 +1,7 @@
-# configs/direct/td3.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive of
-# issue 21 that prices the end of an episode) instead of fine_pointing; everything else the same, including the
-# session-11 observation scale (sigma_resolution 1e-3, omega_resolution_rads 1e-3: docs/envs.md, "Observation scale
-# of the direct task") and 500,000 env steps (session 12). The session-10 task these configs held before (the default
-# observation scale, 200,000 steps for TD3 / TD3-HD) and its results: docs/results/direct-paper-s10/.
+# configs/direct/td3.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive
+# that prices the end of an episode) instead of fine_pointing; everything else the same, including the observation
+# scale of the direct task (sigma_resolution 1e-3, omega_resolution_rads 1e-3: docs/envs.md, "Observation scale of the
+# direct task") and 500,000 env steps.
 algo: td3
 source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the alive bonus); configs/direct/td3.yaml otherwise
 scenario: scenarios/paper.yaml

@@ -1,4 +1,4 @@
-# The paper's own MDP (issue 10, point 4): the action is the wheel torques (`action_mode: direct`, no residual base);
+# The paper's own MDP: the action is the wheel torques (`action_mode: direct`, no residual base);
 # the learner is the batched one (configs/ppo.yaml). Changes from configs/ppo.yaml, each a choice the paper leaves
 # open, documented in docs/policies.md ("Direct torque"): 200-step episodes (a 37 deg slew takes ~70 s under the PD,
 # and a 100-step episode started far away ends before the policy sees what settling is worth). Everything else as
@@ -6,7 +6,7 @@
 # fine_pointing reward (a gradient at every error, where the paper's r1 has none below 0.25 deg), the log-uniform
 # initial errors in [0.01, 60] deg (small and large errors in every batch: the curriculum is the distribution) and
 # rwNullSpace damping.
-# Session 11 (issue 21): the observation's resolutions 1e-3 (sigma, ~0.46 deg) and 1e-3 rad/s (omega) instead of
+# the observation's resolutions 1e-3 (sigma, ~0.46 deg) and 1e-3 rad/s (omega) instead of
 # 0.01 deg and 1e-4 deg/s, and fine_pointing's rate charge on the error's log scale (rate_term: log). With the
 # finer scales a network's ordinary slope near the target is a feedback gain 100x the PD's and 10x what a 1 s
 # control period can keep stable: every plain learner limit-cycled at ~1 deg (docs/envs.md, "Observation scale

@@ -1,8 +1,8 @@
-# configs/flight/td3hd.yaml with the torque bars in the loop (issue 22, point 5): the training spacecraft is
+# configs/flight/td3hd.yaml with the torque bars in the loop: the training spacecraft is
 # scenarios/mtb/paper-24h.yaml's (the paper's with three 0.2 A m^2 bars); the pid-fdir base dumps the wheel
 # momentum through them (docs/controllers.md), so the residual learns over the base it will fly with.
 # Everything else as configs/flight/td3hd.yaml.
-# Flight mode (issue 11, point 4): TD3-HD as a residual over pid-fdir, the strongest classical controller (gated
+# Flight mode: TD3-HD as a residual over pid-fdir, the strongest classical controller (gated
 # integral, FDIR, fault accommodation; control/controllers.py). A zero residual is pid-fdir to the last bit, so the
 # policy only has to learn where it can do better. Trained for the faults it will meet (point 2): all four fault
 # kinds, any wheel, random times in the first half of 200-step episodes (faults mid-slew: initial errors up to 60 deg,
@@ -16,7 +16,7 @@
 # above 0.2 deg. The reward charges the applied residual itself (effort 0.1 mean(a^2), action rate 1.0 mean(da^2):
 # CAPS-style smoothness), not the base's torques. No action-layer null-space damping and no eq. 7: pid-fdir
 # allocates over the wheels its FDIR keeps, and its own momentum management (controller.pid.null_space_gain_nms,
-# 1e-5 N m s by default since session 8) damps whatever null-space wheel speed the residual leaves.
+# 1e-5 N m s on the paper vehicle) damps whatever null-space wheel speed the residual leaves.
 # Learner settings as configs/td3hd.yaml (64 parallel episodes, batch 128, UTD 1/16); learning_starts 13,440 (HER
 # needs a finished 200-step episode of every env).
 algo: td3hd

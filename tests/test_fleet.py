@@ -70,7 +70,8 @@ def test_rule_scales_with_the_vehicle(paper):
     assert d["P_nms"] * 1.0 / v.inertia_min_kgm2 == pytest.approx(0.2 / 0.18)
 
 
-@pytest.mark.parametrize("file", FLEET, ids=lambda f: f.stem)
+@pytest.mark.parametrize("file", [f if f.stem in (*CI_FLEET, "cubesat-6u-pyramid30") else
+                                  pytest.param(f, marks=pytest.mark.slow) for f in FLEET], ids=lambda f: f.stem)
 def test_pid_fdir_beats_pd_fdir_after_the_fault(file):
     """With no controller.pid block, derived gains only: pid-fdir below pd-fdir on the vehicle's own case (cut to
     600 s after the fault)."""

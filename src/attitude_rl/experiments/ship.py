@@ -71,9 +71,7 @@ def _scenario_option(manifest: dict) -> str | None:
     theirs, file = (manifest.get("config") or {}).get("scenario"), manifest.get("config_file")
     if not isinstance(theirs, str) or not isinstance(file, str):
         return None
-    path = Path(file)
-    if not path.is_file() and path.parts[:1] == ("configs",):
-        path = CONFIG_DIR.joinpath(*path.parts[1:])
+    path = _shipped_file(file, "configs", CONFIG_DIR)
     if not path.is_file():
         return None
     try:
@@ -117,12 +115,18 @@ def run_scenario_file(run: Path) -> Path:
     scenario = (man.get("config") or {}).get("scenario")
     if not isinstance(scenario, str):
         raise PolicyError(f"{manifest_path(run)}: key 'config.scenario' is {scenario!r}: no scenario to judge it on")
-    path = Path(scenario)
-    if not path.is_file() and path.parts[:1] == ("scenarios",):  # a shipped scenario's portable name
-        path = SCENARIO_DIR.joinpath(*path.parts[1:])
+    path = _shipped_file(scenario, "scenarios", SCENARIO_DIR)
     path = locate(path, SCENARIO_DIR) if not path.is_file() else path
     if not path.is_file():
         raise PolicyError(f"{manifest_path(run)}: its scenario {scenario} (key 'config.scenario') is not here")
+    return path
+
+
+def _shipped_file(name: str, folder: str, data_dir: Path) -> Path:
+    """``name`` if it is a file here, else for a portable ``FOLDER/...`` name the package's file of that path."""
+    path = Path(name)
+    if not path.is_file() and path.parts[:1] == (folder,):
+        path = data_dir.joinpath(*path.parts[1:])
     return path
 
 

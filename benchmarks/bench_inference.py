@@ -1,6 +1,6 @@
 """Inference latency of one action at batch 1, side by side in one run: SB3 ``predict``, torch eager (the
 policy's forward under ``no_grad``), onnxruntime (the exported ONNX model) and the compiled deterministic
-forward pass (:class:`attitude_rl.agents.inference.CompiledPolicy`), for each shipped policy.
+forward pass (:class:`attitude_rl.policy.compiled.CompiledPolicy`), for each shipped policy.
 
     .venv/bin/python benchmarks/bench_inference.py [--policies td3hd,ppo] [--calls 2000] [--repeats 7]
 
@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.controller import load_trusted_zip
 from attitude_rl.agents.export import export_policy
-from attitude_rl.agents.inference import CompiledPolicy
+from attitude_rl.agents.trusted import load_trusted_zip
 from attitude_rl.machine import cpu_name
+from attitude_rl.policy.compiled import CompiledPolicy
 from attitude_rl.resources import POLICY_DIR
 
 REPO_POLICIES = Path(__file__).resolve().parents[1] / "policies"

@@ -13,12 +13,12 @@ from __future__ import annotations
 
 import json
 
-from attitude_rl.agents.controller import PolicyController, load_actor
 from attitude_rl.agents.export import export_policy
 from attitude_rl.analysis.metrics import json_safe
 from attitude_rl.experiments.evaluate import LEARNED, summarize_run
 from attitude_rl.experiments.paper import paper_scenario
 from attitude_rl.experiments.simulate import run_closed_loop
+from attitude_rl.policy.flight import PolicyController, load_actor
 from attitude_rl.resources import POLICY_DIR
 
 

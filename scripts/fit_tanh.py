@@ -1,4 +1,4 @@
-"""Fit the rational tanh of the compiled forward pass (``attitude_rl.agents.inference.tanh_rational``).
+"""Fit the rational tanh of the compiled forward pass (``attitude_rl.policy.compiled.tanh_rational``).
 
     python scripts/fit_tanh.py
 

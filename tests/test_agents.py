@@ -6,9 +6,10 @@ import torch as th
 from conftest import ROOT
 
 from attitude_rl.agents import TD3HD, dwc_actor_loss
-from attitude_rl.agents.factory import Ablations, make_env, make_model
+from attitude_rl.agents.factory import make_env, make_model
 from attitude_rl.agents.policies import PerWheelActor, PerWheelMLP
 from attitude_rl.config.train import TrainConfig, load_train_config
+from attitude_rl.policy.manifest import Ablations
 
 EASY = {"episode": {"fault_probability": 0.0, "max_initial_angle_deg": 5.0, "max_initial_rate_deg_s": 0.02},
         "observation": {"features": ["wheel_availability"]}, "redistribution": True}

@@ -91,7 +91,7 @@ def _policy_copy(tmp_path, edit_arrays=None, edit_manifest=None):
         edit_arrays(arrays)
     np.savez(f"{dst}.npz", **arrays)
     man = json.loads(src.with_suffix(".json").read_text())
-    from attitude_rl.agents.inference import file_sha256
+    from attitude_rl.policy.compiled import file_sha256
 
     man["policy_file"] = {**man.get("policy_file", {}), "sha256": file_sha256(f"{dst}.npz")}
     if edit_manifest:

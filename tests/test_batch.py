@@ -5,7 +5,7 @@ import pytest
 from conftest import ROOT, with_updates
 
 from attitude_rl.config import load_scenario
-from attitude_rl.control.controllers import FlightController, as_scenarios
+from attitude_rl.control.classical import FlightController, as_scenarios
 from attitude_rl.experiments.campaign import CampaignSpec, draw_case, run_case, run_cases
 from attitude_rl.experiments.ensemble import EnsembleSpec, ensemble_scenarios, ensemble_stats, paired_stats
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run

@@ -5,13 +5,14 @@ import numpy as np
 import pytest
 from conftest import PAPER, ROOT
 
-from attitude_rl.agents.controller import PolicyController
 from attitude_rl.config import load_scenario
 from attitude_rl.config.env import EnvConfig
-from attitude_rl.control.action_layer import ActionLayer, FaultUnawarePd
+from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 from attitude_rl.envs.task import AttitudeTask
 from attitude_rl.envs.vec_env import make_vec
 from attitude_rl.experiments.simulate import run_closed_loop
+from attitude_rl.policy.action_layer import ActionLayer
+from attitude_rl.policy.flight import PolicyController
 
 FLIGHT_ENV = {"redistribution": False, "action_mode": "residual", "residual_base": "pid-fdir",
               "residual_scale": 0.1, "observation": {"features": ["wheel_availability", "wheel_speeds"]}}
@@ -211,7 +212,7 @@ class AlternatingActor(ConstantActor):
 
 
 def test_residual_monitor_trips_on_an_oscillating_residual_and_rearms_near_the_target():
-    from attitude_rl.control.residual_monitor import ResidualMonitor
+    from attitude_rl.policy.monitor import ResidualMonitor
 
     mon = ResidualMonitor(2, max_action_rate=0.15, time_s=10.0, control_period_s=1.0, rearm_deg=0.02)
     for k in range(30):  # spacecraft 0: +-0.5 every step (rate 1.0); 1: a steady 0.5 (rate 0)

@@ -15,11 +15,13 @@ import pytest
 from conftest import ROOT
 from typer.testing import CliRunner
 
-from attitude_rl.agents.controller import PolicyController, PolicyError, TorchActor, load_actor, load_trusted_zip
 from attitude_rl.agents.export import export_policy
-from attitude_rl.agents.inference import CompiledPolicy, PolicyArrays, PolicyFileError, file_sha256
+from attitude_rl.agents.trusted import TorchActor, load_trusted_zip
 from attitude_rl.cli import app
 from attitude_rl.experiments.evaluate import LEARNED, policy_file
+from attitude_rl.policy.compiled import CompiledPolicy, PolicyArrays, PolicyFileError, file_sha256
+from attitude_rl.policy.flight import PolicyController, load_actor
+from attitude_rl.policy.manifest import PolicyError
 
 SHIPPED_ZIPS = ROOT / "policies"
 
@@ -52,7 +54,7 @@ def exported(tmp_path_factory):
 def test_rational_tanh_is_tanh_to_1e_10_and_odd():
     from numba import njit
 
-    from attitude_rl.agents.inference import tanh_rational
+    from attitude_rl.policy.compiled import tanh_rational
 
     @njit
     def apply(x):

@@ -11,13 +11,13 @@ import yaml
 from conftest import ROOT
 from typer.testing import CliRunner
 
-from attitude_rl.agents.inference import file_sha256
 from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import load_train_config
 from attitude_rl.experiments.evaluate import FLIGHT, LEARNED, SHIPPED, evaluate, policy_file, summarize_run
 from attitude_rl.experiments.paper import available_controllers
 from attitude_rl.experiments.ship import SELECTIONS
+from attitude_rl.policy.compiled import file_sha256
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
 SIM_COLUMNS = (["t_s", "sigma_BR_1", "sigma_BR_2", "sigma_BR_3", "omega_BR_1", "omega_BR_2", "omega_BR_3", "err_deg"]

@@ -10,7 +10,7 @@ from attitude_rl.analysis.metrics import torque_total_variation_nm_per_s
 from attitude_rl.cli import app
 from attitude_rl.config import load_scenario
 from attitude_rl.control.accommodation import MIN_COMMAND_SPREAD_NM, fit_gain_bias
-from attitude_rl.control.controllers import make_controller
+from attitude_rl.control.classical import make_controller
 from attitude_rl.control.guidance import TrackingError
 from attitude_rl.control.mrp_feedback import MrpFeedback
 from attitude_rl.envs.episodes import fault_parameters

@@ -9,17 +9,19 @@ import torch as th
 import yaml
 from conftest import ROOT
 
-from attitude_rl.agents.controller import PolicyController, PolicyError, load_policy
-from attitude_rl.agents.factory import Ablations, make_env, make_model
+from attitude_rl.agents.factory import make_env, make_model
 from attitude_rl.agents.features import GoalErrorExtractor
+from attitude_rl.agents.trusted import TorchActor, load_policy
 from attitude_rl.config import load_scenario
 from attitude_rl.config.train import TrainConfig
-from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.null_space import NullSpaceDamping, null_space_projector
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.episodes import sample_episode
 from attitude_rl.experiments.simulate import run_closed_loop
+from attitude_rl.policy.action_layer import ActionLayer
+from attitude_rl.policy.flight import PolicyController
+from attitude_rl.policy.manifest import Ablations, PolicyError
 
 PAPER = ROOT / "scenarios" / "paper.yaml"
 SHIPPED_ENV = {"reward": {"kind": "fine_pointing"}, "action_map": "cubic", "null_space_gain_nms": 2e-5,
@@ -54,7 +56,7 @@ def test_policy_controller_flies_exactly_as_its_env(tmp_path, algo, env):
     sc = load_scenario(PAPER)
     sc = sc.model_copy(update={"faults": [sc.faults[0].model_copy(update={"start_s": 5.0})],
                                "simulation": sc.simulation.model_copy(update={"duration_s": 40.0})})
-    tr = run_closed_loop(sc, PolicyController(model, manifest, sc))
+    tr = run_closed_loop(sc, PolicyController(TorchActor(model), manifest, sc))
     file = tmp_path / "early-fault.yaml"
     file.write_text(yaml.safe_dump(sc.model_dump(mode="json")))
     venv = make_env(cfg.model_copy(update={"scenario": str(file)}), Ablations(), evaluation=True, eval_duration_s=40.0)

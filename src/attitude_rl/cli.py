@@ -225,7 +225,7 @@ def axes_lost_to_faults(sc) -> str | None:
     import numpy as np
 
     from attitude_rl.control.allocation import span_deficit
-    from attitude_rl.control.controllers import active_wheels
+    from attitude_rl.control.classical import active_wheels
 
     failed = np.zeros(sc.wheels.n_wheels, bool)
     for f in sorted(sc.faults, key=lambda f: f.start_s):
@@ -240,9 +240,9 @@ def axes_lost_to_faults(sc) -> str | None:
 
 def _run_and_report(sc, kind: str, csv: Path | None, plot: Path | None, trust_zip: bool = False,
                     inputs: dict | None = None) -> None:
-    from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import run_evaluation
+    from attitude_rl.policy.manifest import PolicyError
 
     _distinct(inputs or {}, {"--csv": csv, "--plot": plot})
     _writable(csv, "--csv")
@@ -309,9 +309,9 @@ def export(
 ) -> None:
     """Write a data-only policy file (.npz arrays + .json manifest) from an SB3 policy, reading only its weights
     (nothing in the zip is unpickled); optionally an ONNX model of it."""
-    from attitude_rl.agents.controller import PolicyError
     from attitude_rl.agents.export import export_path, export_policy
-    from attitude_rl.agents.inference import PolicyFileError
+    from attitude_rl.policy.compiled import PolicyFileError
+    from attitude_rl.policy.manifest import PolicyError
 
     _writable(out, "--out")
     _writable(onnx, "--onnx")
@@ -358,11 +358,11 @@ def train(
                                                                   "(the config otherwise as it is)"),
 ) -> None:
     """Train ALGO with TensorBoard logs, periodic evaluation on the config's own scenario and checkpoints."""
-    from attitude_rl.agents.factory import Ablations
     from attitude_rl.config.train import load_train_config
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.checkpoints import RunLocked
     from attitude_rl.experiments.train import TrainingInterrupted, run_training
+    from attitude_rl.policy.manifest import Ablations
 
     config = config or CONFIG_DIR / f"{algo.value}.yaml"
     try:
@@ -406,9 +406,9 @@ def train(
 def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
     """Refuse (exit 2, the returns in the message) a training config whose task pays a degenerate policy at least
     as much as the reference controller (``check-task``)."""
-    from attitude_rl.agents.factory import Ablations
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.task_check import check_train_config
+    from attitude_rl.policy.manifest import Ablations
 
     try:
         check = check_train_config(cfg, source=config_path, ablations=ablations or Ablations())
@@ -439,8 +439,8 @@ TaskReference = Enum("TaskReference", {r.replace("-", "_"): r for r in ("best", 
 def _trained_policies(paths: list[Path], sc) -> dict:
     """``--policy`` of check-task: name -> actor of each policy, refused (exit 2) when it is not a policy file or
     was trained on another observation or action than the task's."""
-    from attitude_rl.agents.controller import PolicyError
     from attitude_rl.experiments.task_check import load_policy
+    from attitude_rl.policy.manifest import PolicyError
 
     trained = {}
     _same_file_twice(paths, "--policy", "it would be flown twice")
@@ -471,6 +471,9 @@ def check_task(
                                            "to fly on the same episodes beside them, deterministically: how much "
                                            "of the reference's margin it captured; repeatable; not part of the "
                                            "verdict"),
+    scenario: Path | None = typer.Option(None, "--scenario",
+                                         help="check the training config's task on this scenario's vehicle instead "
+                                              "of the config's (as train --scenario trains it)"),
 ) -> None:
     """Does the task reward control? Fly a reference controller and degenerate policies (zero action, full torque
     in every sign pattern, null-space spin-up, uniform random) over the same training episodes; exit 2 if any
@@ -486,13 +489,18 @@ def check_task(
     except ScenarioError as exc:
         _fail(str(exc))
     is_train = isinstance(raw, dict) and "algo" in raw
+    override = _scenario_option(scenario)
+    if override is not None and not is_train:
+        _fail(f"--scenario {scenario}: replaces a training config's scenario; {config} is a scenario file")
     kinds = ["paper", "fine_pointing"] if reward.value == "both" else [None if reward.value == "own" else
                                                                         reward.value]
     failed = False
     for kind in kinds:
         try:
             if is_train or not config.is_file():
-                sc = train_config_scenario(load_train_config(config), reward=kind)
+                from attitude_rl.experiments.sweep import with_scenario
+
+                sc = train_config_scenario(with_scenario(load_train_config(config), override), reward=kind)
             else:
                 sc = _load(config)
                 if kind is not None:
@@ -537,10 +545,10 @@ def ship(
                                     help="also every seed's policy as POLICIES/seeds/ALGO-sSEED.npz + .json"),
 ) -> None:
     """Evaluate each seed's run on the scenario it trained for; ship the best as policies/ALGO.npz + ALGO.json."""
-    from attitude_rl.agents.controller import PolicyError
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import POLICY_DIR
     from attitude_rl.experiments.ship import ship as ship_runs
+    from attitude_rl.policy.manifest import PolicyError
     from attitude_rl.resources import IN_CHECKOUT
 
     if policies is None and not IN_CHECKOUT:

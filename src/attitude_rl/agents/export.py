@@ -1,5 +1,5 @@
 """``attitude-rl export``: an SB3 policy (``model.zip`` of a run, or a shipped ``NAME.zip``) -> a data-only policy
-file (:mod:`attitude_rl.agents.inference`) and, optionally, an ONNX model of the same observation -> action map.
+file (:mod:`attitude_rl.policy.compiled`) and, optionally, an ONNX model of the same observation -> action map.
 
 Reading the zip runs no code from it: SB3's own loader unpickles objects stored in the zip's ``data`` entry
 (spaces, schedules, classes), so a crafted file could execute anything. Here the network is rebuilt from the
@@ -15,8 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.inference import FORMAT, MAX_FILE_BYTES, PolicyArrays, PolicyFileError, file_sha256
 from attitude_rl.files import write_atomic
+from attitude_rl.policy.compiled import FORMAT, MAX_FILE_BYTES, PolicyArrays, PolicyFileError, file_sha256
 
 ACT_NAMES = {"ReLU": "relu", "Tanh": "tanh", "Identity": "identity"}
 
@@ -25,8 +25,9 @@ def build_model_from_weights(zip_path: Path, manifest: dict):
     """The SB3 model described by ``manifest['config']`` with the weights of ``zip_path``'s ``policy.pth``."""
     import torch as th
 
-    from attitude_rl.agents.factory import Ablations, make_env, make_model
+    from attitude_rl.agents.factory import make_env, make_model
     from attitude_rl.config.train import TrainConfig
+    from attitude_rl.policy.manifest import Ablations
     from attitude_rl.resources import SCENARIO_DIR, locate
 
     cfg = TrainConfig.model_validate(manifest["config"])
@@ -124,7 +125,7 @@ def export_path(source: str | Path, out: str | Path | None = None) -> Path:
 def export_policy(source: str | Path, out: str | Path | None = None, onnx: str | Path | None = None) -> dict:
     """Export ``source`` (a ``NAME.zip`` with ``NAME.json``, or a run folder) to ``out`` (``.npz``, default beside
     the source) with its manifest ``out.json``; returns the written manifest."""
-    from attitude_rl.agents.controller import PolicyError, read_manifest
+    from attitude_rl.policy.manifest import PolicyError, read_manifest
 
     source = Path(source)
     zip_path = source / "model.zip" if source.is_dir() else source

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-from dataclasses import dataclass
 
 import numpy as np
 from gymnasium import spaces
@@ -19,27 +18,9 @@ from attitude_rl.config.loading import ScenarioError
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv, make_vec
 from attitude_rl.envs.attitude_env import resolve_scenario
+from attitude_rl.policy.manifest import Ablations, env_overrides
 
 ALGO_CLASSES = {"ppo": PPO, "a2c": A2C, "td3": FastTD3, "td3hd": TD3HD}
-
-
-@dataclass(frozen=True)
-class Ablations:
-    """TD3-HD switches (``--no-her``, ``--no-dwc``, ``--shared-actor``, ``--no-redistribution``)."""
-
-    no_her: bool = False
-    no_dwc: bool = False
-    shared_actor: bool = False
-    no_redistribution: bool = False
-
-
-def _env_overrides(cfg: TrainConfig, ablations: Ablations, evaluation: bool) -> dict:
-    env = {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.env.items()}
-    if ablations.no_redistribution:
-        env["redistribution"] = False
-    if evaluation:
-        env["episode"] = {**env.get("episode", {}), "mode": "eval"}
-    return env
 
 
 def uses_goal_env(cfg: TrainConfig, ablations: Ablations) -> bool:
@@ -49,7 +30,7 @@ def uses_goal_env(cfg: TrainConfig, ablations: Ablations) -> bool:
 def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0, evaluation: bool = False,
              eval_duration_s: float | None = None) -> VecEnv:
     """The training (or evaluation: the scenario's own fault case) environment as an SB3 VecEnv."""
-    sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, evaluation))
+    sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, evaluation))
     if evaluation and eval_duration_s is not None:  # validated as the scenario's own horizon would be
         try:
             sim = sc.simulation.with_duration(eval_duration_s)
@@ -67,7 +48,7 @@ def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0
 
 def availability_index(cfg: TrainConfig, ablations: Ablations, n_wheels: int) -> int | None:
     """Where the wheel-availability flags start in the (``observation`` part of the) observation."""
-    sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, False))
+    sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
     features = sc.env.observation.features
     if "wheel_availability" not in features:
         return None
@@ -133,7 +114,7 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
     else:
         policy = PerWheelMultiInputPolicy if goal else PerWheelMlpPolicy
     if goal:
-        sc = resolve_scenario(cfg.scenario, _env_overrides(cfg, ablations, False))
+        sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
         hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
         hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
                                       "goal_selection_strategy": cfg.her.goal_selection_strategy,

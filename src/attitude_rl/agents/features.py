@@ -17,8 +17,8 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from attitude_rl.agents.inference import goal_error_features
-from attitude_rl.envs.spaces import OBS_CLIP
+from attitude_rl.policy.compiled import goal_error_features
+from attitude_rl.policy.observation import OBS_CLIP
 
 
 def mrp_sub_torch(s1: th.Tensor, s2: th.Tensor) -> th.Tensor:

@@ -1,5 +1,5 @@
 """ONNX model of a policy file: the same observation -> action function as the compiled forward pass
-(:class:`attitude_rl.agents.inference.CompiledPolicy`), built node by node from the arrays (no tracing), in
+(:class:`attitude_rl.policy.compiled.CompiledPolicy`), built node by node from the arrays (no tracing), in
 float64. Inputs: ``obs`` (N, in) for ``flat`` features; ``observation``, ``achieved_goal``, ``desired_goal`` for
 ``goal_error``. Output: ``action`` (N, n_wheels), float64. Needs the ``onnx`` extra (``pip install onnx
 onnxruntime``)."""
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.inference import PolicyArrays
+from attitude_rl.policy.compiled import PolicyArrays
 
 OPSET = 17
 

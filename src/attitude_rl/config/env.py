@@ -152,13 +152,17 @@ class EnvConfig(StrictModel):
     # scaled to the scenario's vehicle by the rule (docs/envs.md): a config written for the paper vehicle then
     # means the same task on any other; false: they are this vehicle's own numbers, used as given
     in_reference_units: bool = False
-    # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (a^3: resolution near zero)
+    # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (the odd power sign(a)|a|^p:
+    # resolution near zero)
     action_map: Literal["linear", "cubic"] = "linear"
+    # ``cubic``'s exponent p; None: derived from the vehicle (3 on the paper vehicle, more where the wheels' torque is
+    # large against the attitude loop's: docs/envs.md "Task quantities in vehicle units")
+    action_map_exponent: Annotated[float, Field(ge=1, le=9)] | None = None
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
     # mapped action (residual RL, docs/envs.md)
     action_mode: Literal["direct", "residual"] = "direct"
-    # the controller under the residual (control/action_layer.py): ``pd``, the fault-unaware PD (the scenario's K, P;
+    # the controller under the residual (policy/action_layer.py): ``pd``, the fault-unaware PD (the scenario's K, P;
     # the residual in fractions of the torque limit, added before eq. 7), or ``pid-fdir`` (flight mode: the
     # strongest classical controller, the scenario's ``controller.pid``; the residual on the wheels it uses)
     residual_base: Literal["pd", "pid-fdir"] = "pd"
@@ -175,6 +179,8 @@ class EnvConfig(StrictModel):
         lo, hi = self.episode.disturbance_scale
         if lo > hi:
             raise ValueError("episode.disturbance_scale must be [lowest, highest] with lowest <= highest")
+        if self.action_map_exponent is not None and self.action_map != "cubic":
+            raise ValueError("action_map_exponent needs action_map: cubic (the linear map has no exponent)")
         if self.residual_gate_deg is not None:
             if self.residual_base != "pid-fdir":
                 raise ValueError("residual_gate_deg needs residual_base: pid-fdir")

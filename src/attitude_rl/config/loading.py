@@ -172,3 +172,24 @@ def read_yaml(path: str | Path, what: str = "scenario"):
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario YAML file."""
     return scenario_from_dict(read_yaml(path), source=str(Path(path)))
+
+
+def resolve_scenario(scenario: Scenario | str | Path | dict | None, env: dict | None = None) -> Scenario:
+    """A :class:`Scenario` from an object, a YAML path or a dict, with ``env`` keys merged into its env section."""
+    if scenario is None:
+        from attitude_rl.resources import PAPER_SCENARIO
+
+        scenario = PAPER_SCENARIO
+    if isinstance(scenario, str | Path):
+        scenario = load_scenario(scenario)
+    elif isinstance(scenario, dict):
+        scenario = scenario_from_dict(scenario)
+    if env:
+        data = scenario.model_dump()
+        for key, value in env.items():
+            if isinstance(value, dict) and isinstance(data["env"].get(key), dict):
+                data["env"][key].update(value)
+            else:
+                data["env"][key] = value
+        scenario = scenario_from_dict(data, source=f"{scenario.name} + env overrides")
+    return scenario

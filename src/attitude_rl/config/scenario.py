@@ -20,6 +20,7 @@ from attitude_rl.config.presets import WHEEL_PRESETS
 from attitude_rl.config.vehicle import (
     TASK_KEYS,
     Vehicle,
+    action_map_exponent,
     dumping_gain_per_s,
     fdir_defaults,
     pd_defaults,
@@ -434,7 +435,7 @@ class PidConfig(StrictModel):
 
 
 class ResidualMonitorConfig(StrictModel):
-    """Runtime assurance of a flight-mode residual (:mod:`attitude_rl.control.residual_monitor`): the residual
+    """Runtime assurance of a flight-mode residual (:mod:`attitude_rl.policy.monitor`): the residual
     over ``pid-fdir`` is withdrawn while its filtered action rate (mean over the wheels of ``|a_k - a_(k-1)|``,
     first-order filter of ``time_s``) exceeds ``max_action_rate`` (None: no monitor), until the measured error is
     below ``rearm_deg`` (None: the residual gate's lower angle). Default: ``scripts/tune_monitor.py`` on the
@@ -597,6 +598,7 @@ def ensure_derived(sc: Scenario) -> Scenario:
     ``sc`` validated again so that they are derived from its vehicle."""
     env = sc.env
     missing = any(getattr(getattr(env, section) if section else env, key) is None for section, key in TASK_KEYS)
+    missing |= env.action_map == "cubic" and env.action_map_exponent is None
     c = sc.controller
     missing |= any(v is None for v in (c.K_nm, c.P_nms, c.pid.K_nm, c.fdir.threshold_nm))
     return type(sc).model_validate(sc.model_dump()) if missing else sc
@@ -620,8 +622,39 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
         updates.setdefault(section, {})[key] = value
         record["env." + (f"{section}.{key}" if section else key)] = (value, given)
     top = updates.pop("", {})
+    given = env.action_map_exponent
+    if env.action_map == "cubic" and (given is None or env.in_reference_units):
+        value = action_map_exponent(3.0 if given is None else given, sc.controller.pid.K_nm, sc.spacecraft, sc.wheels)
+        top["action_map_exponent"] = value
+        record["env.action_map_exponent"] = (value, given)
+    if env.in_reference_units and env.episode.mode == "train":
+        for key, own in own_case_coverage(sc).items():
+            given = getattr(env.episode, key)
+            flown = updates.get("episode", {}).get(key, given)
+            if own > flown:
+                updates.setdefault("episode", {})[key] = own
+                record[f"env.episode.{key}"] = (own, given if f"env.episode.{key}" not in record
+                                                else record[f"env.episode.{key}"][1])
     sections = {name: getattr(env, name).model_copy(update=values) for name, values in updates.items()}
     return env.model_copy(update={**sections, **top}), record
+
+
+def own_case_coverage(sc: Scenario) -> dict[str, float]:
+    """What the training episodes must reach to cover the scenario's own case: its initial attitude error (deg,
+    rounded up to a whole degree) and its largest initial body-rate component (deg/s). A task given in reference
+    units (``env.in_reference_units``) widens ``episode.max_initial_angle_deg`` and ``max_initial_rate_deg_s`` to
+    them, so a vehicle whose own case starts farther out than the paper vehicle's trains where it will fly; on the
+    paper vehicle (37 deg, 0.17 deg/s against 60 deg, 0.2 deg/s) nothing changes."""
+    def quaternion(sigma) -> np.ndarray:
+        s = np.asarray(sigma, float)
+        s2 = float(s @ s)
+        return np.concatenate([[1.0 - s2], 2.0 * s]) / (1.0 + s2)
+
+    # the angle between the initial attitude and the target: 2 acos |q_RN . q_BN| (numpy only: config's layer)
+    cos_half = min(1.0, abs(float(quaternion(sc.initial.sigma_BN) @ quaternion(sc.target.sigma_RN))))
+    angle = float(math.ceil(math.degrees(2.0 * math.acos(cos_half)) - 1e-9))
+    rate = float(np.degrees(np.max(np.abs(np.asarray(sc.initial.omega_BN_B_rads, float)))))
+    return {"max_initial_angle_deg": min(180.0, angle), "max_initial_rate_deg_s": rate}
 
 
 def check_wheel_mass(spacecraft: SpacecraftConfig, wheels: WheelsConfig) -> None:

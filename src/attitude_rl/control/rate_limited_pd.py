@@ -18,12 +18,11 @@ class RateLimitedPd:
     base's torques to these, within its authority)."""
 
     def __init__(self, scenario: Scenario, max_rate_deg_s: float):
-        from attitude_rl.control.action_layer import FaultUnawarePd
         from attitude_rl.control.allocation import Allocator
+        from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 
         self.pd = FaultUnawarePd(scenario)
         self.sigma_max = self.pd.law.P * np.radians(max_rate_deg_s) / self.pd.law.K
-        self.cubic = scenario.env.action_map == "cubic"
         w = scenario.wheels
         self.allocator = Allocator(w.gs_B, self.pd.max_torque_nm)
         self.backup = list(w.backup)
@@ -36,7 +35,7 @@ class RateLimitedPd:
         return self._matrices[key]
 
     def __call__(self, k: int, venv) -> np.ndarray:
-        from attitude_rl.control.controllers import active_wheels
+        from attitude_rl.control.classical import active_wheels
         from attitude_rl.control.redistribution import redistribution_weights
 
         task = venv.task
@@ -63,4 +62,4 @@ class RateLimitedPd:
         elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
             lam = redistribution_weights(failed, self.backup, self.allocator.gs_B)
             a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
-        return np.cbrt(a) if self.cubic else a
+        return layer.unmapped(a)

@@ -31,7 +31,7 @@ def redistribution_weights(failed: np.ndarray, backup: list[int], gs_B: np.ndarr
 @lru_cache(maxsize=4096)
 def _weights(failed_bytes: bytes, backup: tuple[int, ...], axes: bytes | None = None) -> np.ndarray:
     from attitude_rl.control.allocation import spans_three_axes
-    from attitude_rl.control.controllers import active_wheels
+    from attitude_rl.control.classical import active_wheels
 
     f = np.frombuffer(failed_bytes, bool)
     lam = np.zeros(len(f))

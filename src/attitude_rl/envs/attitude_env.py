@@ -2,35 +2,14 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from attitude_rl.config import Scenario, load_scenario, scenario_from_dict
-from attitude_rl.envs.spaces import OBS_CLIP, refuse_reset_options
+from attitude_rl.config.loading import resolve_scenario
+from attitude_rl.envs.spaces import refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
-from attitude_rl.resources import PAPER_SCENARIO as DEFAULT_SCENARIO
-
-
-def resolve_scenario(scenario: Scenario | str | Path | dict | None, env: dict | None = None) -> Scenario:
-    """A :class:`Scenario` from an object, a YAML path or a dict, with ``env`` keys merged into its env section."""
-    if scenario is None:
-        scenario = DEFAULT_SCENARIO
-    if isinstance(scenario, str | Path):
-        scenario = load_scenario(scenario)
-    elif isinstance(scenario, dict):
-        scenario = scenario_from_dict(scenario)
-    if env:
-        data = scenario.model_dump()
-        for key, value in env.items():
-            if isinstance(value, dict) and isinstance(data["env"].get(key), dict):
-                data["env"][key].update(value)
-            else:
-                data["env"][key] = value
-        scenario = scenario_from_dict(data, source=f"{scenario.name} + env overrides")
-    return scenario
+from attitude_rl.policy.observation import OBS_CLIP
 
 
 class AttitudeEnv(gym.Env):

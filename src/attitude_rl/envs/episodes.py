@@ -69,7 +69,8 @@ def _random_fault(sc: Scenario, rng: np.random.Generator, steps: int) -> FaultCo
 
 
 def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
-    """A training episode: random error axis and angle, rates, wheel speeds, orbit phase and fault."""
+    """A training episode: random error axis and angle, rates, wheel speeds (about the scenario's initial speeds),
+    orbit phase and fault."""
     ep = sc.env.episode
     if ep.mode == "eval":
         return scenario_episode(sc)
@@ -85,7 +86,13 @@ def sample_episode(sc: Scenario, rng: np.random.Generator) -> Episode:
     sigma_RN = np.asarray(sc.target.sigma_RN, float)
     sigma_BN = mrp_add(sigma_RN, mrp_from_axis_angle(axis, angle))  # [BN] = [BR][RN]
     omega = np.radians(rng.uniform(-rate_bound, rate_bound, 3))
+    # about the scenario's own wheel speeds (its operating point: a vehicle whose wheels start near their limit
+    # trains there), within the wheels' limits
+    w0 = sc.wheels.initial_speed_rpm
     Omega = rng.uniform(-1.0, 1.0, sc.wheels.n_wheels) * ep.max_initial_wheel_speed_rpm * RPM
+    if w0 is not None and np.any(np.asarray(w0, float) != 0.0):
+        limit = sc.wheels.per_wheel("max_speed_rpm") * RPM
+        Omega = np.clip(np.asarray(w0, float) * RPM + Omega, -limit, limit)
     orbit = sc.orbit
     if ep.random_orbit_phase:
         orbit = orbit.model_copy(update={"true_anomaly_deg": float(rng.uniform(0.0, 360.0))})

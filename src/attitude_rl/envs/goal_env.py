@@ -8,11 +8,11 @@ from gymnasium import spaces
 
 from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.rewards import compute_reward
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch, refuse_reset_options
+from attitude_rl.envs.spaces import error_angle_deg, mrp_sub_batch, refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
+from attitude_rl.policy.observation import OBS_CLIP, OMEGA_BOUND
 
 GOAL_DIM = 9  # [sigma_BN at the step start (3), sigma_BN now (3), omega_BN_B now (3)]
-OMEGA_BOUND = 10.0  # rad/s, bound of the rate part of the goal space
 
 
 def goal_spaces(task: AttitudeTask) -> tuple[spaces.Dict, spaces.Box]:

@@ -9,25 +9,16 @@ import numpy as np
 from numba import njit
 
 from attitude_rl.config.scenario import Scenario, ensure_derived
-from attitude_rl.control.action_layer import ActionLayer
 from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.control.sensors import ARCSEC, Measurement
 from attitude_rl.dynamics.mrp import mrp_add, mrp_sub_rows
 from attitude_rl.dynamics.plant import SpacecraftPlant
 from attitude_rl.envs.episodes import Episode, randomises_plant, sample_episode
 from attitude_rl.envs.rewards import N_TERMS, kernel_args, reward_terms, terms_kernel
-from attitude_rl.envs.spaces import OBS_CLIP, error_angle_deg, mrp_sub_batch
+from attitude_rl.envs.spaces import error_angle_deg, mrp_sub_batch
+from attitude_rl.policy.action_layer import ActionLayer, pid_base
+from attitude_rl.policy.observation import build_observation
 from attitude_rl.units import RPM
-
-
-def pid_base(sc, scenarios):
-    """The ``pid-fdir`` controller under a flight-mode policy's residual (for the spacecraft of ``scenarios``),
-    None for any other action mode."""
-    if not (sc.env.action_mode == "residual" and sc.env.residual_base == "pid-fdir"):
-        return None
-    from attitude_rl.control.controllers import PIDController
-
-    return PIDController(scenarios, "fdir")
 
 
 class AttitudeTask:
@@ -237,33 +228,6 @@ class AttitudeTask:
                                  self.max_speed_rads, self.fdir.failed, self.prev_action)
 
 
-def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, prev_action) -> np.ndarray:
-    """The task's observation ``[sigma_BR, omega_BN_B, *features]`` (float32, (n, dim)) from what flight software
-    knows: the attitude error, the measured rate and wheel speeds, its FDIR flags and its previous action. The
-    one implementation, used by the envs and by :class:`~attitude_rl.agents.controller.PolicyController`.
-
-    :param o: the ``env.observation`` section
-    """
-    sigma_BR = np.atleast_2d(np.asarray(sigma_BR, float))
-    n = sigma_BR.shape[0]
-    parts = []
-    for f in o.features:
-        if f == "wheel_speeds":
-            parts.append(np.atleast_2d(Omega) / max_speed_rads)
-        elif f == "wheel_availability":
-            parts.append((~np.atleast_2d(failed)).astype(float))
-        elif f == "previous_action":
-            parts.append(np.atleast_2d(prev_action).astype(float))
-    out = np.empty((n, 6 + sum(p.shape[1] for p in parts)), np.float32)
-    _scaled(sigma_BR, o.sigma_resolution, 1.0, out, 0)
-    _scaled(np.atleast_2d(np.asarray(omega_BN_B, float)), o.omega_resolution_rads, o.omega_full_scale_rads, out, 3)
-    col = 6
-    for part in parts:
-        out[:, col:col + part.shape[1]] = np.clip(part, -OBS_CLIP, OBS_CLIP)
-        col += part.shape[1]
-    return out
-
-
 @njit(cache=True)
 def _star_tracker(sigma_BN, theta, out):
     """Rows ``out[k]``: the true attitude seen through a small rotation of angle vector ``theta[k]`` (rad), as
@@ -273,16 +237,6 @@ def _star_tracker(sigma_BN, theta, out):
         n = np.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
         noise = np.tan(n / 4.0) * t / n if n > 0 else np.zeros(3)
         out[k] = mrp_add(sigma_BN[k], noise)
-
-
-@njit(cache=True)
-def _scaled(x, resolution, full_scale, out, col):
-    """``out[:, col:col+3] = clip(asinh(x / resolution) / asinh(full_scale / resolution))`` (see
-    :mod:`attitude_rl.envs.spaces`)."""
-    k = 1.0 / np.arcsinh(full_scale / resolution)
-    for i in range(x.shape[0]):
-        for c in range(x.shape[1]):
-            out[i, col + c] = min(max(np.arcsinh(x[i, c] / resolution) * k, -OBS_CLIP), OBS_CLIP)
 
 
 @njit(cache=True)

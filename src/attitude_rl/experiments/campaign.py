@@ -269,7 +269,7 @@ def input_hashes(spec: CampaignSpec) -> dict[str, str]:
     (a shipped name's file, or a NAME.npz given), keyed by the name the campaign gives it."""
     import hashlib
 
-    from attitude_rl.experiments.controllers import SHIPPED, policy_file
+    from attitude_rl.experiments.registry import SHIPPED, policy_file
 
     files = {f: Path(f) for f in spec.scenarios}
     for c in spec.controllers:

@@ -2,7 +2,7 @@
 ``campaign``. A controller is named by a classical kind (``pd``, ``pd-fdir``, ``pd-oracle``), by a shipped
 policy (``ppo``, ``a2c``, ``td3``, ``td3hd``: the package's ``policies/NAME.npz``) or by a policy file path
 (``NAME.npz`` with ``NAME.json``, a training run folder, or a trusted SB3 ``NAME.zip``); the names are resolved by
-the one factory, :mod:`attitude_rl.experiments.controllers`."""
+the one factory, :mod:`attitude_rl.experiments.registry`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.experiments.controllers import (  # noqa: F401  (re-exported: the factory's names)
+from attitude_rl.experiments.registry import (  # noqa: F401  (re-exported: the registry's names)
     DIRECT,
     DIRECT_GUIDED,
     FLIGHT,

@@ -22,12 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.controller import PolicyController, PolicyError, load_actor, manifest_path, read_manifest
 from attitude_rl.agents.export import export_policy
 from attitude_rl.analysis.metrics import json_safe
 from attitude_rl.experiments.evaluate import POLICY_DIR, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.files import write_atomic
+from attitude_rl.policy.flight import PolicyController, load_actor
+from attitude_rl.policy.manifest import PolicyError, manifest_path, read_manifest
 
 SELECTIONS = {
     "paper": "lowest rms_post_deg on the runs' own scenario (the paper's for the shipped configs)",
@@ -54,8 +55,8 @@ def evaluate_run(run: Path, sc) -> dict:
 def retrain_command(manifest: dict, run: Path) -> str:
     """The ``attitude-rl train`` command that retrains run ``run`` (from its manifest's algorithm, seed, steps,
     config file and ablations; a shipped config named as ``configs/...``, not by a machine's path)."""
-    from attitude_rl.agents.factory import Ablations
     from attitude_rl.experiments.train import train_command
+    from attitude_rl.policy.manifest import Ablations
 
     return train_command(manifest["algo"], manifest["seed"], manifest["steps"], Path(run),
                          manifest.get("config_file"), Ablations(**manifest.get("ablations", {})),
@@ -87,7 +88,7 @@ RUN_KEYS = {"seed": int, "steps": int, "wall_time_s": (int, float)}
 
 def read_run_manifest(run: Path) -> dict:
     """The manifest ``attitude-rl train`` writes into a finished run folder, validated as a policy manifest
-    (:func:`~attitude_rl.agents.controller.read_manifest`) plus the run's own keys; else :class:`PolicyError`
+    (:func:`~attitude_rl.policy.manifest.read_manifest`) plus the run's own keys; else :class:`PolicyError`
     naming the file and the key."""
     path = manifest_path(run)
     if not path.is_file():

@@ -2,7 +2,7 @@
 
 One code path for one spacecraft and for a batch: :func:`run_closed_loop` is :func:`run_closed_loop_batch`
 with ``n = 1``. A batch shares the plant, timing and controller settings; its spacecraft differ in initial
-state, target schedule, faults and sensor seeds (:func:`attitude_rl.control.controllers.as_scenarios`), and
+state, target schedule, faults and sensor seeds (:func:`attitude_rl.control.classical.as_scenarios`), and
 each one's trajectory is the one it would have flown alone, to the last bit.
 """
 
@@ -13,13 +13,13 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.control.controllers import FlightController, as_scenarios
+from attitude_rl.control.classical import FlightController, as_scenarios
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import SensorModel
 from attitude_rl.dynamics.mrp import mrp_sub_rows
 from attitude_rl.dynamics.orbit import elements_to_rv
 from attitude_rl.dynamics.plant import SpacecraftPlant
-from attitude_rl.experiments.controllers import make_any_controller
+from attitude_rl.experiments.registry import make_any_controller
 from attitude_rl.experiments.trajectory import Trajectory
 from attitude_rl.units import RPM
 

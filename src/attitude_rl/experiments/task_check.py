@@ -228,7 +228,8 @@ def load_policy(path: str | Path, scenario: Scenario):
     (:data:`POLICY_TASK_KEYS`) whose value differs between the policy's own training task (its manifest's config)
     and this one, with both values; empty when it can be flown as trained. Raises ``PolicyError`` for a file that
     is not a policy."""
-    from attitude_rl.agents.controller import PolicyError, load_actor, policy_scenario
+    from attitude_rl.policy.flight import load_actor
+    from attitude_rl.policy.manifest import PolicyError, policy_scenario
 
     actor, manifest = load_actor(path)
     try:
@@ -300,10 +301,10 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
 def train_config_scenario(cfg, reward: str | None = None, ablations=None) -> Scenario:
     """The task of a training config (its scenario with its ``env`` section, as training flies it); ``reward``:
     this reward kind instead of its own (the other reward's defaults)."""
-    from attitude_rl.agents.factory import Ablations, _env_overrides
     from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.policy.manifest import Ablations, env_overrides
 
-    env = _env_overrides(cfg, ablations or Ablations(), evaluation=False)
+    env = env_overrides(cfg, ablations or Ablations(), evaluation=False)
     if reward is not None:
         env["reward"] = {"kind": reward}
     return resolve_scenario(cfg.scenario, env)

@@ -15,7 +15,7 @@ from pathlib import Path
 from stable_baselines3.common.callbacks import CallbackList
 
 from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps, evaluate_pointing
-from attitude_rl.agents.factory import ALGO_CLASSES, Ablations, make_env, make_model
+from attitude_rl.agents.factory import ALGO_CLASSES, make_env, make_model
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.experiments.checkpoints import (
     CKPT_PREFIX,
@@ -30,6 +30,7 @@ from attitude_rl.experiments.checkpoints import (
     write_atomic,
 )
 from attitude_rl.machine import machine_info
+from attitude_rl.policy.manifest import Ablations
 
 __all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
            "run_training", "save_checkpoint"]

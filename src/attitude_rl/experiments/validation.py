@@ -3,7 +3,7 @@
 The validation set: the paper case and ``n`` fixed episodes of the paper scenario with an unresponsive fault on
 a random wheel at a random time in [1000, 5000] s and an initial attitude error up to 30 deg about a random
 axis (``default_rng([seed, k])``), all 8000 s, flown as one batch by the batched closed loop with the policy as
-flight software (:class:`~attitude_rl.agents.controller.PolicyController`). The bar of
+flight software (:class:`~attitude_rl.policy.flight.PolicyController`). The bar of
 ``benchmarks/bench_learn.py``: post-fault RMS error <= 0.1 deg on the paper case and in the mean over the
 episodes.
 """
@@ -44,10 +44,11 @@ class Validation:
 
 def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> Validation:
     """Fly the SB3 ``model`` (trained with config ``cfg``) on the validation batch ``scs``."""
-    from attitude_rl.agents.controller import PolicyController, TorchActor
+    from attitude_rl.agents.trusted import TorchActor
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.evaluate import summarize_run
     from attitude_rl.experiments.simulate import run_closed_loop_batch
+    from attitude_rl.policy.flight import PolicyController
 
     manifest = {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": ablations or {}}
     was_training = model.policy.training

@@ -1,5 +1,5 @@
 # Flight mode: TD3-HD as a residual over pid-fdir, the strongest classical controller (gated
-# integral, FDIR, fault accommodation; control/controllers.py). A zero residual is pid-fdir to the last bit, so the
+# integral, FDIR, fault accommodation; control/classical.py). A zero residual is pid-fdir to the last bit, so the
 # policy only has to learn where it can do better. Trained for the faults it will meet (point 2): all four fault
 # kinds, any wheel, random times in the first half of 200-step episodes (faults mid-slew: initial errors up to 60 deg,
 # log-uniform), noisy sensors drawn per episode up to the sensor-noise scenario's levels (star tracker 10 arcsec, gyro

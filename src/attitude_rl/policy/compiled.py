@@ -15,7 +15,7 @@ runs no code) holds the actor as arrays:
                       ``"clip"`` (clipped to it, as SB3's PPO / A2C ``predict``)
 
 The observation scaling and the action layer that surround the network are the training config's ``env``
-section, which is in the policy's JSON manifest beside the file (:mod:`attitude_rl.agents.controller`).
+section, which is in the policy's JSON manifest beside the file (:mod:`attitude_rl.policy.manifest`).
 
 **The forward pass** is compiled (numba, float64, no BLAS, no fastmath, no threads) with one fixed summation
 order: each output starts at its bias and each input is added into all outputs in input order, so the inner

@@ -3,121 +3,36 @@
 (:func:`attitude_rl.experiments.simulate.run_closed_loop`) runs PD and learned controllers on any scenario file:
 its sensors, guidance schedule (re-targets), inertia, wheels and faults.
 
-What the policy sees is built exactly as in its training env (:func:`attitude_rl.envs.task.build_observation`,
+What the policy sees is built exactly as in its training env (:func:`attitude_rl.policy.observation.build_observation`,
 the goal env's Dict layout for HER policies) from the measurement, the guidance and the controller's own wheel
 FDIR (the same detector as ``pd-fdir``); its action goes through the torque redistribution of eq. 7 when the
 policy was trained with it.
 
-A policy is a data-only file ``NAME.npz`` (:mod:`attitude_rl.agents.inference`, written by ``attitude-rl
+A policy is a data-only file ``NAME.npz`` (:mod:`attitude_rl.policy.compiled`, written by ``attitude-rl
 export``) with its manifest ``NAME.json`` (what ``attitude-rl train`` writes as ``manifest.json``: the training
 config, which defines the observation scaling and the action layer), flown by the compiled deterministic
 forward pass. An SB3 ``.zip`` is flown only when the caller says it trusts the file (``trust_zip=True``,
-``--trust-policy-file``): SB3's loader unpickles objects stored in it, i.e. runs code from the file.
+``--trust-policy-file``, :mod:`attitude_rl.agents.trusted`): SB3's loader unpickles objects stored in it, i.e.
+runs code from the file. Flying a data-only file imports neither torch nor Stable-Baselines3.
 """
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.agents.inference import CompiledPolicy, PolicyFileError, file_sha256
-from attitude_rl.control.action_layer import ActionLayer
-from attitude_rl.control.controllers import active_wheels
+from attitude_rl.control.classical import active_wheels
 from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.sensors import Measurement
 from attitude_rl.dynamics.mrp import error_angle_deg
-from attitude_rl.envs.attitude_env import resolve_scenario
-from attitude_rl.envs.goal_env import OMEGA_BOUND
-from attitude_rl.envs.spaces import OBS_CLIP
-from attitude_rl.envs.task import build_observation, pid_base
+from attitude_rl.policy.action_layer import ActionLayer, pid_base
+from attitude_rl.policy.compiled import CompiledPolicy, PolicyFileError, file_sha256
+from attitude_rl.policy.manifest import PolicyError, manifest_path, policy_scenario, read_manifest
+from attitude_rl.policy.monitor import residual_monitor
+from attitude_rl.policy.observation import OBS_CLIP, OMEGA_BOUND, build_observation
 from attitude_rl.units import RPM
-
-MAX_MANIFEST_BYTES = 4 * 2**20
-
-
-class PolicyError(ValueError):
-    """A policy file that cannot be used (missing, no manifest, untrusted, wrong number of wheels)."""
-
-
-def manifest_path(policy: str | Path) -> Path:
-    p = Path(policy)
-    return p.with_suffix(".json") if p.suffix in (".zip", ".npz") else p / "manifest.json"
-
-
-def read_manifest(path: Path) -> dict:
-    """A policy manifest: a JSON object with a valid training ``config`` (else :class:`PolicyError`)."""
-    from pydantic import ValidationError
-
-    from attitude_rl.agents.factory import ALGO_CLASSES
-    from attitude_rl.config.train import TrainConfig
-
-    path = Path(path)
-    if not path.is_file():
-        raise PolicyError(f"{path}: the policy's manifest is missing (it holds the training config)")
-    if path.stat().st_size > MAX_MANIFEST_BYTES:
-        raise PolicyError(f"{path}: {path.stat().st_size} bytes, over the {MAX_MANIFEST_BYTES} a manifest may have")
-    try:
-        manifest = json.loads(path.read_bytes().decode("utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise PolicyError(f"{path}: not a JSON manifest ({exc})") from None
-    except ValueError:  # Python's limit on the digits of an integer (a crafted 5000-digit number)
-        raise PolicyError(f"{path}: not a manifest of this project (a number with thousands of digits)") from None
-    except RecursionError:
-        raise PolicyError(f"{path}: not a manifest of this project (JSON nested too deeply)") from None
-    if not isinstance(manifest, dict):
-        raise PolicyError(f"{path}: a manifest is a JSON object, this is a {type(manifest).__name__}")
-    algo = manifest.get("algo")
-    if algo not in ALGO_CLASSES:
-        raise PolicyError(f"{path}: key 'algo' is {algo!r}; allowed: {', '.join(ALGO_CLASSES)}")
-    if not isinstance(manifest.get("config"), dict):
-        raise PolicyError(f"{path}: key 'config' (the training config, a mapping) is missing")
-    try:
-        TrainConfig.model_validate(manifest["config"])
-    except (ValidationError, ValueError) as exc:
-        first = exc.errors()[0] if isinstance(exc, ValidationError) else {"loc": (), "msg": str(exc)}
-        key = ".".join(str(p) for p in first["loc"])
-        raise PolicyError(f"{path}: key 'config.{key}': {first['msg']}") from None
-    abl = manifest.get("ablations", {})
-    if not isinstance(abl, dict) or not all(isinstance(v, bool) for v in abl.values()):
-        raise PolicyError(f"{path}: key 'ablations' must map switch names to true/false")
-    from dataclasses import fields
-
-    from attitude_rl.agents.factory import Ablations
-
-    switches = [f.name for f in fields(Ablations)]
-    if unknown := sorted(set(abl) - set(switches)):
-        raise PolicyError(f"{path}: key 'ablations.{unknown[0]}' is unknown; allowed: {', '.join(switches)}")
-    return manifest
-
-
-class TorchActor:
-    """A trusted SB3 model's deterministic action, as ``model.predict(obs, deterministic=True)`` computes it
-    (the policy's ``_predict`` on a batch, then SB3's unscaling of a squashed output or clipping to the action
-    box) without the per-call conversions. Only for files the user trusts (``--trust-policy-file``) and for
-    the parity tests."""
-
-    def __init__(self, model):
-        from gymnasium import spaces
-
-        self.model = model
-        self.goal = isinstance(model.observation_space, spaces.Dict)
-        self.action_dim = model.action_space.shape[0]
-
-    def act(self, obs) -> np.ndarray:
-        import torch as th
-
-        with th.no_grad():
-            if isinstance(obs, dict):
-                t = {k: th.as_tensor(np.atleast_2d(v)) for k, v in obs.items()}
-            else:
-                t = th.as_tensor(np.atleast_2d(obs))
-            a = self.model.policy._predict(t, deterministic=True).numpy()
-        if self.model.policy.squash_output:
-            return self.model.policy.unscale_action(a)
-        return np.clip(a, self.model.action_space.low, self.model.action_space.high)
 
 
 class CompiledActor:
@@ -139,23 +54,36 @@ def _trust_hint(zip_path: Path) -> str:
             "pass --trust-policy-file")
 
 
-def load_actor(path: str | Path, trust_zip: bool = False):
-    """``(actor, manifest)`` of a policy: ``NAME.npz`` with ``NAME.json``, a training run folder (its
-    ``policy.npz``), or, with ``trust_zip``, an SB3 ``NAME.zip`` / a run's ``model.zip``."""
+def trusted_zip_path(path: str | Path, trust_zip: bool) -> Path | None:
+    """The SB3 zip that ``path`` names (a ``NAME.zip``, or a run folder with only ``model.zip``) when the caller
+    trusts it; None when ``path`` is a data-only policy; :class:`PolicyError` (how to export it) when it is a zip
+    the caller does not trust."""
     path = Path(path)
     if path.is_dir():
-        if not (path / "policy.npz").exists() and (path / "model.zip").exists() and not trust_zip:
+        if (path / "policy.npz").exists() or not (path / "model.zip").exists():
+            return None
+        if not trust_zip:
             raise PolicyError(f"{path}: a training run without its data-only policy file; write it with "
                               f"`attitude-rl export {path}` (reads only the weights of model.zip), or pass "
                               "--trust-policy-file to fly model.zip as it is")
-        path = path / "policy.npz" if (path / "policy.npz").exists() or not trust_zip else path / "model.zip"
-    if path.suffix == ".zip":
-        if not path.is_file():
-            raise PolicyError(f"{path}: no such policy file")
-        if not trust_zip:
-            raise PolicyError(_trust_hint(path))
-        manifest = read_manifest(manifest_path(path))
-        return TorchActor(load_trusted_zip(path, manifest["algo"])), manifest
+        return path / "model.zip"
+    if path.suffix != ".zip":
+        return None
+    if not path.is_file():
+        raise PolicyError(f"{path}: no such policy file")
+    if not trust_zip:
+        raise PolicyError(_trust_hint(path))
+    return path
+
+
+def load_actor(path: str | Path):
+    """``(actor, manifest)`` of a data-only policy: ``NAME.npz`` with ``NAME.json``, or a training run folder (its
+    ``policy.npz``). An SB3 zip is refused with how to export it (a trusted one:
+    :func:`attitude_rl.agents.trusted.load_trusted_actor`)."""
+    path = Path(path)
+    trusted_zip_path(path, trust_zip=False)
+    if path.is_dir():
+        path = path / "policy.npz"
     if path.suffix != ".npz":
         raise PolicyError(f"{path}: a policy file is NAME.npz (with NAME.json), a training run folder, or a "
                           "trusted NAME.zip")
@@ -178,71 +106,18 @@ def load_actor(path: str | Path, trust_zip: bool = False):
     return CompiledActor(policy), manifest
 
 
-def load_trusted_zip(zip_path: Path, algo: str):
-    """SB3's own loader (unpickles: only for trusted files)."""
-    from attitude_rl.agents.factory import ALGO_CLASSES
-
-    try:
-        return ALGO_CLASSES[algo].load(zip_path, device="cpu", custom_objects=_inference_objects(algo))
-    except Exception as exc:  # SB3's loader fails in many ways on a foreign zip (assertions, pickle, keys)
-        raise PolicyError(f"{zip_path}: not a Stable-Baselines3 {algo} model ({type(exc).__name__}: {exc})") from None
-
-
-def load_policy(path: str | Path):
-    """``(model, manifest)``: the SB3 model of a trusted ``NAME.zip`` (or run folder's ``model.zip``)."""
-    path = Path(path)
-    zip_path = path / "model.zip" if path.is_dir() else path
-    if not zip_path.is_file():
-        raise PolicyError(f"{zip_path}: no such policy file")
-    manifest = read_manifest(manifest_path(path))
-    return load_trusted_zip(zip_path, manifest["algo"]), manifest
-
-
-def _inference_objects(algo: str) -> dict:
-    """For flying a policy, not training it: a one-transition replay buffer (no HER, which would need the
-    training env to be rebuilt)."""
-    if algo in ("ppo", "a2c"):
-        return {}
-    from stable_baselines3.common.buffers import DictReplayBuffer, ReplayBuffer
-
-    return {"buffer_size": 1, "replay_buffer_kwargs": {},
-            "replay_buffer_class": DictReplayBuffer if algo == "td3hd" else ReplayBuffer}
-
-
-def residual_monitor(sc, cfg, n: int):
-    """The flight-mode residual's :class:`~attitude_rl.control.residual_monitor.ResidualMonitor` for ``n``
-    spacecraft (``cfg``: the scenario's ``controller.residual_monitor``), None if it has no trip level."""
-    from attitude_rl.control.residual_monitor import ResidualMonitor
-
-    if cfg.max_action_rate is None:
-        return None
-    gate = sc.env.residual_gate_deg
-    rearm = cfg.rearm_deg if cfg.rearm_deg is not None else (gate[0] if gate is not None else 0.0)
-    return ResidualMonitor(n, cfg.max_action_rate, cfg.time_s, sc.simulation.control_period_s, rearm)
-
-
-def policy_scenario(manifest: dict, sc, evaluation: bool = True):
-    """``sc`` with its ``env`` section replaced by the policy's training env settings (its manifest's config and
-    ablations; ``evaluation``: the settings its evaluation flew, else its training episodes')."""
-    from attitude_rl.agents.factory import Ablations, _env_overrides
-    from attitude_rl.config.train import TrainConfig
-
-    tcfg = TrainConfig.model_validate(manifest["config"])
-    abl = Ablations(**manifest.get("ablations", {}))
-    return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), _env_overrides(tcfg, abl, evaluation))
-
-
 class PolicyController:
-    """:param actor: a :class:`CompiledActor` (or a trusted :class:`TorchActor`, or an SB3 model); :param manifest:
-    its training manifest; :param sc: the scenario it flies, or a batch of them
-    (:func:`attitude_rl.control.controllers.as_scenarios`: one actor call per step for all); the scenario's
+    """:param actor: a :class:`CompiledActor` (or a trusted :class:`~attitude_rl.agents.trusted.TorchActor`);
+    :param manifest: its training manifest; :param sc: the scenario it flies, or a batch of them
+    (:func:`attitude_rl.control.classical.as_scenarios`: one actor call per step for all); the scenario's
     ``env`` section is replaced by the policy's training env settings."""
 
     def __init__(self, actor, manifest: dict, sc, name: str | None = None):
-        from attitude_rl.control.controllers import as_scenarios
+        from attitude_rl.control.classical import as_scenarios
 
         if not hasattr(actor, "act"):
-            actor = TorchActor(actor)
+            raise TypeError("PolicyController flies an actor with act(obs): a CompiledActor, or an SB3 model wrapped "
+                            "in attitude_rl.agents.trusted.TorchActor")
         scs = as_scenarios(sc)
         self.n = len(scs)
         sc = scs[0]
@@ -288,8 +163,9 @@ class PolicyController:
         return np.zeros((self.n, 0 if bars is None else bars.n_bars))
 
     @classmethod
-    def from_file(cls, path: str | Path, sc, name: str | None = None, trust_zip: bool = False) -> PolicyController:
-        actor, manifest = load_actor(path, trust_zip=trust_zip)
+    def from_file(cls, path: str | Path, sc, name: str | None = None) -> PolicyController:
+        """The data-only policy file (or run folder) ``path`` flying ``sc``."""
+        actor, manifest = load_actor(path)
         return cls(actor, manifest, sc, name=name or Path(path).stem)
 
     def reset(self) -> None:

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from attitude_rl.config.train import ALGOS
-from attitude_rl.control.controllers import CONTROLLER_MODES, make_controller
+from attitude_rl.control.classical import CONTROLLER_MODES, make_controller
 from attitude_rl.resources import POLICY_DIR
 
 LEARNED = ALGOS  # a shipped policy per algorithm (residual over the fault-unaware PD)
@@ -37,7 +37,7 @@ def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
     """The controller called ``name`` for scenario ``sc`` or a batch of them (raises ``ValueError`` naming the
     allowed ones): the one controller factory of the closed loop, the CLI, paper and campaign. ``trust_zip``: an
     SB3 ``.zip`` may be loaded with SB3's unpickling loader (else it is refused)."""
-    from attitude_rl.agents.controller import PolicyController
+    from attitude_rl.policy.flight import PolicyController
 
     key = str(name)
     if key in CONTROLLER_MODES:
@@ -46,6 +46,11 @@ def make_any_controller(name: str | Path, sc, trust_zip: bool = False):
         return PolicyController.from_file(policy_file(key), sc, name=key)
     p = Path(key)
     if p.suffix in (".zip", ".npz") or p.is_dir():
-        return PolicyController.from_file(p, sc, trust_zip=trust_zip)
+        if trust_zip:  # an SB3 zip the user trusts: SB3's loader and torch (agents), else data only
+            from attitude_rl.agents.trusted import load_trusted_actor
+
+            actor, manifest = load_trusted_actor(p, trust_zip=True)
+            return PolicyController(actor, manifest, sc, name=p.stem)
+        return PolicyController.from_file(p, sc)
     raise ValueError(f"unknown controller {key!r}; allowed: {', '.join(controller_names())} or a policy file "
                      "NAME.npz (with its NAME.json manifest)")

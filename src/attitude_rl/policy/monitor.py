@@ -54,3 +54,13 @@ class ResidualMonitor:
         rearm = self.tripped & (np.asarray(error_deg, float) < self.rearm_deg)
         self.tripped &= ~rearm
         self.level[rearm] = 0.0
+
+
+def residual_monitor(sc, cfg, n: int):
+    """The flight-mode residual's :class:`ResidualMonitor` for ``n``
+    spacecraft (``cfg``: the scenario's ``controller.residual_monitor``), None if it has no trip level."""
+    if cfg.max_action_rate is None:
+        return None
+    gate = sc.env.residual_gate_deg
+    rearm = cfg.rearm_deg if cfg.rearm_deg is not None else (gate[0] if gate is not None else 0.0)
+    return ResidualMonitor(n, cfg.max_action_rate, cfg.time_s, sc.simulation.control_period_s, rearm)

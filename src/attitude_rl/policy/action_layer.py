@@ -1,15 +1,16 @@
 """The flight software between a policy and the wheels: what turns a normalised action into wheel torque
 commands, the same in the training envs (:class:`~attitude_rl.envs.task.AttitudeTask`) and in flight
-(:class:`~attitude_rl.agents.controller.PolicyController`).
+(:class:`~attitude_rl.policy.flight.PolicyController`).
 
 Three modes (``env.action_mode`` and ``env.residual_base``):
 
 - ``direct`` (the paper's MDP): the action is the wheel torques.
-- ``residual`` over ``pd``: the fault-unaware PD of the paper's baseline (:class:`FaultUnawarePd`: Basilisk
+- ``residual`` over ``pd``: the fault-unaware PD of the paper's baseline
+  (:class:`~attitude_rl.control.fault_unaware_pd.FaultUnawarePd`: Basilisk
   ``mrpFeedback`` without integral + ``rwMotorTorque`` over the nominal wheels) plus ``residual_scale`` x the
   mapped action, all as fractions of the torque limit (the layer owns this base).
 - ``residual`` over ``pid-fdir`` (flight mode): the strongest classical controller
-  (:class:`~attitude_rl.control.controllers.PIDController`: gated integral, FDIR, fault accommodation), whose
+  (:class:`~attitude_rl.control.classical.PIDController`: gated integral, FDIR, fault accommodation), whose
   torques the caller computes (it also owns that controller's FDIR), plus ``residual_scale`` x the mapped action x
   the limit on the wheels that controller uses, optionally scheduled on the measured pointing error
   (``residual_gate_deg``: none below the first angle, all above the second). A zero residual is ``pid-fdir``
@@ -20,44 +21,31 @@ from __future__ import annotations
 
 import numpy as np
 
-from attitude_rl.control.allocation import Allocator
-from attitude_rl.control.guidance import TrackingError
-from attitude_rl.control.mrp_feedback import MrpFeedback
+from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 from attitude_rl.control.null_space import NullSpaceDamping
 from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
-from attitude_rl.dynamics.linalg import matvec
 from attitude_rl.dynamics.mrp import error_angle_deg
 
 RESIDUAL_BASES = ("pd", "pid-fdir")
 
 
-class FaultUnawarePd:
-    """The residual base of ``residual_base: pd``: ``Lr`` of :class:`MrpFeedback` with the scenario's ``K``,
-    ``P`` (no integral; an inertial target), allocated by ``rwMotorTorque``'s minimum-norm law over the
-    nominal (non-backup) wheels whatever the FDIR says, saturated."""
+def pid_base(sc, scenarios):
+    """The ``pid-fdir`` controller under a flight-mode policy's residual (for the spacecraft of ``scenarios``),
+    None for any other action mode."""
+    if not (sc.env.action_mode == "residual" and sc.env.residual_base == "pid-fdir"):
+        return None
+    from attitude_rl.control.classical import PIDController
 
-    def __init__(self, sc):
-        w, c = sc.wheels, sc.controller
-        self.max_torque_nm = w.per_wheel("max_torque_nm")
-        self.law = MrpFeedback(c.K_nm, c.P_nms, sc.spacecraft.inertia_kgm2, w.gs_B, w.per_wheel("js_kgm2"))
-        self.nominal = np.ones(w.n_wheels, bool)
-        self.nominal[list(w.backup)] = False
-        self.allocation = Allocator(w.gs_B, self.max_torque_nm).minimum_norm_matrix(self.nominal)
-
-    def torque(self, t_s: float, sigma_BR: np.ndarray, omega_BN_B: np.ndarray) -> np.ndarray:
-        """Wheel torques (n, n_wheels), N m, for rows of attitude errors and rates."""
-        sigma_BR, omega = np.atleast_2d(sigma_BR), np.atleast_2d(omega_BN_B)
-        zero = np.zeros(omega.shape)
-        Lr = self.law.torque(t_s, TrackingError(sigma_BR, omega, zero, zero), omega, None, None)
-        return np.clip(matvec(self.allocation, Lr), -self.max_torque_nm, self.max_torque_nm)
+    return PIDController(scenarios, "fdir")
 
 
 class ActionLayer:
-    """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: ``a^3``, fine torque
-    resolution near zero) -> the residual over the base (see the module docstring) -> eq. 7 redistribution (if
-    on, from the FDIR flags) -> torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk
-    ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in
-    use -> clipped to the torque limits.
+    """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: the odd power
+    ``sign(a) |a|^p``, ``p = action_map_exponent``: 3 on the paper vehicle, fine torque resolution near zero) ->
+    the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags) ->
+    torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk ``rwNullSpace``,
+    :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in use -> clipped to the
+    torque limits.
 
     :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``; :param pd_base: the ``pd`` base
         (:meth:`from_scenario` builds it).
@@ -69,7 +57,8 @@ class ActionLayer:
 
     def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
-                 residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None):
+                 residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None,
+                 action_map_exponent: float = 3.0):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
         self.gs_B = np.asarray(gs_B, float)
         self.backup = list(backup)
@@ -84,6 +73,9 @@ class ActionLayer:
             raise ValueError("residual_base pid-fdir allocates over the wheels its FDIR keeps: redistribution "
                              "(eq. 7) must be off")
         self.cubic = action_map == "cubic"
+        self.exponent = float(action_map_exponent)
+        if self.cubic and not 1.0 <= self.exponent <= 9.0:
+            raise ValueError(f"action_map_exponent {self.exponent:g} is outside [1, 9]")
         n = len(self.max_torque_nm)
         self.nominal = np.ones(n, bool)
         self.nominal[self.backup] = False
@@ -102,16 +94,31 @@ class ActionLayer:
         base = env.residual_base if env.action_mode == "residual" else None
         return cls(w.gs_B, w.per_wheel("max_torque_nm"), list(w.backup), env.redistribution, env.null_space_gain_nms,
                    env.action_map, residual_base=base, residual_scale=env.residual_scale,
-                   residual_gate_deg=env.residual_gate_deg, pd_base=FaultUnawarePd(sc) if base == "pd" else None)
+                   residual_gate_deg=env.residual_gate_deg, pd_base=FaultUnawarePd(sc) if base == "pd" else None,
+                   action_map_exponent=3.0 if env.action_map_exponent is None else env.action_map_exponent)
+
+    def mapped(self, a: np.ndarray) -> np.ndarray:
+        """The action map of clipped normalised actions ``a``: torque fractions (float32)."""
+        if not self.cubic:
+            return a
+        if self.exponent == 3.0:
+            return a * a * a
+        return (np.sign(a) * np.abs(a) ** np.float32(self.exponent)).astype(np.float32)
+
+    def unmapped(self, f: np.ndarray) -> np.ndarray:
+        """The inverse of :meth:`mapped`: the normalised action that commands torque fractions ``f`` (in [-1, 1])."""
+        if not self.cubic:
+            return f
+        if self.exponent == 3.0:
+            return np.cbrt(f)
+        return np.sign(f) * np.abs(f) ** (1.0 / self.exponent)
 
     def __call__(self, action: np.ndarray, failed: np.ndarray, Omega: np.ndarray, sigma_BR=None, omega_BN_B=None,
                  t_s: float = 0.0, pid_u_nm=None, pid_active=None):
         """:param sigma_BR, omega_BN_B, t_s: the measured attitude error and rate (rows) at time ``t_s``, for the
         ``pd`` base and for ``residual_gate_deg``; :param pid_u_nm: the ``pid-fdir`` base's wheel torques (n,
         n_wheels); :param pid_active: the wheels it uses (n, n_wheels), where the residual goes."""
-        a = np.clip(np.asarray(action, np.float32), -1.0, 1.0)
-        if self.cubic:
-            a = a * a * a
+        a = self.mapped(np.clip(np.asarray(action, np.float32), -1.0, 1.0))
         if self.residual_base == "pid-fdir":
             active = np.asarray(pid_active, bool)
             a = np.where(active, a, np.float32(0.0))

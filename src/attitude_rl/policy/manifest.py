@@ -1,0 +1,94 @@
+"""A policy's manifest: the JSON beside a policy file that says what it was trained on (the training config, which
+defines its observation and action layer), the switches it was trained with (:class:`Ablations`) and the policy
+file's sha256. Reading one needs neither torch nor Stable-Baselines3."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
+
+from attitude_rl.config.loading import resolve_scenario
+
+MAX_MANIFEST_BYTES = 4 * 2**20
+
+
+@dataclass(frozen=True)
+class Ablations:
+    """TD3-HD switches (``--no-her``, ``--no-dwc``, ``--shared-actor``, ``--no-redistribution``)."""
+
+    no_her: bool = False
+    no_dwc: bool = False
+    shared_actor: bool = False
+    no_redistribution: bool = False
+
+
+def env_overrides(cfg, ablations: Ablations, evaluation: bool) -> dict:
+    """The ``env`` keys a training config ``cfg`` sets, with the ablations' (``evaluation``: the scenario's own case,
+    ``episode.mode: eval``)."""
+    env = {k: (dict(v) if isinstance(v, dict) else v) for k, v in cfg.env.items()}
+    if ablations.no_redistribution:
+        env["redistribution"] = False
+    if evaluation:
+        env["episode"] = {**env.get("episode", {}), "mode": "eval"}
+    return env
+
+
+class PolicyError(ValueError):
+    """A policy file that cannot be used (missing, no manifest, untrusted, wrong number of wheels)."""
+
+
+def manifest_path(policy: str | Path) -> Path:
+    p = Path(policy)
+    return p.with_suffix(".json") if p.suffix in (".zip", ".npz") else p / "manifest.json"
+
+
+def read_manifest(path: Path) -> dict:
+    """A policy manifest: a JSON object with a valid training ``config`` (else :class:`PolicyError`)."""
+    from pydantic import ValidationError
+
+    from attitude_rl.config.train import ALGOS, TrainConfig
+
+    path = Path(path)
+    if not path.is_file():
+        raise PolicyError(f"{path}: the policy's manifest is missing (it holds the training config)")
+    if path.stat().st_size > MAX_MANIFEST_BYTES:
+        raise PolicyError(f"{path}: {path.stat().st_size} bytes, over the {MAX_MANIFEST_BYTES} a manifest may have")
+    try:
+        manifest = json.loads(path.read_bytes().decode("utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise PolicyError(f"{path}: not a JSON manifest ({exc})") from None
+    except ValueError:  # Python's limit on the digits of an integer (a crafted 5000-digit number)
+        raise PolicyError(f"{path}: not a manifest of this project (a number with thousands of digits)") from None
+    except RecursionError:
+        raise PolicyError(f"{path}: not a manifest of this project (JSON nested too deeply)") from None
+    if not isinstance(manifest, dict):
+        raise PolicyError(f"{path}: a manifest is a JSON object, this is a {type(manifest).__name__}")
+    algo = manifest.get("algo")
+    if algo not in ALGOS:
+        raise PolicyError(f"{path}: key 'algo' is {algo!r}; allowed: {', '.join(ALGOS)}")
+    if not isinstance(manifest.get("config"), dict):
+        raise PolicyError(f"{path}: key 'config' (the training config, a mapping) is missing")
+    try:
+        TrainConfig.model_validate(manifest["config"])
+    except (ValidationError, ValueError) as exc:
+        first = exc.errors()[0] if isinstance(exc, ValidationError) else {"loc": (), "msg": str(exc)}
+        key = ".".join(str(p) for p in first["loc"])
+        raise PolicyError(f"{path}: key 'config.{key}': {first['msg']}") from None
+    abl = manifest.get("ablations", {})
+    if not isinstance(abl, dict) or not all(isinstance(v, bool) for v in abl.values()):
+        raise PolicyError(f"{path}: key 'ablations' must map switch names to true/false")
+    switches = [f.name for f in fields(Ablations)]
+    if unknown := sorted(set(abl) - set(switches)):
+        raise PolicyError(f"{path}: key 'ablations.{unknown[0]}' is unknown; allowed: {', '.join(switches)}")
+    return manifest
+
+
+def policy_scenario(manifest: dict, sc, evaluation: bool = True):
+    """``sc`` with its ``env`` section replaced by the policy's training env settings (its manifest's config and
+    ablations; ``evaluation``: the settings its evaluation flew, else its training episodes')."""
+    from attitude_rl.config.train import TrainConfig
+
+    tcfg = TrainConfig.model_validate(manifest["config"])
+    abl = Ablations(**manifest.get("ablations", {}))
+    return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))

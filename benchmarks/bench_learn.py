@@ -113,7 +113,7 @@ def main() -> None:
                          "curves that reproduce; the time to the bar is then resolved to the grid)")
     ap.add_argument("--bar", default="0.1",
                     help="post-fault RMS bar, deg, or 'pd': the paper PD's own on the paper case (0.267: the bar of "
-                         "the direct-torque path, issue 21)")
+                         "the direct-torque path)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--steps", type=int, default=None,
                     help="training steps per run (default: each config's own; the paper config's 50,000 end a "
@@ -121,7 +121,7 @@ def main() -> None:
     ap.add_argument("--out", default=None, help="folder for results.json")
     ap.add_argument("--also-target-actor", action="store_true",
                     help="validate TD3's Polyak-averaged target actor too at every point (a run then stops when "
-                         "both have reached the bar; docs/performance.md, session 7)")
+                         "both have reached the bar; docs/performance.md)")
     args = ap.parse_args()
     if args.bar == "pd":
         from attitude_rl.experiments.validation import pd_bar_deg

@@ -1,4 +1,4 @@
-"""The paper's direct-torque MDP, reproduced (issue 10, point 4): every seed of every algorithm trained with
+"""The paper's direct-torque MDP, reproduced: every seed of every algorithm trained with
 ``configs/direct/`` flown on the paper case with the deterministic path, beside the classical controllers.
 
     .venv/bin/python scripts/direct_study.py [runs/direct] [--out docs/results/direct] [--label direct]

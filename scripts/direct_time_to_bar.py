@@ -1,4 +1,4 @@
-"""Time to the bar of a direct-torque sweep from its own training-time evaluations (issue 21, point 5, partial):
+"""Time to the bar of a direct-torque sweep from its own training-time evaluations:
 the post-fault RMS on the paper case that ``attitude-rl train`` logs every ``training.eval_every`` env steps
 (TensorBoard ``eval/rms_post_fault_deg``), against the PD's own (flown here: 0.267 deg), with the minutes
 since the run's first logged scalar. Paper case only (``benchmarks/bench_learn.py`` adds the 16 validation

@@ -1,4 +1,4 @@
-"""Bad input, round 3 (issue 23): outputs that are not regular files, text that is not markup, values that are not
+"""Bad input: outputs that are not regular files, text that is not markup, values that are not
 what they look like, crafted policy files, a cluster address that is not Ray, SIGTERM, Python API arguments."""
 
 import json

@@ -1,5 +1,5 @@
-"""A healthy wheel at its speed limit is saturated, not failed (issue 22, point 3): the FDIR used to declare the
-wheels that a constant disturbance had run up to their limit failed, in a day-long run of the paper case."""
+"""A healthy wheel at its speed limit is saturated, not failed: an FDIR that judged every period would declare the
+wheels that a constant disturbance has run up to their limit failed, in a day-long run of the paper case."""
 
 import numpy as np
 import pytest

@@ -20,8 +20,10 @@ def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
     assert proc.returncode == 0, proc.stderr
     (wheel,) = tmp_path.glob("attitude_rl-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    want = {f"attitude_rl/data/scenarios/{p.name}" for p in SCENARIO_DIR.glob("*.yaml")}
-    want |= {f"attitude_rl/data/configs/{a}.yaml" for a in LEARNED}
+    want = {f"attitude_rl/data/scenarios/{p.relative_to(SCENARIO_DIR).as_posix()}"
+            for p in SCENARIO_DIR.rglob("*.yaml")}
+    configs = sorted(p.relative_to(CONFIG_DIR).as_posix() for p in CONFIG_DIR.rglob("*.yaml"))
+    want |= {f"attitude_rl/data/configs/{c}" for c in configs}
     want |= {f"attitude_rl/data/policies/{a}.{ext}" for a in LEARNED for ext in ("npz", "json")}
     want |= {f"attitude_rl/data/configs/{f}.yaml" for f in FLIGHT.values()}
     want |= {f"attitude_rl/data/policies/{f}.{ext}" for f in FLIGHT.values() for ext in ("npz", "json")}
@@ -38,6 +40,12 @@ def test_wheel_holds_scenarios_configs_and_policies(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
     assert all(line.startswith(str(target)) for line in proc.stdout.split()), proc.stdout
+    # every committed training config (bases included) loads from the installed package, validated
+    code = ("import attitude_rl.resources as r; from attitude_rl.config.train import load_train_config as l; "
+            "n = [l(p).algo for p in sorted(r.CONFIG_DIR.rglob('*.yaml'))]; print(len(n))")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=work, env=env, capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert int(proc.stdout.split()[-1]) == len(configs) > 20, proc.stdout
     short = work / "short.yaml"
     short.write_text(PAPER_SCENARIO.read_text().replace("duration_s: 8000", "duration_s: 60"))
     proc = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "evaluate", "-c", "td3hd", "-s", str(short)],

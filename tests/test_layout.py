@@ -90,3 +90,25 @@ def test_flying_a_shipped_policy_loads_no_torch(script, tmp_path):
     out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip().splitlines()[-1] == "[]", out.stdout
+
+
+def test_tracked_text_describes_the_software_as_it_is():
+    """No ``session N`` / ``issue N`` outside CHANGELOG.md and no absolute path of a build machine in a tracked text
+    file (scripts/check_text.py, also run by ``make lint``)."""
+    root = PKG.parents[1]
+    out = subprocess.run([sys.executable, str(root / "scripts" / "check_text.py"), str(root)], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stdout[-4000:]
+
+
+def test_the_text_check_finds_what_it_is_for(tmp_path):
+    (tmp_path / "a.md").write_text("Measured in sess" + "ion 12.\n")
+    (tmp_path / "b.json").write_text('{"out": "/home/someone/runs/x"}\n')
+    (tmp_path / "CHANGELOG.md").write_text("- iss" + "ue 3: done\n")
+    (tmp_path / "c.md").write_text("out/paper and runs/td3hd-s0 are relative\n")
+    root = PKG.parents[1]
+    out = subprocess.run([sys.executable, str(root / "scripts" / "check_text.py"), str(tmp_path)],
+                         capture_output=True, text=True, timeout=120)
+    assert out.returncode == 1
+    assert "a.md:1" in out.stdout and "b.json:1" in out.stdout
+    assert "CHANGELOG.md:" not in out.stdout and "c.md:" not in out.stdout

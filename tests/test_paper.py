@@ -98,7 +98,7 @@ def test_shipped_td3hd_reproduces_its_manifest_metrics(name):
 
 
 def test_every_flight_seed_points_no_worse_than_pid_fdir_after_the_paper_fault():
-    """Issue 11: each flight-mode seed's paper-case post-fault RMS (its manifest entry, flown by the deterministic
+    """Each flight-mode seed's paper-case post-fault RMS (its manifest entry, flown by the deterministic
     path when shipped) is at or below ``pid-fdir``'s, flown now; and its effort and torque total variation are
     within 2x ``pid-fdir``'s."""
     man = json.loads(policy_file("td3hd-flight").with_suffix(".json").read_text())

@@ -1,5 +1,5 @@
 """``check-task``: a task that pays a degenerate policy (tumbling, spinning the wheels up, doing nothing) at least as
-much as a controller is refused; the direct-torque task as it landed before issue 21 was such a task."""
+much as a controller is refused (a direct-torque task with an unpriced end is such a task)."""
 
 import json
 from functools import cache

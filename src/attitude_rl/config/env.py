@@ -51,7 +51,7 @@ class RewardConfig(StrictModel):
     # paper leaves termination unpriced: without it every term is a charge and losing control early is the best
     # policy, docs/envs.md "Termination"); null: ``ALIVE_MARGIN`` x the worst charge of the other terms on a step
     # that keeps control (:func:`worst_step_charge`), so every such step is worth more than the episode's end;
-    # a number below that charge (0: the task as it landed before issue 21) may pay for losing control, which
+    # a number below that charge (0: no bonus, an unpriced end) may pay for losing control, which
     # `attitude-rl check-task` (and `train`, `sweep`) then refuses
     alive_bonus: Annotated[float, Field(ge=0)] | None = None
 
@@ -95,8 +95,8 @@ class TerminationConfig(StrictModel):
     wheel model stops accelerating it), not an end of the episode: the policy must live with what it did."""
 
     max_rate_deg_s: Annotated[float, Field(gt=0)] | None = None  # None: derived (10 deg/s on the paper vehicle)
-    # null (the default): no end at the wheel-speed limit. A fraction of the limit restores the task as it landed
-    # before issue 21 (an end at 99.9 %, which paid a policy for spinning the wheels up), for studies of that task
+    # null (the default): no end at the wheel-speed limit. A fraction of the limit ends the episode there (0.999: a
+    # task that pays a policy for spinning the wheels up, docs/envs.md "Termination"), for studies of such a task
     wheel_speed_fraction: Annotated[float, Field(gt=0, le=1)] | None = None
 
 

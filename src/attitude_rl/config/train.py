@@ -149,12 +149,50 @@ HYPERPARAMETER_FLOATS = {"learning_rate": (0.0, 1.0, True), "gamma": (0.0, 1.0, 
 WHAT = "training config"
 
 
-def load_train_config(path: str | Path) -> TrainConfig:
-    path = Path(path)
+MAX_BASE_DEPTH = 8
+
+
+def merged(base: dict, over: dict) -> dict:
+    """``over`` on top of ``base``, two levels deep: a top-level section (``env``, ``hyperparameters``, ``training``,
+    ...) is merged key by key; anything below it (``env.reward``, ``env.observation``, ``training.guide``) is
+    replaced whole, so a derived config states a sub-section exactly as it means it."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            out[key] = {**base[key], **value}
+        else:
+            out[key] = value
+    return out
+
+
+def read_train_config(path: Path, chain: tuple[Path, ...] = ()) -> dict:
+    """A training config file as data, with its ``base:`` (a config it states its differences from, a path relative
+    to its own folder) resolved: the base's data with this file's on top (:func:`merged`)."""
     data = read_yaml(path, WHAT)
     if not isinstance(data, dict):
         raise ScenarioError(str(path), [f"the top level must be a mapping of keys, got {type(data).__name__}"],
                             WHAT)
+    if "base" not in data:
+        return data
+    ref = data.pop("base")
+    if not isinstance(ref, str) or not ref.strip():
+        raise ScenarioError(str(path), [f"base: must be the path of a training config (relative to {path.parent}), "
+                                        f"got {ref!r}"], WHAT)
+    base = (path.parent / ref).resolve()
+    here = path.resolve()
+    if base in chain or base == here:
+        raise ScenarioError(str(path), [f"base: {ref} leads back to {base.name}: configs based on each other in a "
+                                        "circle"], WHAT)
+    if len(chain) >= MAX_BASE_DEPTH:
+        raise ScenarioError(str(path), [f"base: more than {MAX_BASE_DEPTH} configs deep"], WHAT)
+    if not base.is_file():
+        raise ScenarioError(str(path), [f"base: file {ref} not found (relative to the config's folder)"], WHAT)
+    return merged(read_train_config(base, (*chain, here)), data)
+
+
+def load_train_config(path: str | Path) -> TrainConfig:
+    path = Path(path)
+    data = read_train_config(path)
     try:
         cfg = TrainConfig.model_validate(data)
     except ValidationError as exc:

@@ -289,6 +289,16 @@ def scaled(value: float, key: tuple[str, str], scales: TaskScales):
     return value * factor
 
 
+def scaled_discount(gamma: float, reference_steps: int, steps: int) -> float:
+    """A discount factor in the vehicle's time: the discount horizon ``1 / (1 - gamma)`` (100 control periods at the
+    paper's 0.99) kept as a fraction of the episode, which is the task's time scale in control periods
+    (``reference_steps`` on the paper vehicle, ``steps`` on this one). A vehicle whose slew takes 5x the paper's
+    periods values what happens 5x as many periods ahead; exactly ``gamma`` on the paper vehicle."""
+    if steps == reference_steps:
+        return float(gamma)
+    return float(1.0 - (1.0 - gamma) * reference_steps / steps)
+
+
 def action_map_exponent(reference_exponent: float, K_nm: float, spacecraft, wheels) -> float:
     """The cubic action map's exponent in the vehicle's units: the torque a noise-sized action (``|a| = 0.1``)
     commands, as a fraction of what the attitude loop needs (``K`` per rad of error), kept at the paper vehicle's.

@@ -15,7 +15,7 @@ friction crosses zero speed is not judged: the friction sign is unknown there). 
 and *declared failed* once it has been suspected continuously for ``persistence_s``. A wheel that ends a period
 at its speed limit with the command pushing it further is *saturated* (``saturated``): its torque was stopped by
 the limit, not by a fault, so that period is not judged and the suspicion is dropped (a healthy wheel at its limit
-under a constant disturbance was declared failed in a day-long run, issue 22). A failed wheel is removed
+under a constant disturbance would otherwise be declared failed in a day-long run). A failed wheel is removed
 from allocation and the next configured backup wheel (if any) is switched in. Faults that produce no residual
 (an unresponsive wheel commanded exactly zero) are, correctly, not detectable until they matter.
 """

@@ -285,10 +285,45 @@ BATCH_SIZE = 8  # cases per Ray task: the batched loop's gain with tasks enough 
 def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, progress=None,
                  batch_size: int = BATCH_SIZE) -> list[dict]:
     """Run (or resume) the campaign into ``out``; returns every row of ``campaign.csv``. Each Ray task flies
-    one controller on a batch of cases (:func:`run_cases`); each batch's rows are appended as it finishes."""
+    one controller on a batch of cases (:func:`run_cases`); each batch's rows are appended as it finishes. The
+    finished campaign's summary is written beside its rows (:func:`write_report`: ``campaign_summary.csv``,
+    ``campaign_paired.csv``, ``campaign.png``), what ``attitude-rl campaign`` prints."""
     out.mkdir(parents=True, exist_ok=True)
     with RunLock(out, "a campaign"):  # two processes appending to one campaign.csv would run every case twice
-        return _run_campaign(spec, out, address, progress, batch_size)
+        rows = _run_campaign(spec, out, address, progress, batch_size)
+        write_report(campaign_report(rows, spec), rows, spec, out)
+        return rows
+
+
+@dataclass(frozen=True)
+class CampaignReport:
+    """A finished campaign's summary: one row per requirement and controller (success with Wilson intervals,
+    paired McNemar tests against ``pid-fdir``, feasibility), and the paired differences with ``pid-fdir`` over the
+    cases both solve (bootstrap intervals), as :mod:`attitude_rl.analysis.campaign_summary` computes them."""
+
+    summary: list[dict]
+    paired: list[dict]
+
+
+def campaign_report(rows: list[dict], spec: CampaignSpec) -> CampaignReport:
+    from attitude_rl.analysis.campaign_summary import paired_metrics, summarize_campaign
+
+    ctrls = list(spec.controllers)
+    return CampaignReport(summarize_campaign(rows, ctrls), paired_metrics(rows, ctrls))
+
+
+def write_report(report: CampaignReport, rows: list[dict], spec: CampaignSpec, out: Path) -> list[Path]:
+    """``campaign_summary.csv``, ``campaign_paired.csv`` (when there are paired rows) and ``campaign.png`` in
+    ``out``; returns the files written, ``campaign.csv`` first."""
+    from attitude_rl.analysis.campaign_summary import plot_campaign, write_summary
+
+    files = [out / "campaign.csv", out / "campaign_summary.csv"]
+    write_summary(report.summary, files[1])
+    if report.paired:
+        files.append(out / "campaign_paired.csv")
+        write_summary(report.paired, files[-1])
+    files.append(plot_campaign(rows, list(spec.controllers), out / "campaign.png", spec.success_window_s))
+    return files
 
 
 def _check_spec_file(spec_file: Path, spec: CampaignSpec, inputs: dict, out: Path) -> None:

@@ -3,7 +3,8 @@ of degenerate policies through the task's own action layer and reward, and compa
 
 A task whose best return goes to a policy that does nothing useful (zero action, full torque on every wheel in a
 fixed sign pattern, a null-space spin-up of the wheels, uniform noise) teaches that policy, however long it is
-trained: the direct-torque task paid for ending the episode by tumbling (issue 21). Passing is necessary, not
+trained: a direct-torque task without a price on its end pays for ending the episode by tumbling (docs/envs.md,
+"Termination"). Passing is necessary, not
 sufficient: the check guards against the hole; training shows the rest.
 
 The reference is the best of three controllers, on the same episodes (the episode draws do not depend on the

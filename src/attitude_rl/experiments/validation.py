@@ -67,7 +67,7 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
 
 def pd_bar_deg() -> float:
     """The paper PD's own post-fault RMS error on the paper case (0.267 deg): the bar of the direct-torque path
-    (``bench_learn.py --bar pd``, issue 21), flown."""
+    (``bench_learn.py --bar pd``), flown."""
     from attitude_rl.experiments.evaluate import summarize_run
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.simulate import run_closed_loop

@@ -1,25 +1,8 @@
 # configs/direct/a2c.yaml with the paper's own reward (eq. 8-11, units as docs/envs.md, plus the alive bonus r_alive
-# that prices the end of an episode) instead of fine_pointing; everything else the same, including the observation
-# scale of the direct task (sigma_resolution 1e-3, omega_resolution_rads 1e-3: docs/envs.md, "Observation scale of the
-# direct task") and 500,000 env steps.
-algo: a2c
+# that prices the end of an episode) instead of fine_pointing; everything else the same (the observation scale of the
+# direct task, 500,000 env steps). Under this reward control is worth 0.7 % of the return and no learner points:
+# docs/policies.md, "Under the paper's reward".
+base: ../direct/a2c.yaml
 source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the alive bonus); configs/direct/a2c.yaml otherwise
-scenario: scenarios/paper.yaml
-n_envs: 16
 env:
-  redistribution: false
   reward: {kind: paper}
-  action_map: cubic
-  action_mode: direct
-  observation: {sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
-  null_space_gain_nms: 2.0e-5
-  episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
-            initial_angle_distribution: log_uniform}
-hyperparameters:
-  learning_rate: 7.0e-4
-  n_steps: 5
-  gamma: 0.99
-  gae_lambda: 1.0
-  ent_coef: 0.0
-policy: {net_arch: [256, 256]}
-training: {steps: 500000, checkpoint_every: 100000, eval_every: 250000}

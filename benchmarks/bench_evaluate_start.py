@@ -65,7 +65,8 @@ def main() -> None:
     for name in trees:
         print(f"{name:14s} {statistics.median(times[name]):6.2f} s   torch imported: {torch[name]}")
     if len(trees) == 2:
-        print(f"ratio other / this: {statistics.median(times['other']) / statistics.median(times['this checkout']):.2f}")
+        ratio = statistics.median(times["other"]) / statistics.median(times["this checkout"])
+        print(f"ratio other / this: {ratio:.2f}")
 
 
 if __name__ == "__main__":

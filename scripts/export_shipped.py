@@ -1,7 +1,8 @@
 """Re-export the shipped SB3 policies (policies/ALGO.zip) as data-only policy files (policies/ALGO.npz) and
 recompute their manifests' paper-scenario metrics with the deterministic compiled forward pass.
 
-    .venv/bin/python scripts/export_shipped.py
+    .venv/bin/python scripts/export_shipped.py            # the residual policies: re-export and re-fly
+    .venv/bin/python scripts/export_shipped.py --hashes   # every shipped manifest: its config and scenario by content
 
 Only the weights of each zip are read (``attitude-rl export``). The other training seeds' metrics in each
 manifest (``seeds``) were measured on the training machine with the torch path; their models are not shipped,
@@ -22,7 +23,32 @@ from attitude_rl.policy.flight import PolicyController, load_actor
 from attitude_rl.resources import POLICY_DIR
 
 
+def add_hashes() -> None:
+    """``config_sha256`` (the embedded training config by content) and ``scenario_sha256`` (the scenario file it
+    names, relative to the package) in every shipped manifest, beside the relative names it already holds."""
+    import hashlib
+
+    from attitude_rl.policy.manifest import config_sha256
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    for path in sorted(POLICY_DIR.rglob("*.json")):
+        man = json.loads(path.read_text())
+        if "config" not in man:
+            continue
+        scenario = locate(man["config"]["scenario"], SCENARIO_DIR)
+        man["config_sha256"] = config_sha256(man["config"])
+        man["scenario_sha256"] = hashlib.sha256(scenario.read_bytes()).hexdigest()
+        path.write_text(json.dumps(man, indent=2, default=str))
+        print(f"{path.relative_to(POLICY_DIR)}: config {man['config_sha256'][:12]}, scenario "
+              f"{man['config']['scenario']} {man['scenario_sha256'][:12]}")
+
+
 def main() -> None:
+    import sys
+
+    if "--hashes" in sys.argv[1:]:
+        add_hashes()
+        return
     sc = paper_scenario()
     for algo in LEARNED:
         man = export_policy(POLICY_DIR / f"{algo}.zip")

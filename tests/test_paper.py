@@ -46,6 +46,16 @@ def test_shipped_policy_and_manifest(name):
     man = json.loads(path.with_suffix(".json").read_text())
     algo = man["algo"]
     assert man["policy_file"]["sha256"] == file_sha256(path)
+    # its config and scenario by content and by a name relative to the package
+    import hashlib
+
+    from attitude_rl.policy.manifest import config_sha256
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    assert man["config_sha256"] == config_sha256(man["config"])
+    assert not Path(man["config"]["scenario"]).is_absolute() and man["config"]["scenario"].startswith("scenarios/")
+    scenario_file = locate(man["config"]["scenario"], SCENARIO_DIR)
+    assert man["scenario_sha256"] == hashlib.sha256(scenario_file.read_bytes()).hexdigest()
     assert man["command"].startswith(f"attitude-rl train --algo {algo} --seed {man['seed']}")
     # the listed command used the committed config, unchanged since (the scenario path was resolved on the
     # training machine)

@@ -30,7 +30,7 @@ from attitude_rl.experiments.checkpoints import (
     write_atomic,
 )
 from attitude_rl.machine import machine_info
-from attitude_rl.policy.manifest import Ablations
+from attitude_rl.policy.manifest import Ablations, config_sha256
 
 __all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
            "run_training", "save_checkpoint"]
@@ -131,6 +131,15 @@ def _package_name(path: Path, folder: str) -> str:
     return str(p.relative_to(here)) if p.is_relative_to(here) else str(path)
 
 
+def _file_sha256(path: Path) -> str | None:
+    import hashlib
+
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    f = locate(path, SCENARIO_DIR)
+    return hashlib.sha256(f.read_bytes()).hexdigest() if f.is_file() else None
+
+
 def _shipped_config_name(path: Path) -> str:
     """``configs/...`` for a config of the package, else the path as given (relative to here when inside)."""
     return _package_name(path, "configs")
@@ -199,12 +208,16 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
     model.save(buf)
     write_atomic(out / "model.zip", buf.getvalue())
     final_eval = evaluate_pointing(model, eval_env, t_fault)
+    config = json.loads(json.dumps({**cfg.model_dump(), "scenario": _package_name(Path(cfg.scenario), "scenarios")},
+                                   default=str))
     manifest = {
         "command": train_command(cfg.algo, seed, steps, out, config_file, ablations,
                                  _scenario_override(cfg, config_file)),
         "invoked_as": " ".join(["attitude-rl", *sys.argv[1:]]) if sys.argv[0].endswith("attitude-rl") else None,
         "algo": cfg.algo, "config_file": None if config_file is None else _shipped_config_name(Path(config_file)),
-        "config": {**cfg.model_dump(), "scenario": _package_name(Path(cfg.scenario), "scenarios")},
+        "config": config,
+        "config_sha256": config_sha256(config),
+        "scenario_sha256": _file_sha256(Path(cfg.scenario)),
         "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
         "skipped_checkpoints": [{"file": str(p), "reason": r} for p, r in skipped],

@@ -13,6 +13,17 @@ from attitude_rl.config.loading import resolve_scenario
 MAX_MANIFEST_BYTES = 4 * 2**20
 
 
+def config_sha256(config: dict) -> str:
+    """The SHA-256 of a training config by content: its canonical JSON (keys sorted, no whitespace), with the
+    scenario named as the manifest names it. The same for a config file and its ``base:``-resolved form, and for
+    the config embedded in a manifest, so a manifest's ``config_sha256`` identifies the committed file it was
+    trained from whatever its formatting."""
+    import hashlib
+
+    text = json.dumps(config, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
 @dataclass(frozen=True)
 class Ablations:
     """TD3-HD switches (``--no-her``, ``--no-dwc``, ``--shared-actor``, ``--no-redistribution``)."""

@@ -1,0 +1,64 @@
+"""The direct task in the vehicle's units beyond TASK_KEYS: the cubic map's exponent, the initial wheel speeds about
+the scenario's own, the training episodes covering the scenario's own case, the discount in the vehicle's time;
+each the paper's exactly on the paper vehicle (docs/envs.md, "Task quantities in vehicle units")."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from attitude_rl.agents.factory import task_gamma
+from attitude_rl.config.loading import resolve_scenario
+from attitude_rl.config.train import load_train_config
+from attitude_rl.envs.episodes import sample_episode
+from attitude_rl.experiments.sweep import with_scenario
+from attitude_rl.policy.action_layer import ActionLayer
+from attitude_rl.policy.manifest import Ablations, env_overrides
+from attitude_rl.units import RPM
+
+DIRECT = ROOT / "configs" / "direct" / "td3hd.yaml"
+FLEET = ROOT / "scenarios" / "fleet"
+
+
+def task(vehicle: str | None):
+    cfg = with_scenario(load_train_config(DIRECT), None if vehicle is None else str(FLEET / f"{vehicle}.yaml"))
+    return cfg, resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(), False))
+
+
+def test_the_paper_vehicle_keeps_the_papers_task():
+    cfg, sc = task(None)
+    assert sc.env.action_map_exponent == 3.0
+    assert sc.env.episode.max_initial_angle_deg == 60.0 and sc.env.episode.max_initial_rate_deg_s == 0.2
+    assert task_gamma(cfg, Ablations(), 0.99) == 0.99
+    assert "env.action_map_exponent" in sc.derived_keys
+    assert sc.model_dump()["env"]["action_map_exponent"] is None  # derived: left out of a dump, derived again
+
+
+def test_a_torque_rich_vehicle_gets_a_flatter_map_and_the_layer_inverts_it():
+    _, sc = task("cubesat-1u-three-wheels")
+    p = sc.env.action_map_exponent
+    assert 4.0 < p < 5.0
+    layer = ActionLayer.from_scenario(sc)
+    a = np.linspace(-1, 1, 41, dtype=np.float32)
+    f = layer.mapped(a)
+    assert np.all(np.diff(f) >= 0) and f[0] == -1.0 and f[-1] == 1.0
+    assert abs(float(layer.mapped(np.float32([0.1]))[0]) - 0.1 ** p) < 1e-7  # a noise-sized action: 10^-p
+    np.testing.assert_allclose(layer.unmapped(f.astype(float)), a, atol=1e-5)
+
+
+def test_episodes_start_about_the_scenarios_own_wheel_speeds_and_reach_its_own_case():
+    cfg, sc = task("hr16-750kg-near-limit")
+    own = np.asarray(sc.wheels.initial_speed_rpm, float)
+    spread = sc.env.episode.max_initial_wheel_speed_rpm
+    rng = np.random.default_rng(0)
+    speeds = np.array([sample_episode(sc, rng).Omega / RPM for _ in range(200)])
+    assert np.all(np.abs(speeds - own) <= spread + 1e-6)
+    assert np.all(np.abs(speeds) <= sc.wheels.per_wheel("max_speed_rpm") + 1e-6)
+    assert abs(float(np.mean(speeds[:, 0])) - own[0]) < 0.2 * spread  # centred on the operating point
+    # the own case starts 83 deg out at up to 0.115 deg/s: the training distribution reaches it
+    assert sc.env.episode.max_initial_angle_deg == 83.0
+    assert sc.env.episode.max_initial_rate_deg_s == pytest.approx(np.degrees(0.002))
+    # its 1,059-step episodes keep the paper's discount horizon as a fraction of the episode
+    g = task_gamma(cfg, Ablations(), 0.99)
+    assert g == pytest.approx(1 - 0.01 * 200 / sc.env.episode.steps) and g > 0.99

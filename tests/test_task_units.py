@@ -62,3 +62,19 @@ def test_episodes_start_about_the_scenarios_own_wheel_speeds_and_reach_its_own_c
     # its 1,059-step episodes keep the paper's discount horizon as a fraction of the episode
     g = task_gamma(cfg, Ablations(), 0.99)
     assert g == pytest.approx(1 - 0.01 * 200 / sc.env.episode.steps) and g > 0.99
+
+
+@pytest.mark.parametrize("vehicle", ["cubesat-1u-three-wheels", "smallsat-150kg-six-wheels", "hr16-750kg-near-limit"])
+def test_an_episode_holds_the_slew_and_the_settling(vehicle):
+    """The episode is never shorter than the paper's proportion of the attitude loop's settling (4 P / K, 10 s on
+    the paper vehicle's 200 steps), however fast the wheels could slew the body; and the reward's rate resolution
+    keeps its ratio to the rate limit (a slew at the limit costs what it costs on the paper vehicle)."""
+    _, paper = task(None)
+    _, sc = task(vehicle)
+    pid = sc.controller.pid
+    settle_steps = 4 * pid.P_nms / pid.K_nm / sc.simulation.control_period_s
+    ref = paper.controller.pid
+    assert sc.env.episode.steps >= 200 * settle_steps / (4 * ref.P_nms / ref.K_nm) - 1
+    assert sc.env.episode.steps >= 200 or vehicle == "cubesat-1u-three-wheels" and sc.env.episode.steps == 200
+    ratio = sc.env.reward.rate_resolution_deg_s / sc.env.reward.rate_limit_deg_s
+    assert ratio == pytest.approx(paper.env.reward.rate_resolution_deg_s / paper.env.reward.rate_limit_deg_s)

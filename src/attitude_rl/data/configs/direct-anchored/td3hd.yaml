@@ -1,9 +1,9 @@
 # configs/direct-guided/td3hd.yaml (the paper's direct-torque MDP, guided start) with one change: training.guide.anchor,
 # the DWC reference held at the behaviour-cloned actor for the whole run (a per-wheel trust region around the clone)
 # instead of a snapshot refreshed every 100 gradient steps (docs/td3hd.md, "Guided start").
-# ("configs/direct/" here means the direct task with the finer observation scale that preceded today's: the default
-# observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
-# their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
+# Its task is the direct task at the default, finer observation scale with fine_pointing's linear rate term and
+# 200,000 steps, the task its shipped policies were trained on (configs/direct/ observes at 1e-3 MRP and 1e-3 rad/s
+# with a log rate term: docs/envs.md, "Observation scale of the direct task").
 algo: td3hd
 source: configs/direct-guided/td3hd.yaml with the DWC reference anchored at the clone (docs/td3hd.md, "Guided start")
 scenario: scenarios/paper.yaml

@@ -1,8 +1,8 @@
 # configs/direct/td3.yaml (plain TD3 on the paper's direct-torque MDP) with the guided start of
 # configs/direct-guided/td3hd.yaml, so that the guided TD3-HD has a guided baseline (docs/td3hd.md "Guided start").
-# ("configs/direct/" here means the direct task with the finer observation scale that preceded today's: the default
-# observation scale, fine_pointing's linear rate term, 200,000 steps for TD3 / TD3-HD; these configs keep it, as
-# their runs and policies were made with it. configs/direct/ now observes coarser: docs/envs.md.)
+# Its task is the direct task at the default, finer observation scale with fine_pointing's linear rate term and
+# 200,000 steps, the task its shipped policies were trained on (configs/direct/ observes at 1e-3 MRP and 1e-3 rad/s
+# with a log rate term: docs/envs.md, "Observation scale of the direct task").
 algo: td3
 source: the paper's direct-torque MDP (configs/direct/td3.yaml) with a guided start (docs/td3hd.md, "Guided start")
 scenario: scenarios/paper.yaml

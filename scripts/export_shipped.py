@@ -24,11 +24,13 @@ from attitude_rl.resources import POLICY_DIR
 
 
 def add_hashes() -> None:
-    """``config_sha256`` (the embedded training config by content) and ``scenario_sha256`` (the scenario file it
-    names, relative to the package) in every shipped manifest, beside the relative names it already holds."""
+    """``config_sha256`` (the embedded training config by content), ``scenario_sha256`` (the scenario file it
+    names, relative to the package) and, where missing, ``env_as_trained`` (the env as its training vehicle derives
+    it) in every shipped manifest, beside the relative names it already holds."""
     import hashlib
 
-    from attitude_rl.policy.manifest import config_sha256
+    from attitude_rl.config.train import TrainConfig
+    from attitude_rl.policy.manifest import Ablations, config_sha256, trained_env
     from attitude_rl.resources import SCENARIO_DIR, locate
 
     for path in sorted(POLICY_DIR.rglob("*.json")):
@@ -38,6 +40,9 @@ def add_hashes() -> None:
         scenario = locate(man["config"]["scenario"], SCENARIO_DIR)
         man["config_sha256"] = config_sha256(man["config"])
         man["scenario_sha256"] = hashlib.sha256(scenario.read_bytes()).hexdigest()
+        if "env_as_trained" not in man:  # as its training vehicle derives it (the rule of its training, kept)
+            man["env_as_trained"] = trained_env(man, TrainConfig.model_validate(man["config"]),
+                                                Ablations(**man.get("ablations", {})))
         path.write_text(json.dumps(man, indent=2, default=str))
         print(f"{path.relative_to(POLICY_DIR)}: config {man['config_sha256'][:12]}, scenario "
               f"{man['config']['scenario']} {man['scenario_sha256'][:12]}")

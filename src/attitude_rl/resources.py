@@ -25,5 +25,9 @@ def locate(path: str | Path, folder: Path) -> Path:
     p = Path(path)
     if p.exists():
         return p
+    if not p.is_absolute() and len(p.parts) > 1 and p.parts[0] == folder.name:  # "scenarios/fleet/x.yaml"
+        inside = folder.joinpath(*p.parts[1:])
+        if inside.exists():
+            return inside
     shipped = folder / p.name
     return shipped if shipped.exists() else p

@@ -16,6 +16,7 @@ from stable_baselines3.common.callbacks import CallbackList
 
 from attitude_rl.agents.callbacks import PointingEvalCallback, RichProgressCallback, StopAtSteps, evaluate_pointing
 from attitude_rl.agents.factory import ALGO_CLASSES, make_env, make_model
+from attitude_rl.config.loading import resolve_scenario
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.experiments.checkpoints import (
     CKPT_PREFIX,
@@ -30,7 +31,7 @@ from attitude_rl.experiments.checkpoints import (
     write_atomic,
 )
 from attitude_rl.machine import machine_info
-from attitude_rl.policy.manifest import Ablations, config_sha256
+from attitude_rl.policy.manifest import Ablations, config_sha256, env_overrides, explicit_env
 
 __all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
            "run_training", "save_checkpoint"]
@@ -217,6 +218,8 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
         "algo": cfg.algo, "config_file": None if config_file is None else _shipped_config_name(Path(config_file)),
         "config": config,
         "config_sha256": config_sha256(config),
+        # the env as flown in training, every vehicle-sized key as its vehicle derived it: what flight uses
+        "env_as_trained": explicit_env(resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))),
         "scenario_sha256": _file_sha256(Path(cfg.scenario)),
         "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,

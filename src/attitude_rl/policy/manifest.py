@@ -97,9 +97,43 @@ def read_manifest(path: Path) -> dict:
 
 def policy_scenario(manifest: dict, sc, evaluation: bool = True):
     """``sc`` with its ``env`` section replaced by the policy's training env settings (its manifest's config and
-    ablations; ``evaluation``: the settings its evaluation flew, else its training episodes')."""
+    ablations; ``evaluation``: the settings its evaluation flew, else its training episodes'), every vehicle-sized
+    number as it was on the vehicle the policy was trained for (:func:`trained_env`): a policy flies another
+    vehicle with the observation scale and action layer it learned, not with ones derived for that vehicle."""
     from attitude_rl.config.train import TrainConfig
 
     tcfg = TrainConfig.model_validate(manifest["config"])
     abl = Ablations(**manifest.get("ablations", {}))
-    return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
+    env = trained_env(manifest, tcfg, abl)
+    if env is None:  # the training vehicle's scenario is not at hand: the config's own keys, derived here
+        return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
+    if evaluation:
+        env = {**env, "episode": {**env.get("episode", {}), "mode": "eval"}}
+    return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env)
+
+
+def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
+    """The env section a policy was trained with, every vehicle-sized key as its training vehicle derived it
+    (``in_reference_units`` then off: the numbers are final): the manifest's ``env_as_trained`` where it has one,
+    else the training config's env resolved on the scenario it names (a shipped one by its package name); None
+    when that scenario cannot be found."""
+    if isinstance(manifest.get("env_as_trained"), dict):
+        return manifest["env_as_trained"]
+    from attitude_rl.config.loading import ScenarioError
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    file = locate(tcfg.scenario, SCENARIO_DIR)
+    if not file.is_file():
+        return None
+    try:
+        sc = resolve_scenario(file, env_overrides(tcfg, abl, False))
+    except ScenarioError:
+        return None
+    return explicit_env(sc)
+
+
+def explicit_env(sc) -> dict:
+    """``sc.env`` with every derived key written out (what its vehicle derived) and ``in_reference_units`` off."""
+    env = sc.env.model_dump(mode="json")
+    env["in_reference_units"] = False
+    return env

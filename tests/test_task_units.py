@@ -78,3 +78,18 @@ def test_an_episode_holds_the_slew_and_the_settling(vehicle):
     assert sc.env.episode.steps >= 200 or vehicle == "cubesat-1u-three-wheels" and sc.env.episode.steps == 200
     ratio = sc.env.reward.rate_resolution_deg_s / sc.env.reward.rate_limit_deg_s
     assert ratio == pytest.approx(paper.env.reward.rate_resolution_deg_s / paper.env.reward.rate_limit_deg_s)
+
+
+def test_a_policy_flies_another_vehicle_with_the_env_it_learned():
+    """The paper vehicle's direct TD3-HD flown on the 6U keeps the observation scale and action map it was trained
+    with (not the 6U's derived ones); the 6U's own policy flies with the 6U's."""
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.registry import make_any_controller
+
+    six = load_scenario(FLEET / "cubesat-6u-pyramid30.yaml")
+    _, six_task = task("cubesat-6u-pyramid30")
+    paper_policy = make_any_controller("td3hd-direct", [six])
+    assert paper_policy.sc.env.observation.omega_resolution_rads == 1e-3
+    assert paper_policy.sc.env.action_map_exponent == 3.0 and paper_policy.sc.env.null_space_gain_nms == 2e-5
+    own = make_any_controller(ROOT / "policies" / "fleet" / "cubesat-6u-pyramid30" / "td3hd.npz", [six])
+    assert own.sc.env.observation.omega_resolution_rads == six_task.env.observation.omega_resolution_rads != 1e-3

@@ -7,6 +7,8 @@ the batched simulator), seeds side by side in one run.
 
     .venv/bin/python benchmarks/bench_learn.py [--configs configs/td3hd-paper.yaml,configs/td3hd.yaml]
         [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--steps N] [--out docs/results/learn]
+        [--scenario scenarios/fleet/VEHICLE.yaml]     # train and validate on another vehicle (its own case; --bar pd:
+                                                      # that vehicle's PD)
 
 Validation runs every ``--validate-every-s`` seconds of training (or, with ``--validate-every-steps``, every that
 many env steps: then the validated policies, so the learning curves, are the same on any machine) and is not
@@ -37,11 +39,14 @@ def run_one(job) -> dict:
     from attitude_rl.experiments.validation import validate, validation_scenarios
     from attitude_rl.experiments.workers import use_one_core
 
-    config, seed, max_minutes, every_s, bar, steps, every_steps, target_actor = job
+    config, seed, max_minutes, every_s, bar, steps, every_steps, target_actor, scenario = job
     use_one_core()  # torch and numba (the batched plant's threads): one core per run
-    cfg = load_train_config(config)
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.sweep import with_scenario
+
+    cfg = with_scenario(load_train_config(config), scenario)
     steps = steps or cfg.training.steps
-    scs = validation_scenarios(paper_scenario())
+    scs = validation_scenarios(paper_scenario() if scenario is None else load_scenario(scenario))
     model = make_model(cfg, make_env(cfg, seed=seed), seed=seed, steps=steps)
     history: list[dict] = []
 
@@ -119,6 +124,9 @@ def main() -> None:
                     help="training steps per run (default: each config's own; the paper config's 50,000 end a "
                          "one-env run at ~7 min here, so give more to let --max-minutes be the limit)")
     ap.add_argument("--out", default=None, help="folder for results.json")
+    ap.add_argument("--scenario", default=None,
+                    help="train the configs for this scenario's vehicle (train --scenario) and validate on its own "
+                         "case and 16 episodes drawn around it; --bar pd is then that vehicle's PD")
     ap.add_argument("--also-target-actor", action="store_true",
                     help="validate TD3's Polyak-averaged target actor too at every point (a run then stops when "
                          "both have reached the bar; docs/performance.md)")
@@ -126,14 +134,15 @@ def main() -> None:
     if args.bar == "pd":
         from attitude_rl.experiments.validation import pd_bar_deg
 
-        args.bar = pd_bar_deg()
+        args.bar = pd_bar_deg(args.scenario)
     else:
         args.bar = float(args.bar)
     configs = [c for c in args.configs.split(",") if c]
     seeds = [int(s) for s in args.seeds.split(",") if s]
     jobs = [(c, s, args.max_minutes, args.validate_every_s, args.bar, args.steps, args.validate_every_steps,
-             args.also_target_actor) for s in seeds for c in configs]
-    print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (old and new path side by side), "
+             args.also_target_actor, args.scenario) for s in seeds for c in configs]
+    print(f"CPU: {cpu_name()}; {len(jobs)} runs, {args.workers} at a time (side by side)"
+          f"{', on ' + args.scenario if args.scenario else ''}, "
           f"bar: post-fault RMS <= {args.bar} deg (paper case and validation mean), cap {args.max_minutes} min")
     out = Path(args.out) if args.out else None
     results: list[dict] = []

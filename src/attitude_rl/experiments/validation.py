@@ -1,7 +1,7 @@
 """Validation of a policy while it trains, with the project's own metrics (what ``evaluate`` prints).
 
 The validation set: the paper case and ``n`` fixed episodes of the paper scenario with an unresponsive fault on
-a random wheel at a random time in [1000, 5000] s and an initial attitude error up to 30 deg about a random
+a random wheel at a random time in [1/8, 5/8] of the horizon (1000-5000 s of the paper case) and an initial attitude error up to 30 deg about a random
 axis (``default_rng([seed, k])``), all 8000 s, flown as one batch by the batched closed loop with the policy as
 flight software (:class:`~attitude_rl.policy.flight.PolicyController`). The bar of
 ``benchmarks/bench_learn.py``: post-fault RMS error <= 0.1 deg on the paper case and in the mean over the
@@ -22,11 +22,12 @@ from attitude_rl.experiments.ensemble import random_rotation
 def validation_scenarios(sc: Scenario, n: int = 16, seed: int = 7, max_angle_deg: float = 30.0) -> list[Scenario]:
     """The paper case followed by ``n`` validation episodes (see the module docstring)."""
     out = [sc]
+    d = sc.simulation.duration_s  # the faults between 1/8 and 5/8 of the horizon (1000-5000 s of the paper's 8000)
     for k in range(n):
         rng = np.random.default_rng([seed, k])
         sigma = random_rotation(sc.target.sigma_RN, rng, max_angle_deg)
         fault = sc.faults[0].model_copy(update={"wheel": int(rng.integers(sc.wheels.n_wheels)),
-                                                "start_s": float(rng.uniform(1000.0, 5000.0))})
+                                                "start_s": float(rng.uniform(0.125 * d, 0.625 * d))})
         out.append(sc.model_copy(update={"name": f"{sc.name}-validation-{k}", "faults": [fault],
                                          "initial": sc.initial.model_copy(update={"sigma_BN": sigma.tolist()})}))
     return out
@@ -65,12 +66,13 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
                       float(np.max(ep)) if len(ep) else math.nan)
 
 
-def pd_bar_deg() -> float:
-    """The paper PD's own post-fault RMS error on the paper case (0.267 deg): the bar of the direct-torque path
-    (``bench_learn.py --bar pd``), flown."""
+def pd_bar_deg(scenario=None) -> float:
+    """The PD's own post-fault RMS error on the paper case (0.267 deg), or on the own case of ``scenario`` (a file):
+    the bar of the direct-torque path (``bench_learn.py --bar pd``), flown."""
+    from attitude_rl.config import load_scenario
     from attitude_rl.experiments.evaluate import summarize_run
     from attitude_rl.experiments.paper import paper_scenario
     from attitude_rl.experiments.simulate import run_closed_loop
 
-    sc = paper_scenario()
+    sc = paper_scenario() if scenario is None else load_scenario(scenario)
     return float(summarize_run(run_closed_loop(sc, "pd"), sc).rms_post_deg)

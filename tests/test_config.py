@@ -434,3 +434,29 @@ def test_files_that_never_end_or_block_are_refused(tmp_path):
             proc = _cli(args, timeout=30)
             out = proc.stderr + proc.stdout
             assert proc.returncode == 2 and "not a regular file" in out and "Traceback" not in out, (args, out)
+
+
+def test_a_config_may_state_only_its_differences_from_a_base(tmp_path):
+    """``base:`` resolves two levels deep (sections merged key by key, sub-sections replaced); a missing, circular or
+    non-path base exits 2 naming ``base:`` (train, check-task), no traceback."""
+    from typer.testing import CliRunner
+
+    from attitude_rl.cli import app
+    from attitude_rl.config.loading import ScenarioError
+    from attitude_rl.config.train import load_train_config
+
+    base = load_train_config(ROOT / "configs" / "direct" / "td3hd.yaml")
+    derived = load_train_config(ROOT / "configs" / "direct-paper" / "td3hd.yaml")
+    assert derived.env["reward"] == {"kind": "paper"}  # replaced whole: no rate_term left over from the base
+    assert derived.hyperparameters == base.hyperparameters and derived.env["observation"] == base.env["observation"]
+    (tmp_path / "a.yaml").write_text("base: b.yaml\nalgo: td3hd\n")
+    (tmp_path / "b.yaml").write_text("base: a.yaml\n")
+    (tmp_path / "c.yaml").write_text("base: nowhere.yaml\n")
+    (tmp_path / "d.yaml").write_text("base: [1, 2]\n")
+    for name, words in (("a.yaml", "circle"), ("c.yaml", "not found"), ("d.yaml", "base:")):
+        with pytest.raises(ScenarioError, match=words):
+            load_train_config(tmp_path / name)
+        for args in (["train", "--algo", "td3hd", "--config", str(tmp_path / name), "--out", str(tmp_path / "r")],
+                     ["check-task", "--config", str(tmp_path / name)]):
+            r = CliRunner().invoke(app, args)
+            assert r.exit_code == 2 and "base:" in r.output and "Traceback" not in r.output, r.output

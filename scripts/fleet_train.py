@@ -3,7 +3,11 @@ scenario changed (``attitude-rl train --scenario``), two runs at a time with one
 vehicle's own case beside the vehicle's PD.
 
     .venv/bin/python scripts/fleet_train.py [--algos td3hd] [--seeds 0,1,2] [--out runs/fleet] [--summary-only]
-        [--results docs/results/fleet/learned.csv]
+        [--results docs/results/fleet/learned.csv] [--ship]
+
+``--ship``: each vehicle's finished runs of each algorithm shipped to ``policies/fleet/VEHICLE/`` with their seeds
+(``attitude-rl ship --algo ALGO RUNS --policies policies/fleet/VEHICLE --with-seeds``: the lowest post-fault RMS on
+the vehicle's own case).
 
 A run already finished is skipped; one with checkpoints is resumed (``--resume``): the script can be killed and
 rerun. The summary (``--results``) has one row per run: vehicle, algorithm, seed, wall time, the post-fault RMS of
@@ -85,6 +89,7 @@ def main() -> None:
     ap.add_argument("--vehicles", default="", help="comma-separated stems of scenarios/fleet/ (default: all)")
     ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
     ap.add_argument("--summary-only", action="store_true")
+    ap.add_argument("--ship", action="store_true", help="ship each vehicle's runs to policies/fleet/VEHICLE/")
     args = ap.parse_args()
     fleet = [f for f in FLEET if not args.vehicles or f.stem in args.vehicles.split(",")]
     # seed by seed over the vehicles: a partial sweep has every vehicle's first seed
@@ -95,6 +100,20 @@ def main() -> None:
             for out, rc in pool.map(train, jobs):
                 print(f"{out}: exit {rc}", flush=True)
     summary(jobs, args.results)
+    if args.ship:
+        ship(jobs)
+
+
+def ship(jobs) -> None:
+    runs: dict[tuple[str, str], list[Path]] = {}
+    for algo, scenario, _seed, out in jobs:
+        if (out / "policy.npz").exists():
+            runs.setdefault((scenario.stem, algo), []).append(out)
+    for (vehicle, algo), outs in sorted(runs.items()):
+        cmd = [str(Path(sys.executable).with_name("attitude-rl")), "ship", "--algo", algo, *map(str, outs),
+               "--policies", f"policies/fleet/{vehicle}", "--with-seeds"]
+        rc = subprocess.run(cmd).returncode
+        print(f"{vehicle} {algo}: shipped from {len(outs)} runs (exit {rc})", flush=True)
 
 
 if __name__ == "__main__":

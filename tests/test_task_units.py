@@ -1,6 +1,7 @@
 """The direct task in the vehicle's units beyond TASK_KEYS: the cubic map's exponent, the initial wheel speeds about
-the scenario's own, the training episodes covering the scenario's own case, the discount in the vehicle's time;
-each the paper's exactly on the paper vehicle (docs/envs.md, "Task quantities in vehicle units")."""
+the scenario's own, the training episodes covering the scenario's own case; each the paper's exactly on the paper
+vehicle (docs/envs.md, "Task quantities in vehicle units"); and a policy flown on another vehicle keeps the env it
+was trained with."""
 
 from __future__ import annotations
 
@@ -8,7 +9,6 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
-from attitude_rl.agents.factory import task_gamma
 from attitude_rl.config.loading import resolve_scenario
 from attitude_rl.config.train import load_train_config
 from attitude_rl.envs.episodes import sample_episode
@@ -27,10 +27,9 @@ def task(vehicle: str | None):
 
 
 def test_the_paper_vehicle_keeps_the_papers_task():
-    cfg, sc = task(None)
+    _, sc = task(None)
     assert sc.env.action_map_exponent == 3.0
     assert sc.env.episode.max_initial_angle_deg == 60.0 and sc.env.episode.max_initial_rate_deg_s == 0.2
-    assert task_gamma(cfg, Ablations(), 0.99) == 0.99
     assert "env.action_map_exponent" in sc.derived_keys
     assert sc.model_dump()["env"]["action_map_exponent"] is None  # derived: left out of a dump, derived again
 
@@ -48,7 +47,7 @@ def test_a_torque_rich_vehicle_gets_a_flatter_map_and_the_layer_inverts_it():
 
 
 def test_episodes_start_about_the_scenarios_own_wheel_speeds_and_reach_its_own_case():
-    cfg, sc = task("hr16-750kg-near-limit")
+    _, sc = task("hr16-750kg-near-limit")
     own = np.asarray(sc.wheels.initial_speed_rpm, float)
     spread = sc.env.episode.max_initial_wheel_speed_rpm
     rng = np.random.default_rng(0)
@@ -59,25 +58,6 @@ def test_episodes_start_about_the_scenarios_own_wheel_speeds_and_reach_its_own_c
     # the own case starts 83 deg out at up to 0.115 deg/s: the training distribution reaches it
     assert sc.env.episode.max_initial_angle_deg == 83.0
     assert sc.env.episode.max_initial_rate_deg_s == pytest.approx(np.degrees(0.002))
-    # its 1,059-step episodes keep the paper's discount horizon as a fraction of the episode
-    g = task_gamma(cfg, Ablations(), 0.99)
-    assert g == pytest.approx(1 - 0.01 * 200 / sc.env.episode.steps) and g > 0.99
-
-
-@pytest.mark.parametrize("vehicle", ["cubesat-1u-three-wheels", "smallsat-150kg-six-wheels", "hr16-750kg-near-limit"])
-def test_an_episode_holds_the_slew_and_the_settling(vehicle):
-    """The episode is never shorter than the paper's proportion of the attitude loop's settling (4 P / K, 10 s on
-    the paper vehicle's 200 steps), however fast the wheels could slew the body; and the reward's rate resolution
-    keeps its ratio to the rate limit (a slew at the limit costs what it costs on the paper vehicle)."""
-    _, paper = task(None)
-    _, sc = task(vehicle)
-    pid = sc.controller.pid
-    settle_steps = 4 * pid.P_nms / pid.K_nm / sc.simulation.control_period_s
-    ref = paper.controller.pid
-    assert sc.env.episode.steps >= 200 * settle_steps / (4 * ref.P_nms / ref.K_nm) - 1
-    assert sc.env.episode.steps >= 200 or vehicle == "cubesat-1u-three-wheels" and sc.env.episode.steps == 200
-    ratio = sc.env.reward.rate_resolution_deg_s / sc.env.reward.rate_limit_deg_s
-    assert ratio == pytest.approx(paper.env.reward.rate_resolution_deg_s / paper.env.reward.rate_limit_deg_s)
 
 
 def test_a_policy_flies_another_vehicle_with_the_env_it_learned():

@@ -86,25 +86,9 @@ def make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations = 
         raise ValueError(f"hyperparameters: {' '.join(str(exc).split())}") from None
 
 
-def task_gamma(cfg: TrainConfig, ablations: Ablations, gamma: float) -> float:
-    """``hyperparameters.gamma`` of a task given in reference units (``env.in_reference_units``): the paper vehicle's
-    discount, scaled to the vehicle's episode (:func:`~attitude_rl.config.vehicle.scaled_discount`); as given
-    otherwise."""
-    if not cfg.env.get("in_reference_units"):
-        return gamma
-    from attitude_rl.config.env import PAPER_VEHICLE_VALUES
-    from attitude_rl.config.vehicle import scaled_discount
-
-    sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
-    given = (cfg.env.get("episode") or {}).get("steps") or PAPER_VEHICLE_VALUES["EpisodeConfig"]["steps"]
-    return scaled_discount(gamma, int(given), sc.env.episode.steps)
-
-
 def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, tensorboard_log: str | None,
                 steps: int | None):
     hp = dict(cfg.hyperparameters)
-    if "gamma" in hp:
-        hp["gamma"] = task_gamma(cfg, ablations, float(hp["gamma"]))
     common = dict(env=env, seed=seed, tensorboard_log=tensorboard_log, verbose=0)
     if cfg.algo in ("ppo", "a2c"):
         n_steps = hp.get("n_steps", 2048 if cfg.algo == "ppo" else 5)

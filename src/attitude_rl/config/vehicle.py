@@ -209,8 +209,7 @@ class TaskScales:
 
     ``rate``: the momentum-limited body rate ``h / I_max`` (the fastest rate the wheels can take out of the body);
     ``resolution``: the rate one control period at the torque envelope makes, ``tau T / I_min``; ``time``: control
-    periods of :func:`time_ratio` (the larger of a slew's at the scaled rate limit and the attitude loop's
-    settling);
+    periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's settling);
     ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
 
     rate: float
@@ -247,20 +246,10 @@ _REF_TASK = _task_vehicle(_PAPER_INERTIA, _PYRAMID, np.full(4, 0.005), np.full(4
 SLEW_DEG = 60.0  # the slew of the time scale: the direct configs' largest initial error
 
 
-def task_time_s(rate_limit_deg_s: float, K_nm: float, P_nms: float) -> tuple[float, float]:
-    """The two times of the task: a ``SLEW_DEG`` slew at the rate limit, and the attitude loop's settling time
-    ``4 P / K`` (60 s and 10 s on the paper vehicle)."""
-    return SLEW_DEG / rate_limit_deg_s, 4.0 * P_nms / K_nm
-
-
-def time_ratio(rate: float, K_nm: float, P_nms: float) -> float:
-    """The task's time scale against the paper vehicle's: the larger of the slew's and the settling's ratios, so an
-    episode holds the vehicle's slew and its settling at least in the paper's proportion to each (a vehicle whose
-    wheels slew it 8x faster than the paper's still settles in as many attitude-loop time constants: its episode is
-    not shorter than the paper's)."""
-    slew, settle = task_time_s(1.0 * rate, K_nm, P_nms)
-    slew_ref, settle_ref = task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
-    return max(slew / slew_ref, settle / settle_ref)
+def task_time_s(rate_limit_deg_s: float, K_nm: float, P_nms: float) -> float:
+    """The time scale of the task: a ``SLEW_DEG`` slew at the rate limit, then the attitude loop's settling time
+    ``4 P / K`` (70 s on the paper vehicle: 60 s + 10 s)."""
+    return SLEW_DEG / rate_limit_deg_s + 4.0 * P_nms / K_nm
 
 
 def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
@@ -270,7 +259,7 @@ def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
                       simulation.control_period_s)
     r = _REF_TASK
     rate = v.rate_rads / r.rate_rads
-    t = time_ratio(rate, pid.K_nm, pid.P_nms)
+    t = task_time_s(1.0 * rate, pid.K_nm, pid.P_nms) / task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
     return TaskScales(rate=rate, resolution=v.resolution_rads / r.resolution_rads,
                       time=t * (r.control_period_s / v.control_period_s),
                       wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2)
@@ -281,7 +270,7 @@ TASK_KEYS: dict[tuple[str, str], tuple[float, str]] = {
     ("observation", "omega_resolution_rads"): (1.745e-6, "resolution"),
     ("observation", "omega_full_scale_rads"): (0.1, "rate"),
     ("reward", "rate_limit_deg_s"): (1.0, "rate"),
-    ("reward", "rate_resolution_deg_s"): (0.01, "rate"),
+    ("reward", "rate_resolution_deg_s"): (0.01, "resolution"),
     ("termination", "max_rate_deg_s"): (10.0, "rate"),
     ("episode", "max_initial_rate_deg_s"): (0.2, "rate"),
     ("episode", "max_initial_wheel_speed_rpm"): (300.0, "wheel_speed"),
@@ -298,16 +287,6 @@ def scaled(value: float, key: tuple[str, str], scales: TaskScales):
     if key == ("episode", "steps"):
         return int(value) if factor == 1.0 else max(1, min(MAX_EPISODE_STEPS, int(math.ceil(value * factor))))
     return value * factor
-
-
-def scaled_discount(gamma: float, reference_steps: int, steps: int) -> float:
-    """A discount factor in the vehicle's time: the discount horizon ``1 / (1 - gamma)`` (100 control periods at the
-    paper's 0.99) kept as a fraction of the episode, which is the task's time scale in control periods
-    (``reference_steps`` on the paper vehicle, ``steps`` on this one). A vehicle whose slew takes 5x the paper's
-    periods values what happens 5x as many periods ahead; exactly ``gamma`` on the paper vehicle."""
-    if steps == reference_steps:
-        return float(gamma)
-    return float(1.0 - (1.0 - gamma) * reference_steps / steps)
 
 
 def action_map_exponent(reference_exponent: float, K_nm: float, spacecraft, wheels) -> float:

@@ -1,7 +1,7 @@
-"""The direct task in the vehicle's units beyond TASK_KEYS: the cubic map's exponent, the initial wheel speeds about
-the scenario's own, the training episodes covering the scenario's own case; each the paper's exactly on the paper
-vehicle (docs/envs.md, "Task quantities in vehicle units"); and a policy flown on another vehicle keeps the env it
-was trained with."""
+"""The direct task in the vehicle's units beyond TASK_KEYS: the initial wheel speeds about the scenario's own, the
+training episodes covering the scenario's own case, each the paper's exactly on the paper vehicle (docs/envs.md,
+"Task quantities in vehicle units"); the cubic map's exponent as a key; and a policy flown on another vehicle keeps
+the env it was trained with."""
 
 from __future__ import annotations
 
@@ -28,22 +28,21 @@ def task(vehicle: str | None):
 
 def test_the_paper_vehicle_keeps_the_papers_task():
     _, sc = task(None)
-    assert sc.env.action_map_exponent == 3.0
     assert sc.env.episode.max_initial_angle_deg == 60.0 and sc.env.episode.max_initial_rate_deg_s == 0.2
-    assert "env.action_map_exponent" in sc.derived_keys
-    assert sc.model_dump()["env"]["action_map_exponent"] is None  # derived: left out of a dump, derived again
+    assert "env.episode.max_initial_angle_deg" not in sc.derived_keys
 
 
-def test_a_torque_rich_vehicle_gets_a_flatter_map_and_the_layer_inverts_it():
+def test_the_cubic_maps_exponent_is_a_key_and_the_layer_inverts_it():
     _, sc = task("cubesat-1u-three-wheels")
-    p = sc.env.action_map_exponent
-    assert 4.0 < p < 5.0
-    layer = ActionLayer.from_scenario(sc)
-    a = np.linspace(-1, 1, 41, dtype=np.float32)
-    f = layer.mapped(a)
-    assert np.all(np.diff(f) >= 0) and f[0] == -1.0 and f[-1] == 1.0
-    assert abs(float(layer.mapped(np.float32([0.1]))[0]) - 0.1 ** p) < 1e-7  # a noise-sized action: 10^-p
-    np.testing.assert_allclose(layer.unmapped(f.astype(float)), a, atol=1e-5)
+    assert sc.env.action_map_exponent is None and ActionLayer.from_scenario(sc).exponent == 3.0  # the cubic
+    for p in (3.0, 4.5):
+        env = sc.env.model_copy(update={"action_map_exponent": p})
+        layer = ActionLayer.from_scenario(sc.model_copy(update={"env": env}))
+        a = np.linspace(-1, 1, 41, dtype=np.float32)
+        f = layer.mapped(a)
+        assert np.all(np.diff(f) >= 0) and f[0] == -1.0 and f[-1] == 1.0
+        assert abs(float(layer.mapped(np.float32([0.1]))[0]) - 0.1 ** p) < 1e-7  # a noise-sized action: 10^-p
+        np.testing.assert_allclose(layer.unmapped(f.astype(float)), a, atol=1e-5)
 
 
 def test_episodes_start_about_the_scenarios_own_wheel_speeds_and_reach_its_own_case():
@@ -70,6 +69,6 @@ def test_a_policy_flies_another_vehicle_with_the_env_it_learned():
     _, six_task = task("cubesat-6u-pyramid30")
     paper_policy = make_any_controller("td3hd-direct", [six])
     assert paper_policy.sc.env.observation.omega_resolution_rads == 1e-3
-    assert paper_policy.sc.env.action_map_exponent == 3.0 and paper_policy.sc.env.null_space_gain_nms == 2e-5
+    assert paper_policy.sc.env.null_space_gain_nms == 2e-5
     own = make_any_controller(ROOT / "policies" / "fleet" / "cubesat-6u-pyramid30" / "td3hd.npz", [six])
     assert own.sc.env.observation.omega_resolution_rads == six_task.env.observation.omega_resolution_rads != 1e-3

@@ -155,8 +155,7 @@ class EnvConfig(StrictModel):
     # normalised action -> torque fraction: ``linear`` (the paper's) or ``cubic`` (the odd power sign(a)|a|^p:
     # resolution near zero)
     action_map: Literal["linear", "cubic"] = "linear"
-    # ``cubic``'s exponent p; None: derived from the vehicle (3 on the paper vehicle, more where the wheels' torque is
-    # large against the attitude loop's: docs/envs.md "Task quantities in vehicle units")
+    # ``cubic``'s exponent p (None: 3, the cubic); a vehicle-derived exponent measured worse: docs/envs.md
     action_map_exponent: Annotated[float, Field(ge=1, le=9)] | None = None
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the

@@ -20,7 +20,6 @@ from attitude_rl.config.presets import WHEEL_PRESETS
 from attitude_rl.config.vehicle import (
     TASK_KEYS,
     Vehicle,
-    action_map_exponent,
     dumping_gain_per_s,
     fdir_defaults,
     pd_defaults,
@@ -598,7 +597,6 @@ def ensure_derived(sc: Scenario) -> Scenario:
     ``sc`` validated again so that they are derived from its vehicle."""
     env = sc.env
     missing = any(getattr(getattr(env, section) if section else env, key) is None for section, key in TASK_KEYS)
-    missing |= env.action_map == "cubic" and env.action_map_exponent is None
     c = sc.controller
     missing |= any(v is None for v in (c.K_nm, c.P_nms, c.pid.K_nm, c.fdir.threshold_nm))
     return type(sc).model_validate(sc.model_dump()) if missing else sc
@@ -622,11 +620,6 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
         updates.setdefault(section, {})[key] = value
         record["env." + (f"{section}.{key}" if section else key)] = (value, given)
     top = updates.pop("", {})
-    given = env.action_map_exponent
-    if env.action_map == "cubic" and (given is None or env.in_reference_units):
-        value = action_map_exponent(3.0 if given is None else given, sc.controller.pid.K_nm, sc.spacecraft, sc.wheels)
-        top["action_map_exponent"] = value
-        record["env.action_map_exponent"] = (value, given)
     if env.in_reference_units and env.episode.mode == "train":
         for key, own in own_case_coverage(sc).items():
             given = getattr(env.episode, key)

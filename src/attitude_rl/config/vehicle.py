@@ -287,16 +287,3 @@ def scaled(value: float, key: tuple[str, str], scales: TaskScales):
     if key == ("episode", "steps"):
         return int(value) if factor == 1.0 else max(1, min(MAX_EPISODE_STEPS, int(math.ceil(value * factor))))
     return value * factor
-
-
-def action_map_exponent(reference_exponent: float, K_nm: float, spacecraft, wheels) -> float:
-    """The cubic action map's exponent in the vehicle's units: the torque a noise-sized action (``|a| = 0.1``)
-    commands, as a fraction of what the attitude loop needs (``K`` per rad of error), kept at the paper vehicle's.
-    A vehicle whose torque envelope ``tau`` is large against its gain (``K / tau`` below the reference's, the wheels
-    of a vehicle whose loop is bounded by its control period) gets a flatter map near zero:
-    ``p = p_ref + log10((K_ref / tau_ref) / (K / tau))`` (never below ``p_ref``, rounded to 0.01; exactly
-    ``p_ref`` on the paper vehicle and on every vehicle whose gain is at the torque bound)."""
-    tau = torque_envelope(spacecraft.inertia_kgm2, wheels.gs_B, wheels.per_wheel("max_torque_nm"),
-                          list(wheels.backup))
-    ratio = (REFERENCE.K_nm / REFERENCE.torque_envelope_nm) / (K_nm / tau)
-    return float(reference_exponent) + (round(math.log10(ratio), 2) if ratio > 1.0 else 0.0)

@@ -8,11 +8,11 @@ import yaml
 from conftest import ROOT
 
 from attitude_rl.agents.factory import make_env, make_model
-from attitude_rl.config.train import TrainConfig, load_train_config
+from attitude_rl.config.train import TrainConfig, load_train_config, read_train_config
 
 
 def _tiny(tmp_path, algo="td3hd", anchor=True, warmup=10_000):
-    raw = yaml.safe_load((ROOT / "configs/direct-anchored/td3hd.yaml").read_text())
+    raw = read_train_config(ROOT / "configs/direct-anchored/td3hd.yaml")  # its base: resolved
     raw["algo"] = algo
     if algo == "td3":
         raw.pop("her"), raw.pop("dwc")
@@ -62,7 +62,7 @@ def test_guide_is_for_td3_and_td3hd_and_anchor_for_td3hd(tmp_path):
     raw["training"] = {**raw.get("training", {}), "guide": {}}
     with pytest.raises(ValueError, match="training.guide"):
         TrainConfig.model_validate(raw)
-    raw = yaml.safe_load((ROOT / "configs/direct-guided/td3.yaml").read_text())
+    raw = read_train_config(ROOT / "configs/direct-guided/td3.yaml")
     raw["training"]["guide"]["anchor"] = True
     with pytest.raises(ValueError, match="anchor"):
         TrainConfig.model_validate(raw)

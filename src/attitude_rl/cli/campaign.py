@@ -62,7 +62,7 @@ def campaign(
                                                "also reports 0.25 and 0.01"),
 ) -> None:
     """Monte Carlo over random fault wheel, kind, time and initial attitude, as Ray tasks; resumable."""
-    from attitude_rl.experiments.campaign import CampaignSpec, run_campaign
+    from attitude_rl.experiments.campaign import CampaignSpec, run_campaign_with_report
 
     ctrls, files = _campaign_names(controllers, scenarios, success_window_s)
     if not (math.isfinite(requirement_deg) and 0 < requirement_deg < 180):
@@ -83,18 +83,17 @@ def campaign(
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s,
                         requirement_deg=requirement_deg)
     _writable(out, "--out", folder=True)
-    rows = _resumable("campaign", "runs", lambda progress: run_campaign(spec, out, address, progress=progress),
-                      f"finished runs are in {out / 'campaign.csv'}")
-    _campaign_report(rows, spec, files, out)
+    _, report = _resumable("campaign", "runs",
+                           lambda progress: run_campaign_with_report(spec, out, address, progress=progress),
+                           f"finished runs are in {out / 'campaign.csv'}")
+    _campaign_report(report, spec, files, out)
 
 
-def _campaign_report(rows: list[dict], spec, files: list[str], out: Path) -> None:
+def _campaign_report(report, spec, files: list[str], out: Path) -> None:
     """The campaign's tables (per requirement; paired against pid-fdir), as run_campaign wrote them beside its
     rows."""
     from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE
-    from attitude_rl.experiments.campaign import campaign_report
 
-    report = campaign_report(rows, spec)
     ctrls, runs = spec.controllers, spec.runs
     table = Table(title=f"campaign: {runs} cases x {len(ctrls)} controllers over {len(files)} scenario files")
     for col in ("requirement (deg)", "controller", "runs", "success rate [95% CI]", "success on feasible [95% CI]",

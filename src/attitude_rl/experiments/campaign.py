@@ -288,11 +288,18 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
     one controller on a batch of cases (:func:`run_cases`); each batch's rows are appended as it finishes. The
     finished campaign's summary is written beside its rows (:func:`write_report`: ``campaign_summary.csv``,
     ``campaign_paired.csv``, ``campaign.png``), what ``attitude-rl campaign`` prints."""
+    return run_campaign_with_report(spec, out, address, progress, batch_size)[0]
+
+
+def run_campaign_with_report(spec: CampaignSpec, out: Path, address: str | None = None, progress=None,
+                             batch_size: int = BATCH_SIZE) -> tuple[list[dict], CampaignReport]:
+    """:func:`run_campaign`, and the :class:`CampaignReport` it wrote beside the rows."""
     out.mkdir(parents=True, exist_ok=True)
     with RunLock(out, "a campaign"):  # two processes appending to one campaign.csv would run every case twice
         rows = _run_campaign(spec, out, address, progress, batch_size)
-        write_report(campaign_report(rows, spec), rows, spec, out)
-        return rows
+        report = campaign_report(rows, spec)
+        write_report(report, rows, spec, out)
+        return rows, report
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,10 @@ from attitude_rl.agents.factory import make_env, make_model
 from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.agents.trusted import TorchActor, load_policy
 from attitude_rl.config import load_scenario
+from attitude_rl.config.loading import resolve_scenario
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.control.null_space import NullSpaceDamping, null_space_projector
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv
-from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.envs.episodes import sample_episode
 from attitude_rl.experiments.simulate import run_closed_loop
 from attitude_rl.policy.action_layer import ActionLayer

@@ -73,7 +73,7 @@ def test_every_committed_config_passes_after_the_fix(config, reward):
 
 
 def test_registered_ids_pass_for_both_rewards():
-    from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.config.loading import resolve_scenario
     from attitude_rl.experiments.task_check import check_scenario
 
     for reward in ("paper", "fine_pointing"):

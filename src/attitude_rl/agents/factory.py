@@ -14,10 +14,9 @@ from attitude_rl.agents.features import GoalErrorExtractor
 from attitude_rl.agents.her import SharedInfoHerReplayBuffer
 from attitude_rl.agents.policies import PerWheelMlpPolicy, PerWheelMultiInputPolicy
 from attitude_rl.agents.td3hd import TD3HD, FastTD3
-from attitude_rl.config.loading import ScenarioError
+from attitude_rl.config.loading import ScenarioError, resolve_scenario
 from attitude_rl.config.train import TrainConfig
 from attitude_rl.envs import AttitudeEnv, AttitudeGoalEnv, make_vec
-from attitude_rl.envs.attitude_env import resolve_scenario
 from attitude_rl.policy.manifest import Ablations, env_overrides
 
 ALGO_CLASSES = {"ppo": PPO, "a2c": A2C, "td3": FastTD3, "td3hd": TD3HD}

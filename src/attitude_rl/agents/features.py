@@ -4,7 +4,7 @@ The goal env's ``achieved_goal`` / ``desired_goal`` are raw inertial MRPs (so th
 a pointing error of 0.01 deg is a difference of 4e-5 between two MRPs of order 0.1: an MLP reading the raw goal
 vectors cannot resolve it. :class:`GoalErrorExtractor` computes the attitude error ``sigma_BR`` of the current
 attitude (``achieved_goal[3:6]``) to the desired one (``desired_goal[3:6]``) with the same subMRP as the truth
-model and scales it like the plain env's observation (asinh, :mod:`attitude_rl.envs.spaces`). It has no
+model and scales it like the plain env's observation (asinh, :mod:`attitude_rl.policy.observation`). It has no
 parameters: a relabelled goal changes the features exactly as a real one would.
 """
 

@@ -83,13 +83,14 @@ def campaign(
     spec = CampaignSpec(tuple(ctrls), tuple(files), seed_list, runs, duration_s, success_window_s=success_window_s,
                         requirement_deg=requirement_deg)
     _writable(out, "--out", folder=True)
-    _, report = _resumable("campaign", "runs",
-                           lambda progress: run_campaign_with_report(spec, out, address, progress=progress),
-                           f"finished runs are in {out / 'campaign.csv'}")
-    _campaign_report(report, spec, files, out)
+    _, report, written = _resumable("campaign", "runs",
+                                    lambda progress: run_campaign_with_report(spec, out, address,
+                                                                              progress=progress),
+                                    f"finished runs are in {out / 'campaign.csv'}")
+    _campaign_report(report, spec, files, written)
 
 
-def _campaign_report(report, spec, files: list[str], out: Path) -> None:
+def _campaign_report(report, spec, files: list[str], written: list[Path]) -> None:
     """The campaign's tables (per requirement; paired against pid-fdir), as run_campaign wrote them beside its
     rows."""
     from attitude_rl.analysis.campaign_summary import PAIRED_REFERENCE
@@ -125,6 +126,4 @@ def _campaign_report(report, spec, files: list[str], out: Path) -> None:
                            f"{_fmt(p['mean_diff'])} [{_fmt(p['ci_low'])}, {_fmt(p['ci_high'])}]",
                            f"{p['wins']} / {p['losses']}")
         console.print(pt)
-    written = [out / "campaign.csv", out / "campaign_summary.csv"] + (
-        [out / "campaign_paired.csv"] if report.paired else []) + [out / "campaign.png"]
     console.print("written: " + ", ".join(map(str, written)))

@@ -26,11 +26,7 @@ Selection = Enum("Selection", {"paper": "paper", "validation": "validation"}, ty
 # messages never wrapped; usage errors and help as plain text laid out for HELP_WIDTH columns (Typer's rich
 # panels are laid out for the terminal, so one mistake read differently in another window)
 WIDTH = 260
-
-
 HELP_WIDTH = 100
-
-
 app = typer.Typer(add_completion=False, no_args_is_help=True, rich_markup_mode=None,
                   context_settings={"terminal_width": HELP_WIDTH, "max_content_width": HELP_WIDTH},
                   help="Fault-tolerant spacecraft attitude control: truth model, classical and RL controllers.")
@@ -52,8 +48,6 @@ class PlainConsole(Console):
 
 
 console = PlainConsole(width=WIDTH, soft_wrap=True, markup=False, highlight=False)
-
-
 err_console = PlainConsole(stderr=True, width=WIDTH, soft_wrap=True, markup=False, highlight=False)
 
 

@@ -626,8 +626,8 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
             flown = updates.get("episode", {}).get(key, given)
             if own > flown:
                 updates.setdefault("episode", {})[key] = own
-                record[f"env.episode.{key}"] = (own, given if f"env.episode.{key}" not in record
-                                                else record[f"env.episode.{key}"][1])
+                dotted = f"env.episode.{key}"
+                record[dotted] = (own, record.get(dotted, (None, given))[1])  # the number as the file gave it
     sections = {name: getattr(env, name).model_copy(update=values) for name, values in updates.items()}
     return env.model_copy(update={**sections, **top}), record
 

@@ -6,7 +6,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from attitude_rl.envs.attitude_env import resolve_scenario
+from attitude_rl.config.loading import resolve_scenario
 from attitude_rl.envs.rewards import compute_reward
 from attitude_rl.envs.spaces import error_angle_deg, mrp_sub_batch, refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask

@@ -1,22 +1,13 @@
-"""Observation scaling and batched attitude-error helpers shared by the environments.
-
-Scaling: a component ``x`` is observed as ``asinh(x / x0) / asinh(x_fs / x0)`` with ``x0`` the resolution that
-must stay visible and ``x_fs`` the full scale. It is linear (slope ``1 / (x0 asinh(x_fs / x0))``) below ``x0``
-and logarithmic above, so with ``x0 = tan(0.01 deg / 4)`` and ``x_fs = 1`` both a 0.01 deg jitter (obs ~0.09)
-and a 90 deg slew (obs ~0.88) are of order 0.1 to 1 for a network, where a linear scale would put 0.01 deg at
-1e-4. Rates use ``x0 = 1e-4 deg/s``, ``x_fs = 0.1 rad/s``. Observations are clipped to +-1.5 (float32). The
-observation itself is built in :mod:`attitude_rl.policy.observation`.
-"""
+"""Batched attitude-error helpers and the reset-options rule shared by the environments. What a policy observes
+(the asinh scaling, the features, the clip) is built in :mod:`attitude_rl.policy.observation`."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from attitude_rl.dynamics.mrp import error_angle_deg, mrp_sub_rows
-from attitude_rl.policy.observation import OBS_CLIP
 
-__all__ = ["OBS_CLIP", "error_angle_deg", "mrp_sub_batch"]
-
+__all__ = ["error_angle_deg", "mrp_sub_batch"]
 
 
 def mrp_sub_batch(sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:

@@ -222,7 +222,7 @@ class AttitudeTask:
 
     # --- observation ---------------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
-        """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.envs.spaces`), float32 (n, dim)."""
+        """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.policy.observation`), float32 (n, dim)."""
         m = self._meas
         return build_observation(self.cfg.observation, self._meas_sigma_BR, m.omega_BN_B, m.Omega,
                                  self.max_speed_rads, self.fdir.failed, self.prev_action)

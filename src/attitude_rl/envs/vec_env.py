@@ -6,7 +6,7 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
-from attitude_rl.envs.attitude_env import resolve_scenario
+from attitude_rl.config.loading import resolve_scenario
 from attitude_rl.envs.spaces import refuse_reset_options
 from attitude_rl.envs.task import AttitudeTask
 from attitude_rl.policy.observation import OBS_CLIP

@@ -292,14 +292,13 @@ def run_campaign(spec: CampaignSpec, out: Path, address: str | None = None, prog
 
 
 def run_campaign_with_report(spec: CampaignSpec, out: Path, address: str | None = None, progress=None,
-                             batch_size: int = BATCH_SIZE) -> tuple[list[dict], CampaignReport]:
-    """:func:`run_campaign`, and the :class:`CampaignReport` it wrote beside the rows."""
+                             batch_size: int = BATCH_SIZE) -> tuple[list[dict], CampaignReport, list[Path]]:
+    """:func:`run_campaign`, and the :class:`CampaignReport` it wrote beside the rows, and the files written."""
     out.mkdir(parents=True, exist_ok=True)
     with RunLock(out, "a campaign"):  # two processes appending to one campaign.csv would run every case twice
         rows = _run_campaign(spec, out, address, progress, batch_size)
         report = campaign_report(rows, spec)
-        write_report(report, rows, spec, out)
-        return rows, report
+        return rows, report, write_report(report, rows, spec, out)
 
 
 @dataclass(frozen=True)

@@ -302,7 +302,7 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
 def train_config_scenario(cfg, reward: str | None = None, ablations=None) -> Scenario:
     """The task of a training config (its scenario with its ``env`` section, as training flies it); ``reward``:
     this reward kind instead of its own (the other reward's defaults)."""
-    from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.config.loading import resolve_scenario
     from attitude_rl.policy.manifest import Ablations, env_overrides
 
     env = env_overrides(cfg, ablations or Ablations(), evaluation=False)

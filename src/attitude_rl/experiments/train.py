@@ -247,7 +247,7 @@ def _scenario_override(cfg: TrainConfig, config_file: str | None) -> str | None:
 
 
 def _fault_time(cfg: TrainConfig) -> float | None:
-    from attitude_rl.envs.attitude_env import resolve_scenario
+    from attitude_rl.config.loading import resolve_scenario
 
     faults = resolve_scenario(cfg.scenario).faults
     return min(f.start_s for f in faults) if faults else None

@@ -10,8 +10,8 @@ vehicle's own case beside the vehicle's PD.
 the vehicle's own case).
 
 A run already finished is skipped; one with checkpoints is resumed (``--resume``): the script can be killed and
-rerun. The summary (``--results``) has one row per run: vehicle, algorithm, seed, wall time, the post-fault RMS of
-the policy on the vehicle's own case and of the vehicle's ``pd`` and ``pd-fdir`` (deg).
+rerun. The summary (``--results``) has one row per run (rows of runs outside the call are kept): vehicle,
+algorithm, seed, wall time, the post-fault RMS of the policy on the vehicle's own case and of the vehicle's ``pd`` and ``pd-fdir`` (deg).
 """
 
 from __future__ import annotations
@@ -74,6 +74,12 @@ def summary(jobs, results: Path) -> None:
               f"{r['pd_rms_post_deg']:.4g}, pd-fdir {r['pd-fdir_rms_post_deg']:.4g}); {r['wall_time_s']:.0f} s",
               flush=True)
     if rows:
+        # rows of runs outside this call (other vehicles, algorithms, seeds) are kept
+        key = lambda r: (r["vehicle"], r["algo"], str(r["seed"]))  # noqa: E731
+        ours = {key(r) for r in rows}
+        if results.exists():
+            with results.open(newline="") as fh:
+                rows = [r for r in csv.DictReader(fh) if key(r) not in ours] + rows
         results.parent.mkdir(parents=True, exist_ok=True)
         with results.open("w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(rows[0]))

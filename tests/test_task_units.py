@@ -5,6 +5,8 @@ the env it was trained with."""
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from conftest import ROOT
@@ -70,5 +72,94 @@ def test_a_policy_flies_another_vehicle_with_the_env_it_learned():
     paper_policy = make_any_controller("td3hd-direct", [six])
     assert paper_policy.sc.env.observation.omega_resolution_rads == 1e-3
     assert paper_policy.sc.env.null_space_gain_nms == 2e-5
-    own = make_any_controller(ROOT / "policies" / "fleet" / "cubesat-6u-pyramid30" / "td3hd.npz", [six])
-    assert own.sc.env.observation.omega_resolution_rads == six_task.env.observation.omega_resolution_rads != 1e-3
+    assert paper_policy.sc.env.torque_authority == 1.0 != six_task.env.torque_authority  # as trained, not the 6U's
+    file = ROOT / "policies" / "fleet" / "cubesat-6u-pyramid30" / "td3hd.npz"
+    own = make_any_controller(file, [six])
+    as_trained = json.loads(file.with_suffix(".json").read_text())["env_as_trained"]
+    assert own.sc.env.observation.omega_resolution_rads == as_trained["observation"]["omega_resolution_rads"]
+    assert own.sc.env.torque_authority == as_trained.get("torque_authority", 1.0)  # a manifest without it: 1
+
+
+def test_a_direct_action_commands_the_papers_acceleration_per_period_at_most():
+    """The torque authority: 1 on the paper vehicle and on every vehicle whose wheels do not out-accelerate the body
+    beyond the paper vehicle's per control period; below 1 (the classical gains' torque bound) where they do, and
+    the resolution-scaled numbers follow the commanded envelope. A residual's base keeps the whole limit."""
+    from attitude_rl.config import load_scenario
+    from attitude_rl.config.vehicle import task_scales
+
+    _, paper = task(None)
+    assert paper.env.torque_authority == 1.0
+    for vehicle, capped in (("cubesat-1u-three-wheels", True), ("cubesat-6u-pyramid30", True),
+                            ("hr16-750kg-near-limit", False), ("smallsat-150kg-six-wheels", False)):
+        _, sc = task(vehicle)
+        raw = load_scenario(FLEET / f"{vehicle}.yaml")
+        s = task_scales(raw.spacecraft, raw.wheels, raw.simulation, raw.controller.pid)
+        assert (sc.env.torque_authority < 1.0) == capped
+        assert sc.env.torque_authority == pytest.approx(s.authority)
+        if capped:  # the commanded envelope per period is the paper vehicle's: the paper's rate resolutions
+            assert sc.env.observation.omega_resolution_rads == pytest.approx(1e-3)
+            assert sc.env.reward.rate_resolution_deg_s == pytest.approx(0.01)
+        layer = ActionLayer.from_scenario(sc)
+        n = sc.wheels.n_wheels
+        _, u = layer(np.ones((1, n), np.float32), np.zeros((1, n), bool), np.zeros((1, n)))
+        active = ~np.isin(np.arange(n), list(sc.wheels.backup))
+        np.testing.assert_allclose(u[0, active], (sc.wheels.per_wheel("max_torque_nm") * sc.env.torque_authority)[
+            active], rtol=1e-6, atol=1e-3 * float(np.max(np.abs(u))))  # null-space damping of resting wheels: 0
+    residual = resolve_scenario(FLEET / "cubesat-1u-three-wheels.yaml",
+                                {"action_mode": "residual", "residual_base": "pd", "in_reference_units": True})
+    assert residual.env.torque_authority == 1.0
+
+
+def test_a_residual_task_refuses_a_torque_authority(tmp_path):
+    import subprocess
+    import sys
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("algo: td3hd\nscenario: scenarios/paper.yaml\nenv: {action_mode: residual, torque_authority: 0.5}\n")
+    r = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "check-task", "--config", str(cfg), "--episodes", "2"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "torque_authority" in r.stderr + r.stdout and "direct" in r.stderr + r.stdout
+
+
+def test_check_task_flies_the_pd_as_the_direct_tasks_own_action_where_the_authority_is_capped():
+    """Where a direct action commands less than the whole limit, the pd reference is the PD's torques given to the
+    task's action layer: the torques the wheels then get are the PD's, up to the task's authority."""
+    from attitude_rl.control.rate_limited_pd import FaultUnawarePdActions
+    from attitude_rl.envs import make_vec
+    from attitude_rl.experiments.task_check import check_scenario
+
+    _, sc = task("cubesat-1u-three-wheels")
+    ref = FaultUnawarePdActions(sc)
+    venv = make_vec(4, scenario=sc)
+    venv.seed(0)
+    venv.reset()
+    for k in range(5):
+        m = venv.task.measurement
+        want = np.clip(ref.pd.torque(m.t_s, venv.task.measured_sigma_BR, m.omega_BN_B),
+                       -venv.task.action_layer.action_torque_nm, venv.task.action_layer.action_torque_nm)
+        failed = venv.task.fsw_failed.copy()
+        a = ref(k, venv)
+        got = venv.task.action_layer(np.asarray(a, np.float32), failed, np.zeros((4, sc.wheels.n_wheels)))[1]
+        null_free = venv.task.action_layer.action_torque_nm * venv.task.action_layer.mapped(
+            np.clip(np.asarray(a, np.float32), -1, 1))
+        np.testing.assert_allclose(null_free, want, rtol=1e-4, atol=1e-9)
+        assert got.shape == want.shape
+        venv.step(np.asarray(a, np.float32))
+    names = [r.name for r in check_scenario(sc, n_episodes=4).returns]
+    assert "pd (as the task's action)" in names and "pd (zero residual)" not in names
+
+
+def test_the_training_episodes_meet_the_scenarios_own_fault_kinds():
+    """A task in reference units trains on the scenario's own fault kinds beside the config's; the paper vehicle's
+    (unresponsive, as configured) is unchanged, and a task in the vehicle's own units is used as given."""
+    _, paper = task(None)
+    assert paper.env.episode.fault_kinds == ["unresponsive"]
+    _, sc = task("smallsat-150kg-six-wheels")
+    assert sc.env.episode.fault_kinds == ["unresponsive", "friction"]
+    assert "env.episode.fault_kinds" in sc.derived_keys
+    rng = np.random.default_rng(0)
+    kinds = {f.kind for _ in range(200) for f in sample_episode(sc, rng).faults}
+    assert kinds == {"unresponsive", "friction"}
+    own = resolve_scenario(FLEET / "smallsat-150kg-six-wheels.yaml", {"episode": {"fault_kinds": ["unresponsive"]}})
+    assert own.env.episode.fault_kinds == ["unresponsive"]

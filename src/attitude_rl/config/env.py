@@ -157,6 +157,10 @@ class EnvConfig(StrictModel):
     action_map: Literal["linear", "cubic"] = "linear"
     # ``cubic``'s exponent p (None: 3, the cubic); a vehicle-derived exponent measured worse: docs/envs.md
     action_map_exponent: Annotated[float, Field(ge=1, le=9)] | None = None
+    # direct actions: the fraction of each wheel's torque limit a full action commands (None: derived, 1 on the
+    # paper vehicle; below 1 on a vehicle whose wheels out-accelerate its body beyond the paper vehicle's per
+    # control period, docs/envs.md "Task quantities in vehicle units"); a residual's base always has the full limit
+    torque_authority: Annotated[float, Field(gt=0, le=1)] | None = None
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
     # mapped action (residual RL, docs/envs.md)
@@ -178,6 +182,9 @@ class EnvConfig(StrictModel):
         lo, hi = self.episode.disturbance_scale
         if lo > hi:
             raise ValueError("episode.disturbance_scale must be [lowest, highest] with lowest <= highest")
+        if self.action_mode == "residual" and self.torque_authority not in (None, 1.0):
+            raise ValueError(f"torque_authority {self.torque_authority:g} applies to direct actions; a residual and "
+                             "its base command the full torque limit (leave torque_authority out, or set 1)")
         if self.action_map_exponent is not None and self.action_map != "cubic":
             raise ValueError("action_map_exponent needs action_map: cubic (the linear map has no exponent)")
         if self.residual_gate_deg is not None:

@@ -616,6 +616,11 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
         given = getattr(node, key)
         if given is not None and not env.in_reference_units:
             continue
+        if key == "torque_authority" and env.action_mode != "direct":  # a residual's base has the whole limit
+            if given is None:
+                updates.setdefault(section, {})[key] = 1.0
+                record["env." + key] = (1.0, None)
+            continue
         value = scaled(reference if given is None else given, (section, key), scales)
         updates.setdefault(section, {})[key] = value
         record["env." + (f"{section}.{key}" if section else key)] = (value, given)
@@ -628,8 +633,24 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
                 updates.setdefault("episode", {})[key] = own
                 dotted = f"env.episode.{key}"
                 record[dotted] = (own, record.get(dotted, (None, given))[1])  # the number as the file gave it
+        kinds = list(env.episode.fault_kinds)
+        missing = [k for k in own_fault_kinds(sc) if k not in kinds]
+        if missing:
+            updates.setdefault("episode", {})["fault_kinds"] = kinds + missing
+            record["env.episode.fault_kinds"] = (kinds + missing, kinds)
     sections = {name: getattr(env, name).model_copy(update=values) for name, values in updates.items()}
     return env.model_copy(update={**sections, **top}), record
+
+
+def own_fault_kinds(sc: Scenario) -> list[str]:
+    """The kinds of the scenario's own faults, in order of appearance: a task in reference units trains on them
+    beside its configured ``episode.fault_kinds`` (the 150 kg vehicle's own case is a friction fault; the configs'
+    kinds are the paper's, unresponsive only). On the paper vehicle (RW0 unresponsive) nothing changes."""
+    out: list[str] = []
+    for f in sc.faults:
+        if f.kind not in out:
+            out.append(f.kind)
+    return out
 
 
 def own_case_coverage(sc: Scenario) -> dict[str, float]:

@@ -208,13 +208,17 @@ class TaskScales:
     """Ratios of a vehicle's scales to the paper vehicle's (each exactly 1.0 on the paper vehicle).
 
     ``rate``: the momentum-limited body rate ``h / I_max`` (the fastest rate the wheels can take out of the body);
-    ``resolution``: the rate one control period at the torque envelope makes, ``tau T / I_min``; ``time``: control
-    periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's settling);
+    ``authority``: the fraction of the torque envelope a direct action commands, ``min(1, I_min / (T^2 tau))``
+    against the paper vehicle's (the classical gains' torque bound: a body the wheels out-accelerate beyond the
+    paper vehicle's per control period gets the paper vehicle's acceleration per period);
+    ``resolution``: the rate one control period at the commanded envelope makes, ``authority tau T / I_min``;
+    ``time``: control periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's settling);
     ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
 
     rate: float
     resolution: float
     time: float
+    authority: float
     wheel_speed: float
     js: float
 
@@ -260,7 +264,9 @@ def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
     r = _REF_TASK
     rate = v.rate_rads / r.rate_rads
     t = task_time_s(1.0 * rate, pid.K_nm, pid.P_nms) / task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
-    return TaskScales(rate=rate, resolution=v.resolution_rads / r.resolution_rads,
+    resolution = v.resolution_rads / r.resolution_rads
+    authority = min(1.0, 1.0 / (resolution * (v.control_period_s / r.control_period_s)))
+    return TaskScales(rate=rate, resolution=resolution * authority, authority=authority,
                       time=t * (r.control_period_s / v.control_period_s),
                       wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2)
 
@@ -276,6 +282,7 @@ TASK_KEYS: dict[tuple[str, str], tuple[float, str]] = {
     ("episode", "max_initial_wheel_speed_rpm"): (300.0, "wheel_speed"),
     ("episode", "steps"): (100, "time"),
     ("", "null_space_gain_nms"): (0.0, "js"),
+    ("", "torque_authority"): (1.0, "authority"),
 }
 MAX_EPISODE_STEPS = 5000  # a derived episode length is capped here (a vehicle 25x slower than the paper's)
 

@@ -36,7 +36,6 @@ class RateLimitedPd:
 
     def __call__(self, k: int, venv) -> np.ndarray:
         from attitude_rl.control.classical import active_wheels
-        from attitude_rl.control.redistribution import redistribution_weights
 
         task = venv.task
         m = task.measurement
@@ -51,15 +50,44 @@ class RateLimitedPd:
         for i in range(failed.shape[0]):
             available = np.asarray(active_wheels(failed[i], self.backup), bool)
             u[i] = self._allocation(available) @ Lr[i]
-        a = np.clip(u / self.pd.max_torque_nm, -1.0, 1.0)
-        layer = task.action_layer
-        if layer.residual_base is not None:
-            if layer.residual_base == "pd":
-                base = layer.pd.torque(m.t_s, task.measured_sigma_BR, m.omega_BN_B) / self.pd.max_torque_nm
-            else:
-                base = task.base_torque_nm / self.pd.max_torque_nm
-            a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
-        elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
-            lam = redistribution_weights(failed, self.backup, self.allocator.gs_B)
-            a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
-        return layer.unmapped(a)
+        return task_action(u, task, failed, self.backup, self.allocator.gs_B)
+
+
+def task_action(u: np.ndarray, task, failed: np.ndarray, backup: list[int], gs_B: np.ndarray) -> np.ndarray:
+    """Wheel torques ``u`` (rows) as the normalised action of ``task`` that commands them: through the inverse of
+    its action layer (a direct action in fractions of its torque authority, eq. 7's weights divided out, the action
+    map inverted; over a residual base, the residual that takes the base's torques to ``u``, within its authority)."""
+    from attitude_rl.control.redistribution import redistribution_weights
+
+    layer = task.action_layer
+    m = task.measurement
+    a = np.clip(u / layer.action_torque_nm, -1.0, 1.0)  # a direct action commands its authority
+    if layer.residual_base is not None:
+        if layer.residual_base == "pd":
+            base = layer.pd.torque(m.t_s, task.measured_sigma_BR, m.omega_BN_B) / layer.max_torque_nm
+        else:
+            base = task.base_torque_nm / layer.max_torque_nm
+        a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
+    elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
+        lam = redistribution_weights(failed, backup, gs_B)
+        a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
+    return layer.unmapped(a)
+
+
+class FaultUnawarePdActions:
+    """The scenario's fault-unaware PD (``pd``: its nominal wheels, whatever FDIR says) as an action of a direct
+    task: its torques through the inverse of the task's action layer (:func:`task_action`), so that the task
+    credits and charges them as it would a direct policy commanding them (clipped to the task's authority)."""
+
+    def __init__(self, scenario: Scenario):
+        from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
+
+        self.pd = FaultUnawarePd(scenario)
+        self.backup = list(scenario.wheels.backup)
+        self.gs_B = np.asarray(scenario.wheels.gs_B, float)
+
+    def __call__(self, k: int, venv) -> np.ndarray:
+        task = venv.task
+        m = task.measurement
+        u = self.pd.torque(m.t_s, np.atleast_2d(task.measured_sigma_BR), np.atleast_2d(m.omega_BN_B))
+        return task_action(u, task, np.atleast_2d(task.fsw_failed), self.backup, self.gs_B)

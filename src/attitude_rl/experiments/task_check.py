@@ -35,7 +35,8 @@ from pathlib import Path
 import numpy as np
 
 from attitude_rl.config.scenario import Scenario
-from attitude_rl.control.rate_limited_pd import RateLimitedPd  # noqa: F401  (the reference; re-exported)
+from attitude_rl.control.rate_limited_pd import FaultUnawarePdActions, RateLimitedPd  # noqa: F401  (re-exported)
+from attitude_rl.policy.action_layer import ActionLayer
 
 REFERENCES = ("pd", "pid-fdir", "pd-rate-limited")  # --reference: one of these, or "best" (the default)
 DEFAULT_EPISODES = 64
@@ -146,18 +147,19 @@ class ActionCharge:
     """What a task whose action is the wheel torques (``direct``, or ``residual`` over ``pd``: both credit the
     applied torque fractions) charges for the torques of the ``pid-fdir`` base of a zero-residual flight, which
     itself credits nothing: the effort and action-rate terms of ``reward`` for the credited action
-    ``clip(u / max_torque_nm, -1, 1)``, step by step (the previous action 0 at the start, as the task's)."""
+    ``clip(u / action_torque_nm, -1, 1)`` (the torque a full action of the task commands), step by step (the
+    previous action 0 at the start, as the task's)."""
 
-    def __init__(self, reward, max_torque_nm: np.ndarray):
+    def __init__(self, reward, action_torque_nm: np.ndarray):
         self.effort = float(reward.effort_weight) if reward.kind == "fine_pointing" else 0.0
         self.rate = float(reward.action_rate_weight) if reward.kind == "fine_pointing" else 0.0
-        self.max_torque_nm = np.asarray(max_torque_nm, float)
+        self.action_torque_nm = np.asarray(action_torque_nm, float)
         self.prev = None
 
     def __call__(self, venv) -> np.ndarray:
         """The charge (<= 0) of the step about to be taken, one per env (call before ``venv.step``)."""
         u = venv.task.base_torque_nm
-        a = np.clip(np.asarray(u, float) / self.max_torque_nm, -1.0, 1.0).astype(np.float32).astype(float)
+        a = np.clip(np.asarray(u, float) / self.action_torque_nm, -1.0, 1.0).astype(np.float32).astype(float)
         prev = np.zeros_like(a) if self.prev is None else self.prev
         self.prev = a
         charge = -self.effort * np.mean(a * a, axis=1)
@@ -267,14 +269,21 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
     for ref in REFERENCES[:2]:
         if reference not in ("best", ref):
             continue
-        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None}
+        if ref == "pd" and env.action_mode == "direct" and env.torque_authority != 1.0:
+            # a zero residual over pd credits fractions of the whole limit: the direct task's action is a
+            # fraction of its authority, so the PD flies as that action (clipped to what the task can command)
+            r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed)
+            returns.append(PolicyReturn("pd (as the task's action)", "reference", r.mean_return, r.median_steps,
+                                        r.lost_fraction))
+            continue
+        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0}
         charge = None
         if ref == "pid-fdir":
             update["redistribution"] = False
             # its zero residual credits nothing; a task that credits torques charges them (pd's zero residual
             # credits its torque fractions already: the direct task's credit)
             if not (env.action_mode == "residual" and env.residual_base == "pid-fdir"):
-                charge = ActionCharge(env.reward, scenario.wheels.per_wheel("max_torque_nm"))
+                charge = ActionCharge(env.reward, ActionLayer.from_scenario(scenario).action_torque_nm)
         r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
                  n_episodes, seed, charge=charge)
         returns.append(PolicyReturn(f"{ref} (zero residual)", "reference", r.mean_return, r.median_steps,

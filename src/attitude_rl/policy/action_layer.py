@@ -43,8 +43,8 @@ class ActionLayer:
     """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: the odd power
     ``sign(a) |a|^p``, ``p = action_map_exponent``: 3 on the paper vehicle, fine torque resolution near zero) ->
     the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags) ->
-    torques ``a * max_torque_nm`` -> plus null-motion damping (Basilisk ``rwNullSpace``,
-    :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in use -> clipped to the
+    torques ``a * max_torque_nm`` (direct: ``a * torque_authority * max_torque_nm``) -> plus null-motion damping
+    (Basilisk ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in use -> clipped to the
     torque limits.
 
     :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``; :param pd_base: the ``pd`` base
@@ -58,8 +58,14 @@ class ActionLayer:
     def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
                  residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None,
-                 action_map_exponent: float = 3.0):
+                 action_map_exponent: float = 3.0, torque_authority: float = 1.0):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
+        if not 0.0 < torque_authority <= 1.0:
+            raise ValueError(f"torque_authority {torque_authority:g} is outside (0, 1]")
+        if residual_base is not None and torque_authority != 1.0:
+            raise ValueError("torque_authority applies to direct actions; a residual's base has the full limit")
+        # the torque a full direct action commands on each wheel
+        self.action_torque_nm = self.max_torque_nm * float(torque_authority)
         self.gs_B = np.asarray(gs_B, float)
         self.backup = list(backup)
         self.redistribution = redistribution
@@ -95,7 +101,8 @@ class ActionLayer:
         return cls(w.gs_B, w.per_wheel("max_torque_nm"), list(w.backup), env.redistribution, env.null_space_gain_nms,
                    env.action_map, residual_base=base, residual_scale=env.residual_scale,
                    residual_gate_deg=env.residual_gate_deg, pd_base=FaultUnawarePd(sc) if base == "pd" else None,
-                   action_map_exponent=3.0 if env.action_map_exponent is None else env.action_map_exponent)
+                   action_map_exponent=3.0 if env.action_map_exponent is None else env.action_map_exponent,
+                   torque_authority=1.0 if env.torque_authority is None else env.torque_authority)
 
     def mapped(self, a: np.ndarray) -> np.ndarray:
         """The action map of clipped normalised actions ``a``: torque fractions (float32)."""
@@ -140,7 +147,7 @@ class ActionLayer:
             active = lam > 0
         else:  # a fault-unaware policy: the layer keeps using every nominal wheel
             active = np.broadcast_to(self.nominal, a.shape)
-        u = a * self.max_torque_nm
+        u = a * self.action_torque_nm
         if self.null is not None:
             u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
         return a, u

@@ -10,8 +10,9 @@ vehicle's own case beside the vehicle's PD.
 the vehicle's own case).
 
 A run already finished is skipped; one with checkpoints is resumed (``--resume``): the script can be killed and
-rerun. The summary (``--results``) has one row per run (rows of runs outside the call are kept): vehicle,
-algorithm, seed, wall time, the post-fault RMS of the policy on the vehicle's own case and of the vehicle's ``pd`` and ``pd-fdir`` (deg).
+rerun. The summary (``--results``) has one row per run (rows of runs outside the call are kept): vehicle, algorithm,
+seed, wall time, the post-fault RMS of the policy on the vehicle's own case and of the vehicle's ``pd`` and
+``pd-fdir`` (deg).
 """
 
 from __future__ import annotations

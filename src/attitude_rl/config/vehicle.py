@@ -212,8 +212,8 @@ class TaskScales:
     against the paper vehicle's (the classical gains' torque bound: a body the wheels out-accelerate beyond the
     paper vehicle's per control period gets the paper vehicle's acceleration per period);
     ``resolution``: the rate one control period at the commanded envelope makes, ``authority tau T / I_min``;
-    ``time``: control periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's settling);
-    ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
+    ``time``: control periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's
+    settling); ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
 
     rate: float
     resolution: float

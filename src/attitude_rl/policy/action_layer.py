@@ -44,8 +44,8 @@ class ActionLayer:
     ``sign(a) |a|^p``, ``p = action_map_exponent``: 3 on the paper vehicle, fine torque resolution near zero) ->
     the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags) ->
     torques ``a * max_torque_nm`` (direct: ``a * torque_authority * max_torque_nm``) -> plus null-motion damping
-    (Basilisk ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the wheels in use -> clipped to the
-    torque limits.
+    (Basilisk ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the
+    wheels in use -> clipped to the torque limits.
 
     :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``; :param pd_base: the ``pd`` base
         (:meth:`from_scenario` builds it).

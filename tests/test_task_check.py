@@ -196,3 +196,25 @@ def test_train_and_sweep_refuse_a_task_whose_optimum_is_doing_nothing(tmp_path):
     res = CliRunner().invoke(app, ["sweep", "--algos", "td3", "--seeds", "0", "--config", str(bad), "--out",
                                    str(tmp_path / "sweep"), "--no-ship"])
     assert res.exit_code == 2 and "task check FAILS" in res.output
+
+
+def test_the_check_reports_the_discounted_signal_a_learner_sees():
+    """Each policy's return discounted at the learner's gamma from the episodes' start, and the reference's
+    discounted margin over the best degenerate policy: at gamma 1 the undiscounted return; a longer horizon
+    (gamma nearer 1) sees more of the margin on the slow HR16 vehicle (docs/envs.md)."""
+    from attitude_rl.experiments.sweep import with_scenario
+    from attitude_rl.experiments.task_check import check_scenario, learner_gamma, train_config_scenario
+
+    cfg = load_train_config(ROOT / "configs/direct/td3hd.yaml")
+    assert learner_gamma(cfg) == 0.99
+    sc = train_config_scenario(cfg)
+    whole = check_scenario(sc, 4, gamma=1.0)
+    for r in whole.returns:
+        assert r.discounted_return == pytest.approx(r.mean_return, rel=1e-12)
+    hr16 = train_config_scenario(with_scenario(cfg, str(ROOT / "scenarios/fleet/hr16-750kg-near-limit.yaml")))
+    hr16 = hr16.model_copy(update={"env": hr16.env.model_copy(update={"episode": hr16.env.episode.model_copy(
+        update={"steps": 400})})})
+    short, long = check_scenario(hr16, 2, gamma=0.99), check_scenario(hr16, 2, gamma=0.998)
+    assert short.discounted_margin < long.discounted_margin
+    assert "discounted at gamma 0.99" in short.message()
+    assert json.loads(json.dumps(short.as_dict()))["gamma"] == 0.99

@@ -63,6 +63,16 @@ def _task_scenario(config: Path, is_train: bool, override: str | None, kind: str
     return sc
 
 
+def _gamma(config: Path, is_train: bool) -> float:
+    """The learner's discount of a training config (0.99 for a scenario file: Stable-Baselines3's default)."""
+    if not is_train:
+        return 0.99
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.task_check import learner_gamma
+
+    return learner_gamma(load_train_config(config))
+
+
 @app.command("check-task")
 def check_task(
     config: Path = typer.Option(..., "--config", help="training config YAML (or a scenario file: its env section)"),
@@ -105,7 +115,7 @@ def check_task(
         try:
             sc = _task_scenario(config, is_train, override, kind)
             check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value,
-                                   policies=_trained_policies(policy, sc))
+                                   policies=_trained_policies(policy, sc), gamma=_gamma(config, is_train))
         except ScenarioError as exc:
             _fail(str(exc))
         except SimulationDiverged as exc:
@@ -113,7 +123,7 @@ def check_task(
         except ValueError as exc:
             _fail(f"{config}: {exc}")
         t = Table(title=f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})")
-        cols = ("policy", "role", "mean return", "median steps", "lost control") + (
+        cols = ("policy", "role", "mean return", f"discounted ({check.gamma:g})", "median steps", "lost control") + (
             ("captured",) if check.trained else ())
         for col in cols:
             t.add_column(col, justify="right")
@@ -121,7 +131,8 @@ def check_task(
         for r in sorted(check.returns, key=lambda r: -r.mean_return):
             style = "red" if r.role == "degenerate" and r.mean_return >= ref else "cyan" if r.role == "trained" \
                 else None
-            row = [Text(r.name), r.role, f"{r.mean_return:.5g}", f"{r.median_steps:g}", f"{r.lost_fraction:.0%}"]
+            row = [Text(r.name), r.role, f"{r.mean_return:.5g}", f"{r.discounted_return:.5g}", f"{r.median_steps:g}",
+                   f"{r.lost_fraction:.0%}"]
             if check.trained:  # of the reference's margin over the best degenerate policy
                 row.append(f"{check.captured(r):.0%}" if r.role != "degenerate" else "")
             t.add_row(*row, style=style)

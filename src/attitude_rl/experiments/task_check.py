@@ -29,7 +29,7 @@ the verdict.
 from __future__ import annotations
 
 import itertools
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +52,8 @@ class PolicyReturn:
     mean_return: float
     median_steps: float
     lost_fraction: float  # episodes ended by loss of control
+    # the return discounted at the learner's gamma from each episode's start, the mean (what its critic values)
+    discounted_return: float = float("nan")
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -65,6 +67,16 @@ class TaskCheck:
     reward: str
     n_episodes: int
     returns: list[PolicyReturn] = field(default_factory=list)
+    gamma: float = 0.99  # the discount of ``PolicyReturn.discounted_return``
+
+    @property
+    def discounted_margin(self) -> float:
+        """The reference's discounted return over the best degenerate one's, as a fraction of the reference's: the
+        signal a learner of the task is given for control from where its episodes start (0.25 on the paper
+        vehicle's direct task; not part of the verdict)."""
+        ref = self.reference.discounted_return
+        bad = max(r.discounted_return for r in self.returns if r.role == "degenerate")
+        return (ref - bad) / abs(ref) if ref else float("nan")
 
     @property
     def reference(self) -> PolicyReturn:
@@ -104,6 +116,8 @@ class TaskCheck:
                      + ", ".join(f"{r.name} {r.mean_return:.4g}" for r in self.offenders)
                      + ". A learner of this task is paid for that behaviour, not for control (docs/envs.md, "
                        "'Termination')")
+        text += (f"; discounted at gamma {self.gamma:g} from the episodes' start the reference's margin is "
+                 f"{self.discounted_margin:.1%} of its return")
         for r in self.trained:
             text += (f"; trained {r.name}: return {r.mean_return:.4g} ({self.captured(r):.0%} of the way from the "
                      f"best degenerate policy to the reference, {r.lost_fraction:.0%} lost control)")
@@ -111,7 +125,8 @@ class TaskCheck:
 
     def as_dict(self) -> dict:
         return {"source": self.source, "reward": self.reward, "n_episodes": self.n_episodes, "passed": self.passed,
-                "reference": self.reference.name, "returns": [r.as_dict() for r in self.returns]}
+                "reference": self.reference.name, "gamma": self.gamma, "discounted_margin": self.discounted_margin,
+                "returns": [r.as_dict() for r in self.returns]}
 
 
 def null_space_direction(torque_axes: np.ndarray) -> np.ndarray | None:
@@ -169,11 +184,12 @@ class ActionCharge:
 
 
 def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1,
-        charge: ActionCharge | None = None) -> list[PolicyReturn]:
+        charge: ActionCharge | None = None, gamma: float = 0.99) -> list[PolicyReturn]:
     """Mean undiscounted return over the first episode of ``n_episodes`` envs (env ``i`` seeded ``seed + i``) of
     ``actions(step, venv)`` -> (copies x n_episodes, n_wheels): ``copies`` policies flown side by side in one batch,
     each on the same episodes (block ``p`` of the rows is policy ``p``). One result per copy. ``charge``: added to
-    each step's reward (:class:`ActionCharge`: the action charge of the task the flight stands for)."""
+    each step's reward (:class:`ActionCharge`: the action charge of the task the flight stands for); ``gamma``: the
+    discount of ``discounted_return``."""
     from attitude_rl.envs import make_vec
 
     n = n_episodes * copies
@@ -181,7 +197,7 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1
     venv.seed(seed)
     venv._seeds = [seed + i for _ in range(copies) for i in range(n_episodes)]  # the same episodes in each block
     venv.reset()
-    total, steps = np.zeros(n), np.zeros(n)
+    total, steps, discounted = np.zeros(n), np.zeros(n), np.zeros(n)
     lost = np.zeros(n, bool)
     live = np.ones(n, bool)
     for k in range(scenario.env.episode.steps):
@@ -189,6 +205,7 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1
         _, reward, dones, infos = venv.step(np.asarray(actions(k, venv), np.float32))
         reward = reward + extra
         total[live] += reward[live]
+        discounted[live] += gamma ** k * reward[live]
         steps[live] += 1
         for i in np.flatnonzero(live & dones):
             lost[i] = not infos[i].get("TimeLimit.truncated", False)
@@ -196,8 +213,8 @@ def fly(scenario: Scenario, actions, n_episodes: int, seed: int, copies: int = 1
         if not live.any():
             break
     blocks = [slice(p * n_episodes, (p + 1) * n_episodes) for p in range(copies)]
-    return [PolicyReturn("", "", float(total[b].mean()), float(np.median(steps[b])), float(lost[b].mean()))
-            for b in blocks]
+    return [PolicyReturn("", "", float(total[b].mean()), float(np.median(steps[b])), float(lost[b].mean()),
+                         float(discounted[b].mean())) for b in blocks]
 
 
 class PolicyActions:
@@ -253,8 +270,10 @@ def _with_env(scenario: Scenario, **update) -> Scenario:
 
 
 def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed: int = 0,
-                   source: str | None = None, reference: str = "best", policies=None) -> TaskCheck:
+                   source: str | None = None, reference: str = "best", policies=None,
+                   gamma: float = 0.99) -> TaskCheck:
     """The check of the task ``scenario`` defines (its ``env`` section: training episodes, action layer, reward);
+    ``gamma``: the learner's discount, for each policy's discounted return (reported, not part of the verdict);
     ``reference``: the controller the degenerate policies are held against (``best``: the best of
     :data:`REFERENCES` that the task can fly); ``policies``: name -> actor (:func:`load_policy`) of trained
     policies flown beside them (role ``trained``, not part of the verdict)."""
@@ -272,9 +291,8 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
         if ref == "pd" and env.action_mode == "direct" and env.torque_authority != 1.0:
             # a zero residual over pd credits fractions of the whole limit: the direct task's action is a
             # fraction of its authority, so the PD flies as that action (clipped to what the task can command)
-            r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed)
-            returns.append(PolicyReturn("pd (as the task's action)", "reference", r.mean_return, r.median_steps,
-                                        r.lost_fraction))
+            r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed, gamma=gamma)
+            returns.append(replace(r, name="pd (as the task's action)", role="reference"))
             continue
         update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0}
         charge = None
@@ -285,27 +303,25 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
             if not (env.action_mode == "residual" and env.residual_base == "pid-fdir"):
                 charge = ActionCharge(env.reward, ActionLayer.from_scenario(scenario).action_torque_nm)
         r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
-                 n_episodes, seed, charge=charge)
-        returns.append(PolicyReturn(f"{ref} (zero residual)", "reference", r.mean_return, r.median_steps,
-                                    r.lost_fraction))
+                 n_episodes, seed, charge=charge, gamma=gamma)
+        returns.append(replace(r, name=f"{ref} (zero residual)", role="reference"))
     if reference in ("best", "pd-rate-limited"):
         limit = RATE_LIMIT_FRACTION * env.reward.rate_limit_deg_s
-        r, = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed)
-        returns.append(PolicyReturn(f"pd rate-limited to {limit:g} deg/s", "reference", r.mean_return,
-                                    r.median_steps, r.lost_fraction))
+        r, = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed, gamma=gamma)
+        returns.append(replace(r, name=f"pd rate-limited to {limit:g} deg/s", role="reference"))
     w = scenario.wheels
     torque_axes = np.asarray(w.gs_B, float) * np.asarray(w.per_wheel("max_torque_nm"), float)[:, None]
     degenerate = {name: f for name, f in degenerate_policies(w.n_wheels, torque_axes, seed).items()
                   # a zero residual is the base controller, one of the references
                   if not (name == "zero action" and env.action_mode == "residual")}
     batch = fly(scenario, lambda k, venv: np.concatenate([f(k, n_episodes) for f in degenerate.values()]),
-                n_episodes, seed, copies=len(degenerate))
+                n_episodes, seed, copies=len(degenerate), gamma=gamma)
     for name, r in zip(degenerate, batch, strict=True):
-        returns.append(PolicyReturn(name, "degenerate", r.mean_return, r.median_steps, r.lost_fraction))
+        returns.append(replace(r, name=name, role="degenerate"))
     for name, actor in (policies or {}).items():
-        r, = fly(scenario, PolicyActions(actor), n_episodes, seed)
-        returns.append(PolicyReturn(name, "trained", r.mean_return, r.median_steps, r.lost_fraction))
-    return TaskCheck(source or scenario.name, env.reward.kind, n_episodes, returns)
+        r, = fly(scenario, PolicyActions(actor), n_episodes, seed, gamma=gamma)
+        returns.append(replace(r, name=name, role="trained"))
+    return TaskCheck(source or scenario.name, env.reward.kind, n_episodes, returns, gamma)
 
 
 def train_config_scenario(cfg, reward: str | None = None, ablations=None) -> Scenario:
@@ -326,4 +342,10 @@ def check_train_config(cfg, n_episodes: int = DEFAULT_EPISODES, seed: int = 0, s
     """The check of a training config's task (:func:`train_config_scenario`); ``reward``: fly it with this reward
     kind instead of its own (the other reward's defaults); ``policies`` as :func:`check_scenario`."""
     return check_scenario(train_config_scenario(cfg, reward, ablations), n_episodes, seed,
-                          source=str(source or cfg.scenario), reference=reference, policies=policies)
+                          source=str(source or cfg.scenario), reference=reference, policies=policies,
+                          gamma=learner_gamma(cfg))
+
+
+def learner_gamma(cfg) -> float:
+    """The discount a training config's learner uses (``hyperparameters.gamma``; Stable-Baselines3's 0.99)."""
+    return float(cfg.hyperparameters.get("gamma", 0.99))

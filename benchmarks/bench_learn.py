@@ -9,6 +9,12 @@ the batched simulator), seeds side by side in one run.
         [--seeds 0,1,2] [--max-minutes 8] [--validate-every-s 60] [--workers 2] [--steps N] [--out docs/results/learn]
         [--scenario scenarios/fleet/VEHICLE.yaml]     # train and validate on another vehicle (its own case; --bar pd:
                                                       # that vehicle's PD)
+    .venv/bin/python benchmarks/bench_learn.py --from-runs RUN [RUN ...] [--workers 2] [--out DIR]
+
+``--from-runs RUN ...``: no training; each finished training run's checkpoints (every ``checkpoint_every`` steps, with
+their training wall time) validated on its own vehicle's case and 16 episodes drawn around it, against that
+vehicle's PD (the bar of ``--bar pd``): the time to the bar of runs already trained, resolved to the checkpoints
+(``scripts/fleet_train.py``'s runs: ``--from-runs runs/fleet/*/td3hd-s*``).
 
 Validation runs every ``--validate-every-s`` seconds of training (or, with ``--validate-every-steps``, every that
 many env steps: then the validated policies, so the learning curves, are the same on any machine) and is not
@@ -107,8 +113,62 @@ def run_one(job) -> dict:
             "history": history}
 
 
+def from_run(run: Path) -> dict:
+    """The first checkpoint of training run ``run`` whose policy is below its vehicle's PD on the vehicle's own case
+    and in the mean over its validation episodes (``reached_bar_s``: that checkpoint's training wall time)."""
+    import re
+
+    from attitude_rl.agents.trusted import load_trusted_zip
+    from attitude_rl.config import load_scenario
+    from attitude_rl.config.train import TrainConfig
+    from attitude_rl.experiments.validation import pd_bar_deg, validate, validation_scenarios
+    from attitude_rl.experiments.workers import use_one_core
+
+    use_one_core()
+    manifest = json.loads((run / "manifest.json").read_text())
+    cfg = TrainConfig.model_validate(manifest["config"])
+    bar = pd_bar_deg(cfg.scenario)
+    scs = validation_scenarios(load_scenario(cfg.scenario))
+    points = []
+    for ckpt in sorted(run.glob("checkpoints/ckpt_*_steps.zip"), key=lambda p: int(re.findall(r"\d+", p.name)[0])):
+        steps = int(re.findall(r"\d+", ckpt.name)[0])
+        wall = json.loads(ckpt.with_suffix(".json").read_text())["wall_time_s"]
+        v = validate(load_trusted_zip(ckpt, cfg.algo), cfg, scs, manifest.get("ablations"))
+        points.append({"steps": steps, "train_s": wall, "own_rms_post_deg": v.paper_rms_post_deg,
+                       "episodes_rms_post_mean_deg": v.episodes_rms_post_mean_deg, "reaches": v.reaches(bar)})
+    reached = next((p for p in points if p["reaches"]), None)
+    return {"run": str(run), "vehicle": Path(cfg.scenario).stem, "algo": cfg.algo, "seed": manifest.get("seed"),
+            "bar_deg": bar, "reached_bar_s": None if reached is None else reached["train_s"],
+            "reached_bar_steps": None if reached is None else reached["steps"],
+            "wall_time_s": manifest["wall_time_s"], "history": points}
+
+
+def main_from_runs(runs: list[str], workers: int, out: Path | None) -> None:
+    print(f"CPU: {cpu_name()}; {len(runs)} finished runs, their checkpoints validated against each vehicle's PD "
+          "(own case and the mean over 16 validation episodes)")
+    with process_pool(workers) as pool:
+        results = list(pool.map(from_run, [Path(r) for r in runs]))
+    print(f"\n{'vehicle':32s} {'algo':6s} {'seed':>4s} {'PD bar (deg)':>12s} {'to bar (min)':>13s} "
+          f"{'at steps':>9s} {'final own / val mean (deg)':>27s}")
+    for r in results:
+        last = r["history"][-1] if r["history"] else {}
+        to_bar = f"{r['reached_bar_s'] / 60:.1f}" if r["reached_bar_s"] is not None else \
+            f"> {r['wall_time_s'] / 60:.1f}"
+        nan = float("nan")
+        final = f"{last.get('own_rms_post_deg', nan):.3g} / {last.get('episodes_rms_post_mean_deg', nan):.3g}"
+        print(f"{r['vehicle']:32s} {r['algo']:6s} {str(r['seed']):>4s} {r['bar_deg']:12.3g} {to_bar:>13s} "
+              f"{str(r['reached_bar_steps'] or '-'):>9s} {final:>27s}")
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(out / "results.json", json.dumps({"cpu": cpu_name(), "runs": results}, indent=1,
+                                                       default=str).encode())
+        print(f"written: {out / 'results.json'}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
+    ap.add_argument("--from-runs", nargs="+", default=None,
+                    help="finished training run folders: their checkpoints' time to the vehicle's PD, no training")
     ap.add_argument("--configs", "--config", default="configs/td3hd-paper.yaml,configs/td3hd.yaml")
     ap.add_argument("--seeds", default="0,1,2")
     ap.add_argument("--max-minutes", type=float, default=8.0)
@@ -131,6 +191,9 @@ def main() -> None:
                     help="validate TD3's Polyak-averaged target actor too at every point (a run then stops when "
                          "both have reached the bar; docs/performance.md)")
     args = ap.parse_args()
+    if args.from_runs:
+        main_from_runs(args.from_runs, args.workers, Path(args.out) if args.out else None)
+        return
     if args.bar == "pd":
         from attitude_rl.experiments.validation import pd_bar_deg
 

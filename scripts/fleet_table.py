@@ -1,0 +1,44 @@
+"""The fleet's learned table of docs/policies.md from ``docs/results/fleet/learned.csv`` (one row per vehicle and
+algorithm: each seed's post-fault RMS on the vehicle's own case, the seed mean, how many seeds are below the
+vehicle's PD, the classical rows and the wall time per run), printed as markdown.
+
+    .venv/bin/python scripts/fleet_table.py [--results docs/results/fleet/learned.csv]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from collections import defaultdict
+from pathlib import Path
+
+
+def table(rows: list[dict]) -> str:
+    runs: dict[tuple[str, str], list[dict]] = defaultdict(list)
+    for r in rows:
+        runs[(r["vehicle"], r["algo"])].append(r)
+    out = ["| vehicle | algorithm | post-fault RMS per seed (deg) | seed mean | below the PD | pd | pd-fdir | pid-fdir "
+           "| wall per run (s) |", "|---|---|---|---|---|---|---|---|---|"]
+    for (vehicle, algo), rs in sorted(runs.items()):
+        rs.sort(key=lambda r: int(r["seed"]))
+        rms = [float(r["rms_post_deg"]) for r in rs]
+        pd = float(rs[0]["pd_rms_post_deg"])
+        seeds = ", ".join(r["seed"] for r in rs)
+        walls = [float(r["wall_time_s"]) for r in rs]
+        out.append(f"| {vehicle} | {algo} | {' / '.join(f'{x:.3g}' for x in rms)} (seed{'s' if len(rs) > 1 else ''} "
+                   f"{seeds}) | {sum(rms) / len(rms):.3g} | {sum(x < pd for x in rms)} of {len(rs)} | {pd:.3g} | "
+                   f"{float(rs[0]['pd-fdir_rms_post_deg']):.3g} | {float(rs[0]['pid-fdir_rms_post_deg']):.3g} | "
+                   f"{' / '.join(f'{w:.0f}' for w in walls)} |")
+    return "\n".join(out)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
+    args = ap.parse_args()
+    with args.results.open(newline="") as fh:
+        print(table(list(csv.DictReader(fh))))
+
+
+if __name__ == "__main__":
+    main()

@@ -14,7 +14,7 @@ the batched simulator), seeds side by side in one run.
 ``--from-runs RUN ...``: no training; each finished training run's checkpoints (every ``checkpoint_every`` steps, with
 their training wall time) validated on its own vehicle's case and 16 episodes drawn around it, against that
 vehicle's PD (the bar of ``--bar pd``): the time to the bar of runs already trained, resolved to the checkpoints
-(``scripts/fleet_train.py``'s runs: ``--from-runs runs/fleet/*/td3hd-s*``).
+(``scripts/fleet_train.py``'s runs: ``--from-runs runs/fleet/*/td3hd-s?``).
 
 Validation runs every ``--validate-every-s`` seconds of training (or, with ``--validate-every-steps``, every that
 many env steps: then the validated policies, so the learning curves, are the same on any machine) and is not
@@ -144,6 +144,9 @@ def from_run(run: Path) -> dict:
 
 
 def main_from_runs(runs: list[str], workers: int, out: Path | None) -> None:
+    unfinished = [r for r in runs if not (Path(r) / "manifest.json").is_file()]
+    if unfinished:
+        raise SystemExit(f"not finished training runs (no manifest.json): {', '.join(unfinished)}")
     print(f"CPU: {cpu_name()}; {len(runs)} finished runs, their checkpoints validated against each vehicle's PD "
           "(own case and the mean over 16 validation episodes)")
     with process_pool(workers) as pool:

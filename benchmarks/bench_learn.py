@@ -130,8 +130,9 @@ def from_run(run: Path) -> dict:
     bar = pd_bar_deg(cfg.scenario)
     scs = validation_scenarios(load_scenario(cfg.scenario))
     points = []
-    for ckpt in sorted(run.glob("checkpoints/ckpt_*_steps.zip"), key=lambda p: int(re.findall(r"\d+", p.name)[0])):
-        steps = int(re.findall(r"\d+", ckpt.name)[0])
+    steps_of = lambda p: int(re.findall(r"\d+", p.name)[0])  # noqa: E731  (ckpt_STEPS_steps.zip)
+    for ckpt in sorted(run.glob("checkpoints/ckpt_*_steps.zip"), key=steps_of):
+        steps = steps_of(ckpt)
         wall = json.loads(ckpt.with_suffix(".json").read_text())["wall_time_s"]
         v = validate(load_trusted_zip(ckpt, cfg.algo), cfg, scs, manifest.get("ablations"))
         points.append({"steps": steps, "train_s": wall, "own_rms_post_deg": v.paper_rms_post_deg,

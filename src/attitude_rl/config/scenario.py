@@ -608,18 +608,14 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
     ``env.in_reference_units``. Also ``{"env.<key>": (flown, dumped)}`` for the dump (None for a derived key, the
     number as given for a scaled one)."""
     env = sc.env
-    scales = task_scales(sc.spacecraft, sc.wheels, sc.simulation, sc.controller.pid)
+    scales = task_scales(sc.spacecraft, sc.wheels, sc.simulation, sc.controller.pid,
+                         direct=env.action_mode == "direct")
     updates: dict[str, dict] = {}
     record = {}
     for (section, key), (reference, _) in TASK_KEYS.items():
         node = getattr(env, section) if section else env
         given = getattr(node, key)
         if given is not None and not env.in_reference_units:
-            continue
-        if key == "torque_authority" and env.action_mode != "direct":  # a residual's base has the whole limit
-            if given is None:
-                updates.setdefault(section, {})[key] = 1.0
-                record["env." + key] = (1.0, None)
             continue
         value = scaled(reference if given is None else given, (section, key), scales)
         updates.setdefault(section, {})[key] = value
@@ -646,11 +642,7 @@ def own_fault_kinds(sc: Scenario) -> list[str]:
     """The kinds of the scenario's own faults, in order of appearance: a task in reference units trains on them
     beside its configured ``episode.fault_kinds`` (the 150 kg vehicle's own case is a friction fault; the configs'
     kinds are the paper's, unresponsive only). On the paper vehicle (RW0 unresponsive) nothing changes."""
-    out: list[str] = []
-    for f in sc.faults:
-        if f.kind not in out:
-            out.append(f.kind)
-    return out
+    return list(dict.fromkeys(f.kind for f in sc.faults))
 
 
 def own_case_coverage(sc: Scenario) -> dict[str, float]:

@@ -256,8 +256,9 @@ def task_time_s(rate_limit_deg_s: float, K_nm: float, P_nms: float) -> float:
     return SLEW_DEG / rate_limit_deg_s + 4.0 * P_nms / K_nm
 
 
-def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
-    """The :class:`TaskScales` of a scenario's sections (``pid``: its ``controller.pid``, derived or given)."""
+def task_scales(spacecraft, wheels, simulation, pid, direct: bool = True) -> TaskScales:
+    """The :class:`TaskScales` of a scenario's sections (``pid``: its ``controller.pid``, derived or given);
+    ``direct``: of a direct task (else a residual's, whose base commands the whole envelope: authority 1)."""
     v = _task_vehicle(spacecraft.inertia_kgm2, wheels.gs_B, wheels.per_wheel("max_torque_nm"),
                       wheels.per_wheel("js_kgm2"), wheels.per_wheel("max_speed_rpm"), list(wheels.backup),
                       simulation.control_period_s)
@@ -265,7 +266,7 @@ def task_scales(spacecraft, wheels, simulation, pid) -> TaskScales:
     rate = v.rate_rads / r.rate_rads
     t = task_time_s(1.0 * rate, pid.K_nm, pid.P_nms) / task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
     resolution = v.resolution_rads / r.resolution_rads
-    authority = min(1.0, 1.0 / (resolution * (v.control_period_s / r.control_period_s)))
+    authority = min(1.0, 1.0 / (resolution * (v.control_period_s / r.control_period_s))) if direct else 1.0
     return TaskScales(rate=rate, resolution=resolution * authority, authority=authority,
                       time=t * (r.control_period_s / v.control_period_s),
                       wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2)

@@ -50,10 +50,10 @@ class RateLimitedPd:
         for i in range(failed.shape[0]):
             available = np.asarray(active_wheels(failed[i], self.backup), bool)
             u[i] = self._allocation(available) @ Lr[i]
-        return task_action(u, task, failed, self.backup, self.allocator.gs_B)
+        return task_action(u, task)
 
 
-def task_action(u: np.ndarray, task, failed: np.ndarray, backup: list[int], gs_B: np.ndarray) -> np.ndarray:
+def task_action(u: np.ndarray, task) -> np.ndarray:
     """Wheel torques ``u`` (rows) as the normalised action of ``task`` that commands them: through the inverse of
     its action layer (a direct action in fractions of its torque authority, eq. 7's weights divided out, the action
     map inverted; over a residual base, the residual that takes the base's torques to ``u``, within its authority)."""
@@ -69,7 +69,7 @@ def task_action(u: np.ndarray, task, failed: np.ndarray, backup: list[int], gs_B
             base = task.base_torque_nm / layer.max_torque_nm
         a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
     elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
-        lam = redistribution_weights(failed, backup, gs_B)
+        lam = redistribution_weights(np.atleast_2d(task.fsw_failed), layer.backup, layer.gs_B)
         a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
     return layer.unmapped(a)
 
@@ -83,11 +83,9 @@ class FaultUnawarePdActions:
         from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 
         self.pd = FaultUnawarePd(scenario)
-        self.backup = list(scenario.wheels.backup)
-        self.gs_B = np.asarray(scenario.wheels.gs_B, float)
 
     def __call__(self, k: int, venv) -> np.ndarray:
         task = venv.task
         m = task.measurement
         u = self.pd.torque(m.t_s, np.atleast_2d(task.measured_sigma_BR), np.atleast_2d(m.omega_BN_B))
-        return task_action(u, task, np.atleast_2d(task.fsw_failed), self.backup, self.gs_B)
+        return task_action(u, task)

@@ -72,7 +72,7 @@ class TaskCheck:
     @property
     def discounted_margin(self) -> float:
         """The reference's discounted return over the best degenerate one's, as a fraction of the reference's: the
-        signal a learner of the task is given for control from where its episodes start (0.25 on the paper
+        signal a learner of the task is given for control from where its episodes start (0.28 on the paper
         vehicle's direct task; not part of the verdict)."""
         ref = self.reference.discounted_return
         bad = max(r.discounted_return for r in self.returns if r.role == "degenerate")

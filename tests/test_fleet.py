@@ -142,6 +142,37 @@ def test_ship_judges_the_runs_own_vehicle(tmp_path):
     man = json.loads((tmp_path / "pol" / "td3hd.json").read_text())
     flown = run_closed_loop_batch([sc], make_any_controller(str(tmp_path / "pol" / "td3hd.npz"), [sc]))[0]
     assert man["paper_metrics"]["rms_post_deg"] == pytest.approx(summarize_run(flown, sc).rms_post_deg, rel=1e-12)
+    assert "final" in man["checkpoint_rule"] and "checkpoint" not in man["seeds"][0]
+    # --checkpoint validation: the run's checkpoint with the lowest validation mean, the run folder untouched
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and "tb" not in p.parts}
+    res = runner.invoke(app, ["ship", "--algo", "td3hd", str(out), "--policies", str(tmp_path / "best"),
+                              "--checkpoint", "validation", "--with-seeds"])
+    assert res.exit_code == 0, res.output
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file() and "tb" not in p.parts} == before
+    best = json.loads((tmp_path / "best" / "td3hd.json").read_text())
+    rec = best["checkpoint"]
+    assert [s["steps"] for s in rec["scores"]] == [500, 1000, 1500, 2000]  # every checkpoint of the run, scored
+    assert rec["validation_rms_post_mean_deg"] == min(s["validation_rms_post_mean_deg"] for s in rec["scores"])
+    assert f"checkpoint at {rec['steps']:,} steps" in res.output
+    assert best["seeds"][0]["checkpoint"]["steps"] == rec["steps"]
+    assert best["command"] == man["command"]  # the same training reproduces it
+    pol = tmp_path / "best" / "td3hd.npz"
+    assert (tmp_path / "best" / "seeds" / "td3hd-s0.npz").read_bytes() == pol.read_bytes()
+    flown = run_closed_loop_batch([sc], make_any_controller(str(pol), [sc]))[0]
+    assert best["paper_metrics"]["rms_post_deg"] == pytest.approx(summarize_run(flown, sc).rms_post_deg, rel=1e-12)
+    if rec["steps"] != 2000:  # another policy than the final one
+        assert pol.read_bytes() != (tmp_path / "pol" / "td3hd.npz").read_bytes()
+
+
+def test_best_checkpoint_rule():
+    """The lowest validation mean; a diverged checkpoint (None) only when every one diverged; ties to the later."""
+    from attitude_rl.experiments.best_checkpoint import best_of
+
+    score = lambda steps, v: {"steps": steps, "validation_rms_post_mean_deg": v}  # noqa: E731
+    assert best_of([score(1, 0.5), score(2, 0.2), score(3, 0.3)])["steps"] == 2
+    assert best_of([score(1, None), score(2, 9.0)])["steps"] == 2
+    assert best_of([score(1, 0.2), score(2, 0.2)])["steps"] == 2
+    assert best_of([score(1, None), score(2, None)])["steps"] == 2
 
 
 def test_tune_writes_a_scenario_and_resumes(tmp_path):

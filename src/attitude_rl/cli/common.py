@@ -20,6 +20,7 @@ from attitude_rl.config.train import ALGOS
 
 Algo = Enum("Algo", {a: a for a in ALGOS}, type=str)  # the CLI's choices: the config's algorithm names
 Selection = Enum("Selection", {"paper": "paper", "validation": "validation"}, type=str)
+CheckpointRule = Enum("CheckpointRule", {"final": "final", "validation": "validation"}, type=str)
 
 
 # the same output whatever the terminal: tables laid out for a fixed width (not COLUMNS, not tty or pipe),
@@ -210,6 +211,9 @@ def _load(path):
         _fail(str(exc))
 
 
+CHECKPOINT_HELP = ("which policy of each run is its seed's: final (the run's last) or validation (its checkpoint with "
+                   "the lowest mean post-fault RMS over 16 validation episodes around its vehicle; the own case, "
+                   "which is reported, takes no part)")
 SELECT_HELP = ("how the shipped seed is chosen: paper (lowest post-fault RMS on the paper case) or validation "
                "(highest success on the campaign's tuning cases, seeds 100-102, never reported)")
 

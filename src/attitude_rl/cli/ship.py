@@ -7,8 +7,10 @@ from pathlib import Path
 import typer
 
 from attitude_rl.cli.common import (
+    CHECKPOINT_HELP,
     SELECT_HELP,
     Algo,
+    CheckpointRule,
     Selection,
     _distinct,
     _fail,
@@ -26,6 +28,7 @@ def ship(
     policies: Path | None = typer.Option(None, "--policies",
                                          help="destination (default, in a source checkout only: its policies/)"),
     select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
+    checkpoint: CheckpointRule = typer.Option(CheckpointRule.final, "--checkpoint", help=CHECKPOINT_HELP),
     with_seeds: bool = typer.Option(False, "--with-seeds",
                                     help="also every seed's policy as POLICIES/seeds/ALGO-sSEED.npz + .json"),
 ) -> None:
@@ -46,7 +49,8 @@ def ship(
     outputs = {f"--policies {dest}/{algo.value}{ext}": dest / f"{algo.value}{ext}" for ext in (".npz", ".zip", ".json")}
     _distinct(inputs, outputs)  # shipping a run onto its own files would replace what it reads
     try:
-        man = ship_runs(algo.value, runs, None, policies or POLICY_DIR, select.value, with_seeds=with_seeds)
+        man = ship_runs(algo.value, runs, None, policies or POLICY_DIR, select.value, with_seeds=with_seeds,
+                        checkpoint=checkpoint.value)
     except (PolicyError, ValueError, FileNotFoundError, SimulationDiverged) as exc:
         _fail(str(exc))
     for e in man["seeds"]:
@@ -56,5 +60,7 @@ def ship(
                       + (f"; tuning cases: success {v['success_rate']:.3f}, RMS post over the "
                          f"{v['cases_solved_by_every_seed']} solved by every seed "
                          f"{_fmt(v['rms_post_mean_deg_solved_by_every_seed'])} deg" if v else "")
+                      + (f"; checkpoint at {c['steps']:,} steps (validation mean "
+                         f"{_fmt(c['validation_rms_post_mean_deg'])} deg)" if (c := e.get("checkpoint")) else "")
                       + f" ({e['run']})")
     console.print(f"shipped seed {man['seed']} -> {(policies or POLICY_DIR) / (algo.value + '.npz')}")

@@ -8,7 +8,9 @@ import typer
 from rich.table import Table
 
 from attitude_rl.cli.common import (
+    CHECKPOINT_HELP,
     SELECT_HELP,
+    CheckpointRule,
     Selection,
     _fail,
     _fmt,
@@ -41,6 +43,7 @@ def sweep(
     policies: Path | None = typer.Option(None, "--policies", help="ship into this folder (default: OUT/policies)"),
     ship_runs: bool = typer.Option(True, "--ship/--no-ship", help="ship each algorithm's best seed at the end"),
     select: Selection = typer.Option(Selection.paper, "--select", help=SELECT_HELP),
+    checkpoint: CheckpointRule = typer.Option(CheckpointRule.final, "--checkpoint", help=CHECKPOINT_HELP),
     scenario: Path | None = typer.Option(None, "--scenario", help="train every run for this scenario instead of the "
                                                                   "configs' (the configs otherwise as they are)"),
 ) -> None:
@@ -87,5 +90,6 @@ def sweep(
             raise typer.Exit(code=_interrupted_code()) from None
     console.print(table(final))
     if ship_runs:
-        for algo, man in ship_all(runs, policies or out / "policies", selection=select.value).items():
+        for algo, man in ship_all(runs, policies or out / "policies", selection=select.value,
+                                  checkpoint=checkpoint.value).items():
             console.print(f"{algo}: shipped seed {man['seed']} -> {(policies or out / 'policies') / (algo + '.npz')}")

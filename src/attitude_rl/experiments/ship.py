@@ -188,13 +188,48 @@ def select_on_validation(rows_by_seed: list[list[dict]]) -> tuple[int, list[dict
 
 
 def ship(algo: str, runs: list[Path], sc=None, policies: Path = POLICY_DIR, selection: str = "paper",
-         validation_runs: int = VALIDATION_RUNS, with_seeds: bool = False) -> dict:
+         validation_runs: int = VALIDATION_RUNS, with_seeds: bool = False, checkpoint: str = "final") -> dict:
     """Ship the best of ``runs`` as ``policies/ALGO.npz`` + ``.json`` (+ its SB3 ``.zip``); ``with_seeds``: also
     every seed's exported policy as ``policies/seeds/ALGO-sSEED.npz`` + ``.json`` (its own manifest, retrain command
     and paper-case metrics), so that each seed can be flown. ``sc``: the scenario to judge on (None: the one the
-    runs trained for, :func:`runs_scenario`)."""
+    runs trained for, :func:`runs_scenario`). ``checkpoint``: which policy of each run is its seed's
+    (:data:`~attitude_rl.experiments.best_checkpoint.CHECKPOINT_RULES`): the final one, or its best checkpoint on
+    validation episodes of the vehicle."""
+    import tempfile
+
+    from attitude_rl.experiments.best_checkpoint import CHECKPOINT_RULES
+
     if selection not in SELECTIONS:
         raise ValueError(f"selection {selection!r}; allowed: {', '.join(SELECTIONS)}")
+    if checkpoint not in CHECKPOINT_RULES:
+        raise ValueError(f"checkpoint {checkpoint!r}; allowed: {', '.join(CHECKPOINT_RULES)}")
+    with tempfile.TemporaryDirectory(prefix="attitude-rl-ship-") as tmp:
+        return _ship(algo, runs, sc, Path(policies), selection, validation_runs, with_seeds, checkpoint, Path(tmp))
+
+
+def _seed_policies(runs: list[Path], sc, checkpoint: str, tmp: Path) -> tuple[list[Path], list[dict]]:
+    """Each run's policy to ship (its own folder for its final policy; for ``validation`` its best checkpoint
+    staged as a run folder under ``tmp``) and its evaluation on ``sc``, under the run's name and retrain command."""
+    from attitude_rl.experiments.best_checkpoint import stage_checkpoint
+
+    src, evals = [], []
+    for i, r in enumerate(runs):
+        record = None
+        src.append(Path(r))
+        if checkpoint == "validation":
+            src[i] = tmp / f"run-{i}"
+            record = stage_checkpoint(Path(r), sc, src[i])
+        e = evaluate_run(src[i], sc)
+        e.update({"run": str(r), "command": retrain_command(read_run_manifest(Path(r)), Path(r))})
+        if record is not None:
+            e["checkpoint"] = {k: v for k, v in record.items() if k != "rule"}
+        evals.append(e)
+    return src, evals
+
+
+def _ship(algo, runs, sc, policies: Path, selection, validation_runs, with_seeds, checkpoint, tmp: Path) -> dict:
+    from attitude_rl.experiments.best_checkpoint import CHECKPOINT_RULES
+
     for r in runs:
         man = read_run_manifest(Path(r))
         if man["algo"] != algo:
@@ -202,18 +237,19 @@ def ship(algo: str, runs: list[Path], sc=None, policies: Path = POLICY_DIR, sele
     file = None
     if sc is None:
         sc, file = runs_scenario(runs)
-    evals = [evaluate_run(Path(r), sc) for r in runs]
+    src, evals = _seed_policies(runs, sc, checkpoint, tmp)
     if selection == "validation":
-        best_i, summaries = select_on_validation([validation_rows(Path(r), validation_runs, file) for r in runs])
+        best_i, summaries = select_on_validation([validation_rows(p, validation_runs, file) for p in src])
         for e, v in zip(evals, summaries, strict=True):
             e["validation"] = v
     else:
         best_i = int(np.argmin([_key(e) for e in evals]))
-    best = Path(runs[best_i])
+    best = src[best_i]
     manifest = json.loads((best / "policy.json").read_text())
     manifest["command"] = evals[best_i]["command"]
-    manifest.update({"name": algo, "selection": SELECTIONS[selection], "paper_metrics": evals[best_i]["metrics"],
-                     "seeds": evals, "retrain": [e["command"] for e in evals]})
+    manifest.update({"name": algo, "selection": SELECTIONS[selection], "checkpoint_rule": CHECKPOINT_RULES[checkpoint],
+                     "paper_metrics": evals[best_i]["metrics"], "seeds": evals,
+                     "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)
     # each file written atomically (a kill leaves the old file or the new one), the manifest last: it names the
     # policy file's SHA-256, so a kill between them leaves a pair that the loader refuses, never a torn file
@@ -226,14 +262,14 @@ def ship(algo: str, runs: list[Path], sc=None, policies: Path = POLICY_DIR, sele
     if with_seeds:
         seeds_dir = policies / "seeds"
         seeds_dir.mkdir(parents=True, exist_ok=True)
-        for r, e in zip(runs, evals, strict=True):
+        for i, e in enumerate(evals):
             name = f"{algo}-s{e['seed']}"
-            man = json.loads((Path(r) / "policy.json").read_text())
+            man = json.loads((src[i] / "policy.json").read_text())
             man.update({"name": name, "command": e["command"], "paper_metrics": e["metrics"],
-                        "shipped_as_best": Path(r) == best})
+                        "checkpoint_rule": CHECKPOINT_RULES[checkpoint], "shipped_as_best": i == best_i})
             if "validation" in e:
                 man["validation"] = e["validation"]
-            write_atomic(seeds_dir / f"{name}.npz", (Path(r) / "policy.npz").read_bytes())
+            write_atomic(seeds_dir / f"{name}.npz", (src[i] / "policy.npz").read_bytes())
             man["policy_file"]["file"] = f"{name}.npz"
             write_atomic(seeds_dir / f"{name}.json", json.dumps(man, indent=2, default=str).encode())
     return manifest

@@ -188,9 +188,11 @@ def run_sweep(runs: list[SweepRun], address: str | None = None, on_progress=None
     return [read_progress(r) for r in runs]
 
 
-def ship_all(runs: list[SweepRun], policies: Path, scenario=None, selection: str = "paper") -> dict[str, dict]:
+def ship_all(runs: list[SweepRun], policies: Path, scenario=None, selection: str = "paper",
+             checkpoint: str = "final") -> dict[str, dict]:
     """Ship each algorithm's finished runs (the best seed on ``scenario``, default the one the runs trained for, or
-    on the tuning cases around it: ``selection``, :func:`~attitude_rl.experiments.ship.ship`) into ``policies``."""
+    on the tuning cases around it: ``selection``; each run's final policy or its best checkpoint on validation
+    episodes: ``checkpoint``; :func:`~attitude_rl.experiments.ship.ship`) into ``policies``."""
     from attitude_rl.experiments.ship import ship
 
     sc = scenario
@@ -198,5 +200,5 @@ def ship_all(runs: list[SweepRun], policies: Path, scenario=None, selection: str
     for algo in dict.fromkeys(r.algo for r in runs):
         dirs = [Path(r.out) for r in runs if r.algo == algo and status(r) == "done"]
         if dirs:
-            out[algo] = ship(algo, dirs, sc, Path(policies), selection)
+            out[algo] = ship(algo, dirs, sc, Path(policies), selection, checkpoint=checkpoint)
     return out

@@ -3,11 +3,13 @@ scenario changed (``attitude-rl train --scenario``), two runs at a time with one
 vehicle's own case beside the vehicle's PD.
 
     .venv/bin/python scripts/fleet_train.py [--algos td3hd] [--seeds 0,1,2] [--out runs/fleet] [--summary-only]
-        [--results docs/results/fleet/learned.csv] [--ship]
+        [--results docs/results/fleet/learned.csv] [--ship] [--checkpoint validation]
 
 ``--ship``: each vehicle's finished runs of each algorithm shipped to ``policies/fleet/VEHICLE/`` with their seeds
-(``attitude-rl ship --algo ALGO RUNS --policies policies/fleet/VEHICLE --with-seeds``: the lowest post-fault RMS on
-the vehicle's own case).
+(``attitude-rl ship --algo ALGO RUNS --policies policies/fleet/VEHICLE --with-seeds --checkpoint validation``: each
+run's checkpoint with the lowest mean post-fault RMS over 16 validation episodes around the vehicle, the own case
+not scored; the shipped seed the lowest post-fault RMS on the vehicle's own case). The summary flies the policy that
+``--checkpoint`` chooses (the shipped seed files where they are shipped with it, else the run's final policy).
 
 A run already finished is skipped; one with checkpoints is resumed (``--resume``): the script can be killed and
 rerun. The summary (``--results``) has one row per run (rows of runs outside the call are kept): vehicle, algorithm,
@@ -58,7 +60,22 @@ def rms_post(kind: str, sc) -> float:
     return float(summarize_run(tr, sc).rms_post_deg)
 
 
-def summary(jobs, results: Path) -> None:
+def flown_policy(algo: str, scenario: Path, seed: int, out: Path, checkpoint: str) -> tuple[Path, int]:
+    """The policy file of a run that the summary flies and the env steps it was trained for: the shipped file of
+    that seed (``seeds/ALGO-sSEED``, or ``ALGO`` for an algorithm shipped from one seed) where it was shipped from
+    this run's config with a checkpoint rule, else the run's final policy."""
+    man = json.loads((out / "manifest.json").read_text())
+    if checkpoint != "final":
+        folder = Path("policies/fleet") / scenario.stem
+        for shipped in (folder / "seeds" / f"{algo}-s{seed}.npz", folder / f"{algo}.npz"):
+            record = json.loads(shipped.with_suffix(".json").read_text()) if shipped.exists() else {}
+            if (record.get("checkpoint") and record.get("seed") == seed
+                    and record.get("config_sha256") == man.get("config_sha256")):
+                return shipped, int(record["checkpoint"]["steps"])
+    return out / "policy.npz", int(man["num_timesteps"])
+
+
+def summary(jobs, results: Path, checkpoint: str = "final") -> None:
     rows, refs = [], {}
     for algo, scenario, seed, out in jobs:
         if not (out / "policy.npz").exists():
@@ -67,8 +84,9 @@ def summary(jobs, results: Path) -> None:
         if scenario not in refs:
             refs[scenario] = {k: rms_post(k, sc) for k in ("pd", "pd-fdir", "pid-fdir")}
         man = json.loads((out / "manifest.json").read_text())
-        rows.append({"vehicle": scenario.stem, "algo": algo, "seed": seed, "steps": man["num_timesteps"],
-                     "wall_time_s": round(man["wall_time_s"], 1), "rms_post_deg": rms_post(str(out / "policy.npz"), sc),
+        policy, steps = flown_policy(algo, scenario, seed, out, checkpoint)
+        rows.append({"vehicle": scenario.stem, "algo": algo, "seed": seed, "steps": steps,
+                     "wall_time_s": round(man["wall_time_s"], 1), "rms_post_deg": rms_post(str(policy), sc),
                      **{f"{k}_rms_post_deg": v for k, v in refs[scenario].items()}})
         r = rows[-1]
         print(f"{r['vehicle']:34s} {algo} s{seed}: {r['rms_post_deg']:.4g} deg after the fault (pd "
@@ -97,6 +115,8 @@ def main() -> None:
     ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
     ap.add_argument("--summary-only", action="store_true")
     ap.add_argument("--ship", action="store_true", help="ship each vehicle's runs to policies/fleet/VEHICLE/")
+    ap.add_argument("--checkpoint", choices=("final", "validation"), default="validation",
+                    help="which policy of each run ships and is summarized (attitude-rl ship --checkpoint)")
     args = ap.parse_args()
     fleet = [f for f in FLEET if not args.vehicles or f.stem in args.vehicles.split(",")]
     # seed by seed over the vehicles: a partial sweep has every vehicle's first seed
@@ -106,19 +126,20 @@ def main() -> None:
         with ThreadPoolExecutor(2) as pool:  # two trainings at a time, one core each
             for out, rc in pool.map(train, jobs):
                 print(f"{out}: exit {rc}", flush=True)
-    summary(jobs, args.results)
     if args.ship:
-        ship(jobs)
+        ship(jobs, args.checkpoint)
+    summary(jobs, args.results, args.checkpoint)
 
 
-def ship(jobs) -> None:
+def ship(jobs, checkpoint: str) -> None:
     runs: dict[tuple[str, str], list[Path]] = {}
     for algo, scenario, _seed, out in jobs:
         if (out / "policy.npz").exists():
             runs.setdefault((scenario.stem, algo), []).append(out)
     for (vehicle, algo), outs in sorted(runs.items()):
         cmd = [str(Path(sys.executable).with_name("attitude-rl")), "ship", "--algo", algo, *map(str, outs),
-               "--policies", f"policies/fleet/{vehicle}", "--with-seeds"]
+               "--policies", f"policies/fleet/{vehicle}", "--checkpoint", checkpoint]
+        cmd += ["--with-seeds"] if len(outs) > 1 else []  # one seed: the shipped file is that seed
         rc = subprocess.run(cmd).returncode
         print(f"{vehicle} {algo}: shipped from {len(outs)} runs (exit {rc})", flush=True)
 

@@ -201,7 +201,8 @@ def test_train_and_sweep_refuse_a_task_whose_optimum_is_doing_nothing(tmp_path):
 def test_the_check_reports_the_discounted_signal_a_learner_sees():
     """Each policy's return discounted at the learner's gamma from the episodes' start, and the reference's
     discounted margin over the best degenerate policy: at gamma 1 the undiscounted return; a longer horizon
-    (gamma nearer 1) sees more of the margin on the slow HR16 vehicle (docs/envs.md)."""
+    (gamma nearer 1) sees more of the margin on the slow HR16 vehicle, and so does its decision interval
+    (docs/envs.md)."""
     from attitude_rl.experiments.sweep import with_scenario
     from attitude_rl.experiments.task_check import check_scenario, learner_gamma, train_config_scenario
 
@@ -216,5 +217,10 @@ def test_the_check_reports_the_discounted_signal_a_learner_sees():
         update={"steps": 400})})})
     short, long = check_scenario(hr16, 2, gamma=0.99), check_scenario(hr16, 2, gamma=0.998)
     assert short.discounted_margin < long.discounted_margin
+    # its derived decision interval (5 periods) is what makes the slew audible at gamma 0.99: deciding every period,
+    # the margin at the same gamma is smaller
+    assert hr16.env.action_hold_steps == 5
+    every = hr16.model_copy(update={"env": hr16.env.model_copy(update={"action_hold_steps": 1})})
+    assert check_scenario(every, 2, gamma=0.99).discounted_margin < short.discounted_margin
     assert "discounted at gamma 0.99" in short.message()
     assert json.loads(json.dumps(short.as_dict()))["gamma"] == 0.99

@@ -163,3 +163,66 @@ def test_the_training_episodes_meet_the_scenarios_own_fault_kinds():
     assert kinds == {"unresponsive", "friction"}
     own = resolve_scenario(FLEET / "smallsat-150kg-six-wheels.yaml", {"episode": {"fault_kinds": ["unresponsive"]}})
     assert own.env.episode.fault_kinds == ["unresponsive"]
+
+
+def test_a_slow_vehicle_decides_on_its_own_time_scale(tmp_path):
+    """The decision interval: a direct task on a vehicle whose time scale holds k whole paper-vehicle periods holds
+    each action for k control periods (the HR16 vehicle: 5; the paper vehicle and every vehicle up to twice its
+    time scale: 1); a residual task decides every period, and refuses another value (exit 2, the key named)."""
+    import subprocess
+    import sys
+
+    from attitude_rl.config.vehicle import task_scales
+
+    for vehicle in (None, "cubesat-1u-three-wheels", "cubesat-3u-orthogonal-backup", "cubesat-6u-pyramid30",
+                    "microsat-50kg-five-wheels-mtb", "smallsat-150kg-six-wheels", "hr16-750kg-near-limit"):
+        _, sc = task(vehicle)
+        s = task_scales(sc.spacecraft, sc.wheels, sc.simulation, sc.controller.pid)
+        assert sc.env.action_hold_steps == max(1, int(np.floor(s.time)))
+        assert (sc.env.action_hold_steps > 1) == (vehicle == "hr16-750kg-near-limit"), vehicle
+    residual = resolve_scenario(FLEET / "hr16-750kg-near-limit.yaml",
+                                {"action_mode": "residual", "residual_base": "pd", "in_reference_units": True})
+    assert residual.env.action_hold_steps == 1
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text("algo: td3hd\nscenario: scenarios/paper.yaml\nenv: {action_mode: residual, action_hold_steps: 2}\n")
+    r = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "check-task", "--config", str(cfg), "--episodes", "2"],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "action_hold_steps" in r.stderr + r.stdout
+
+
+def test_a_held_action_flies_the_same_in_training_and_in_flight():
+    """One env step of a task that holds actions for k periods advances k control periods; flown as flight
+    software, the policy is asked once per k periods (its action held between), as in its training env."""
+    from attitude_rl.config import load_scenario
+    from attitude_rl.envs import make_vec
+    from attitude_rl.experiments.simulate import run_closed_loop
+    from attitude_rl.policy.flight import PolicyController, load_actor
+
+    _, sc = task("hr16-750kg-near-limit")
+    k = sc.env.action_hold_steps
+    venv = make_vec(2, scenario=sc)
+    venv.seed(0)
+    venv.reset()
+    t0 = venv.task.t_s
+    venv.step(np.full((2, sc.wheels.n_wheels), 0.3, np.float32))
+    assert venv.task.t_s == pytest.approx(t0 + k * sc.simulation.control_period_s)
+    assert (venv.task.steps == k).all()
+
+    class Counting:
+        def __init__(self, actor):
+            self.actor, self.goal, self.action_dim, self.calls = actor, actor.goal, actor.action_dim, 0
+
+        def act(self, obs):
+            self.calls += 1
+            return self.actor.act(obs)
+
+    actor, manifest = load_actor(ROOT / "policies" / "fleet" / "hr16-750kg-near-limit" / "td3hd.npz")
+    own = load_scenario(FLEET / "hr16-750kg-near-limit.yaml")
+    short = own.model_copy(update={"simulation": own.simulation.model_copy(update={"duration_s": 30.0})})
+    calls = {}
+    for hold in (1, k):
+        man = {**manifest, "env_as_trained": {**manifest["env_as_trained"], "action_hold_steps": hold}}
+        counting = Counting(actor)
+        run_closed_loop(short, PolicyController(counting, man, short))
+        calls[hold] = counting.calls
+    assert calls[1] >= 30 and calls[k] == -(-calls[1] // k)  # a decision every k control periods from t = 0

@@ -20,7 +20,8 @@ def evaluate_pointing(model, env, fault_time_s: float | None) -> dict:
         if dones[0]:
             break
     e = np.asarray(errors)
-    t = np.arange(1, len(e) + 1, dtype=float)
+    task = getattr(env, "task", None)  # the project's vec envs: a step is one decision of the task
+    t = np.arange(1, len(e) + 1, dtype=float) * (task.decision_period_s if task is not None else 1.0)
     post = t >= (fault_time_s if fault_time_s is not None else np.inf)
     out = {"final_err_deg": float(e[-1]), "rms_err_deg": float(np.sqrt(np.mean(e**2))),
            "steps": len(e), "fraction_within_band": float(np.mean(e < SETTLE_THRESHOLD_DEG))}

@@ -121,7 +121,8 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
                                       "copy_info_dict": sc.env.reward.kind == "fine_pointing"}
         # HER samples finished episodes only: learning starts no earlier than the first ones end (the configured
         # number wins when it is later; a vehicle's derived episode can be longer than the paper's 200 steps)
-        first_episodes = env.num_envs * (sc.env.episode.steps + 1)
+        decisions = -(-sc.env.episode.steps // (sc.env.action_hold_steps or 1))  # an action held k periods
+        first_episodes = env.num_envs * (decisions + 1)
         hp["learning_starts"] = max(int(hp.get("learning_starts", 100)), first_episodes)
         policy_kwargs["features_extractor_class"] = GoalErrorExtractor
         policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": sc.env.observation.sigma_resolution}

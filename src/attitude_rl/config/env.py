@@ -15,6 +15,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from attitude_rl.config.base import StrictModel
+from attitude_rl.config.vehicle import MAX_ACTION_HOLD_STEPS
 
 REWARDS = ("paper", "fine_pointing")
 
@@ -161,6 +162,10 @@ class EnvConfig(StrictModel):
     # paper vehicle; below 1 on a vehicle whose wheels out-accelerate its body beyond the paper vehicle's per
     # control period, docs/envs.md "Task quantities in vehicle units"); a residual's base always has the full limit
     torque_authority: Annotated[float, Field(gt=0, le=1)] | None = None
+    # direct actions: each action is held for this many control periods (None: derived, 1 on the paper vehicle: a
+    # decision every period; a vehicle much slower than the paper's decides on its own time scale, docs/envs.md "The
+    # decision interval"); a residual is re-decided every period with its base
+    action_hold_steps: Annotated[int, Field(ge=1, le=MAX_ACTION_HOLD_STEPS)] | None = None
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
     # mapped action (residual RL, docs/envs.md)
@@ -185,6 +190,9 @@ class EnvConfig(StrictModel):
         if self.action_mode == "residual" and self.torque_authority not in (None, 1.0):
             raise ValueError(f"torque_authority {self.torque_authority:g} applies to direct actions; a residual and "
                              "its base command the full torque limit (leave torque_authority out, or set 1)")
+        if self.action_mode == "residual" and self.action_hold_steps not in (None, 1):
+            raise ValueError(f"action_hold_steps {self.action_hold_steps} applies to direct actions; a residual is "
+                             "re-decided every control period with its base (leave action_hold_steps out, or set 1)")
         if self.action_map_exponent is not None and self.action_map != "cubic":
             raise ValueError("action_map_exponent needs action_map: cubic (the linear map has no exponent)")
         if self.residual_gate_deg is not None:

@@ -213,7 +213,9 @@ class TaskScales:
     paper vehicle's per control period gets the paper vehicle's acceleration per period);
     ``resolution``: the rate one control period at the commanded envelope makes, ``authority tau T / I_min``;
     ``time``: control periods of :func:`task_time_s` (a slew at the scaled rate limit, then the attitude loop's
-    settling); ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
+    settling); ``hold``: control periods per decision of a direct task, the whole paper-vehicle periods that
+    ``time`` holds (1 up to twice the paper vehicle's time scale; a residual's: 1, it is re-decided with its base
+    every period); ``wheel_speed``: the slowest wheel's speed limit; ``js``: the smallest wheel inertia."""
 
     rate: float
     resolution: float
@@ -221,6 +223,7 @@ class TaskScales:
     authority: float
     wheel_speed: float
     js: float
+    hold: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -267,9 +270,10 @@ def task_scales(spacecraft, wheels, simulation, pid, direct: bool = True) -> Tas
     t = task_time_s(1.0 * rate, pid.K_nm, pid.P_nms) / task_time_s(1.0, REFERENCE.K_nm, REFERENCE.P_nms)
     resolution = v.resolution_rads / r.resolution_rads
     authority = min(1.0, 1.0 / (resolution * (v.control_period_s / r.control_period_s))) if direct else 1.0
-    return TaskScales(rate=rate, resolution=resolution * authority, authority=authority,
-                      time=t * (r.control_period_s / v.control_period_s),
-                      wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2)
+    time = t * (r.control_period_s / v.control_period_s)
+    return TaskScales(rate=rate, resolution=resolution * authority, authority=authority, time=time,
+                      wheel_speed=v.max_speed_rpm / r.max_speed_rpm, js=v.js_kgm2 / r.js_kgm2,
+                      hold=float(max(1, math.floor(time))) if direct else 1.0)
 
 
 # (section, key) -> (the paper vehicle's number, the scale it goes by)
@@ -284,7 +288,9 @@ TASK_KEYS: dict[tuple[str, str], tuple[float, str]] = {
     ("episode", "steps"): (100, "time"),
     ("", "null_space_gain_nms"): (0.0, "js"),
     ("", "torque_authority"): (1.0, "authority"),
+    ("", "action_hold_steps"): (1, "hold"),
 }
+MAX_ACTION_HOLD_STEPS = 100  # env.action_hold_steps' bound (config/env.py)
 MAX_EPISODE_STEPS = 5000  # a derived episode length is capped here (a vehicle 25x slower than the paper's)
 
 
@@ -294,4 +300,6 @@ def scaled(value: float, key: tuple[str, str], scales: TaskScales):
     factor = getattr(scales, TASK_KEYS[key][1])
     if key == ("episode", "steps"):
         return int(value) if factor == 1.0 else max(1, min(MAX_EPISODE_STEPS, int(math.ceil(value * factor))))
+    if key == ("", "action_hold_steps"):  # whole control periods
+        return max(1, min(MAX_ACTION_HOLD_STEPS, int(math.floor(value * factor))))
     return value * factor

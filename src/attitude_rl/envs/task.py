@@ -57,6 +57,8 @@ class AttitudeTask:
         self._noisy = False  # some episode's sensors are not ideal
         self._randomised = randomises_plant(self.cfg.episode) and self.plant is not None
         self.period_s = sc.simulation.control_period_s
+        self.hold_steps = self.cfg.action_hold_steps or 1  # control periods per decision
+        self.decision_period_s = self.period_s * self.hold_steps
         self.sigma_RN = np.zeros((n, 3))
         self.steps = np.zeros(n, np.int64)
         self.max_steps = np.zeros(n, np.int64)
@@ -179,7 +181,9 @@ class AttitudeTask:
 
     # --- stepping ------------------------------------------------------------------------------------
     def step(self, action: np.ndarray):
-        """Apply normalised actions (n, n_wheels); returns ``(reward, terms, terminated, truncated, applied)``."""
+        """Apply normalised actions (n, n_wheels) for ``hold_steps`` control periods; returns ``(reward, terms,
+        terminated, truncated, applied)``: the reward and the loss-of-control test at the end of the hold, from the
+        error at its start (so a decision is judged as one step of the paper's MDP)."""
         m = self._meas
         action = np.asarray(action, np.float32)
         if action.size != self.n * self.n_wheels:
@@ -189,21 +193,26 @@ class AttitudeTask:
         if not np.isfinite(action).all():  # it would reach the wheels as a NaN torque and the truth model diverge
             k = int(np.flatnonzero(~np.isfinite(action).all(axis=1))[0])
             raise ValueError(f"the action of spacecraft {k} at t = {m.t_s:.3f} s is not finite: {action[k].tolist()}")
-        a, u = self.action_layer(action, self.fdir.failed,
-                                 self._Omega, self._meas_sigma_BR, m.omega_BN_B, m.t_s, self._u_base,
-                                 None if self.pid is None else self.pid.available)
-        self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)
-        dipole = self.pid.dipole_Am2 if self.pid is not None and self._meas.B_B_T is not None else None
-        if self.plant is not None:
-            self.plant.advance(u, dipole_Am2=dipole)  # the bars: the pid-fdir base's momentum management
-        else:
-            self._bsk.step(u[0], None if dipole is None else dipole[0])
-        self._read_state()
-        m = self._meas
-        if self.pid is not None:
-            self.pid.observe(m)  # its FDIR update, accommodation and declarations
-        else:
-            self.fdir.update(m.t_s, m.omega_BN_B, m.Omega)
+        for j in range(self.hold_steps):  # the action held for hold_steps control periods, its layer every period
+            if j:
+                self._sigma_BR = mrp_sub_batch(self._sigma_BN, self.sigma_RN)
+                self._after_measurement()
+                m = self._meas
+            a, u = self.action_layer(action, self.fdir.failed,
+                                     self._Omega, self._meas_sigma_BR, m.omega_BN_B, m.t_s, self._u_base,
+                                     None if self.pid is None else self.pid.available)
+            self.fdir.commanded(u)  # what was really commanded (in flight mode: the base's torques plus the residual)
+            dipole = self.pid.dipole_Am2 if self.pid is not None and self._meas.B_B_T is not None else None
+            if self.plant is not None:
+                self.plant.advance(u, dipole_Am2=dipole)  # the bars: the pid-fdir base's momentum management
+            else:
+                self._bsk.step(u[0], None if dipole is None else dipole[0])
+            self._read_state()
+            m = self._meas
+            if self.pid is not None:
+                self.pid.observe(m)  # its FDIR update, accommodation and declarations
+            else:
+                self.fdir.update(m.t_s, m.omega_BN_B, m.Omega)
         r = self.cfg.reward
         term = self.cfg.termination
         e = np.empty(self.n)
@@ -216,7 +225,7 @@ class AttitudeTask:
         reward = terms[:, 0] + terms[:, 1] + terms[:, 2] + terms[:, 3]
         self.e_prev_deg = e
         self.prev_action = a
-        self.steps += 1
+        self.steps += self.hold_steps  # control periods
         truncated = (self.steps >= self.max_steps) & ~terminated
         return reward, dict(zip(reward_terms(r.kind), terms.T, strict=True)), terminated, truncated, a
 

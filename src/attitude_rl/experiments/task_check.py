@@ -269,6 +269,42 @@ def _with_env(scenario: Scenario, **update) -> Scenario:
     return scenario.model_copy(update={"env": type(scenario.env).model_validate(env.model_dump())})
 
 
+def _base_references(scenario: Scenario, reference: str, n_episodes: int, seed: int, gamma: float) -> list:
+    """The returns of the ``pd`` and ``pid-fdir`` references that ``reference`` asks for, each flown as the task
+    credits and charges it."""
+    env = scenario.env
+    returns = []
+    for ref in REFERENCES[:2]:
+        if reference not in ("best", ref):
+            continue
+        held = env.action_mode == "direct" and (env.action_hold_steps or 1) != 1
+        if ref == "pd" and env.action_mode == "direct" and (env.torque_authority != 1.0 or held):
+            # a zero residual over pd credits fractions of the whole limit and decides every control period: the
+            # direct task's action is a fraction of its authority, held for its decision interval, so the PD flies
+            # as that action (clipped to what the task can command, held as the task holds it)
+            r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed, gamma=gamma)
+            returns.append(replace(r, name="pd (as the task's action)", role="reference"))
+            continue
+        if ref == "pid-fdir" and held:  # it decides every period: its returns would count other steps than the task's
+            if reference == ref:
+                raise ValueError(f"reference: pid-fdir decides every control period; this task holds each action "
+                                 f"for {env.action_hold_steps} (env.action_hold_steps): allowed: best, pd, "
+                                 "pd-rate-limited")
+            continue
+        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0}
+        charge = None
+        if ref == "pid-fdir":
+            update["redistribution"] = False
+            # its zero residual credits nothing; a task that credits torques charges them (pd's zero residual
+            # credits its torque fractions already: the direct task's credit)
+            if not (env.action_mode == "residual" and env.residual_base == "pid-fdir"):
+                charge = ActionCharge(env.reward, ActionLayer.from_scenario(scenario).action_torque_nm)
+        r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
+                 n_episodes, seed, charge=charge, gamma=gamma)
+        returns.append(replace(r, name=f"{ref} (zero residual)", role="reference"))
+    return returns
+
+
 def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed: int = 0,
                    source: str | None = None, reference: str = "best", policies=None,
                    gamma: float = 0.99) -> TaskCheck:
@@ -284,27 +320,7 @@ def check_scenario(scenario: Scenario, n_episodes: int = DEFAULT_EPISODES, seed:
     env = scenario.env
     if env.episode.mode != "train":
         scenario = _with_env(scenario, episode=env.episode.model_copy(update={"mode": "train"}))
-    returns = []
-    for ref in REFERENCES[:2]:
-        if reference not in ("best", ref):
-            continue
-        if ref == "pd" and env.action_mode == "direct" and env.torque_authority != 1.0:
-            # a zero residual over pd credits fractions of the whole limit: the direct task's action is a
-            # fraction of its authority, so the PD flies as that action (clipped to what the task can command)
-            r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed, gamma=gamma)
-            returns.append(replace(r, name="pd (as the task's action)", role="reference"))
-            continue
-        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0}
-        charge = None
-        if ref == "pid-fdir":
-            update["redistribution"] = False
-            # its zero residual credits nothing; a task that credits torques charges them (pd's zero residual
-            # credits its torque fractions already: the direct task's credit)
-            if not (env.action_mode == "residual" and env.residual_base == "pid-fdir"):
-                charge = ActionCharge(env.reward, ActionLayer.from_scenario(scenario).action_torque_nm)
-        r, = fly(_with_env(scenario, **update), lambda k, venv: np.zeros((venv.num_envs, scenario.wheels.n_wheels)),
-                 n_episodes, seed, charge=charge, gamma=gamma)
-        returns.append(replace(r, name=f"{ref} (zero residual)", role="reference"))
+    returns = _base_references(scenario, reference, n_episodes, seed, gamma)
     if reference in ("best", "pd-rate-limited"):
         limit = RATE_LIMIT_FRACTION * env.reward.rate_limit_deg_s
         r, = fly(scenario, RateLimitedPd(scenario, limit), n_episodes, seed, gamma=gamma)

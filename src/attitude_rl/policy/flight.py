@@ -143,6 +143,7 @@ class PolicyController:
         self.backup = list(w.backup)
         self.guidance = BatchGuidance.from_scenarios(scs)
         self.action_layer = ActionLayer.from_scenario(self.sc)
+        self.hold_steps = self.sc.env.action_hold_steps or 1  # control periods per decision (the training env's)
         self.pid_base = pid_base(self.sc, scs)  # flight mode: pid-fdir under the residual, for the scenario's batch
         # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
         # (flight mode: pid-fdir's own FDIR, updated and reported by it)
@@ -172,6 +173,8 @@ class PolicyController:
         self.fdir.reset()
         self.prev_action = np.zeros((self.n, len(self.max_torque_nm)), np.float32)
         self._sigma_prev: np.ndarray | None = None
+        self._periods = 0  # control periods flown since the reset
+        self._held: np.ndarray | None = None  # the action of the last decision
         self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
         if self.monitor is not None:
             self.monitor.reset()
@@ -220,13 +223,18 @@ class PolicyController:
                 before[k] = after
             self.detections[k].append(Detection(wheel=wheel, t_s=m.t_s, backup_activated=backup))
         err = self.guidance.error(m.t_s, sigma, omega)
-        obs = self.observe(m, err)
-        action = self._act(obs)
-        if not np.all(np.isfinite(action)):  # flight software does not command what it cannot read
-            k = int(np.flatnonzero(~np.all(np.isfinite(action), axis=1))[0])
-            raise PolicyError(f"{self.name}: the policy's action is not finite ({action[k].tolist()}) at t = "
-                              f"{float(np.atleast_1d(m.t_s)[0]):.3f} s in spacecraft {k}; its weights overflow "
-                              "(a policy file of this project gives finite actions for every observation)")
+        decide = self._periods % self.hold_steps == 0  # a decision every hold_steps periods, as in training
+        self._periods += 1
+        if decide:
+            action = self._act(self.observe(m, err))
+            if not np.all(np.isfinite(action)):  # flight software does not command what it cannot read
+                k = int(np.flatnonzero(~np.all(np.isfinite(action), axis=1))[0])
+                raise PolicyError(f"{self.name}: the policy's action is not finite ({action[k].tolist()}) at t = "
+                                  f"{float(np.atleast_1d(m.t_s)[0]):.3f} s in spacecraft {k}; its weights overflow "
+                                  "(a policy file of this project gives finite actions for every observation)")
+            self._held = action
+            self._sigma_prev = sigma.copy()  # the goal's attitude at the previous decision
+        action = self._held
         if self.monitor is not None:  # a tripped monitor withdraws the residual: pid-fdir alone
             action = np.where(self.monitor.enabled[:, None], action, np.float32(0.0))
         a, u = self.action_layer(action, self.fdir.failed, Omega, err.sigma_BR, omega, m.t_s, u_base,
@@ -236,5 +244,4 @@ class PolicyController:
         self.fdir.commanded(u)
         u = np.asarray(u, float)
         self.prev_action = a
-        self._sigma_prev = sigma.copy()
         return (u[0] if one else u), None

@@ -118,8 +118,9 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
     else the training config's env resolved on the scenario it names (a shipped one by its package name); None
     when that scenario cannot be found."""
     if isinstance(manifest.get("env_as_trained"), dict):
-        # a manifest without ``torque_authority``: its policy commanded the full torque limit
-        return {"torque_authority": 1.0, **manifest["env_as_trained"]}
+        # a manifest without ``torque_authority``: its policy commanded the full torque limit; without
+        # ``action_hold_steps``: it decided every control period
+        return {"torque_authority": 1.0, "action_hold_steps": 1, **manifest["env_as_trained"]}
     from attitude_rl.config.loading import ScenarioError
     from attitude_rl.resources import SCENARIO_DIR, locate
 

@@ -1,6 +1,7 @@
 """The fleet's learned table of docs/policies.md from ``docs/results/fleet/learned.csv`` (one row per vehicle and
 algorithm: each seed's post-fault RMS on the vehicle's own case, the seed mean, how many seeds are below the
-vehicle's PD, the classical rows and the wall time per run), printed as markdown.
+vehicle's PD, the classical rows, the env steps of each seed's policy (its shipped checkpoint) and the wall time of
+each run), printed as markdown.
 
     .venv/bin/python scripts/fleet_table.py [--results docs/results/fleet/learned.csv]
 """
@@ -18,7 +19,7 @@ def table(rows: list[dict]) -> str:
     for r in rows:
         runs[(r["vehicle"], r["algo"])].append(r)
     out = ["| vehicle | algorithm | post-fault RMS per seed (deg) | seed mean | below the PD | pd | pd-fdir | pid-fdir "
-           "| wall per run (s) |", "|---|---|---|---|---|---|---|---|---|"]
+           "| policy at (k steps) | wall per run (s) |", "|---|---|---|---|---|---|---|---|---|---|"]
     for (vehicle, algo), rs in sorted(runs.items()):
         rs.sort(key=lambda r: int(r["seed"]))
         rms = [float(r["rms_post_deg"]) for r in rs]
@@ -28,6 +29,7 @@ def table(rows: list[dict]) -> str:
         out.append(f"| {vehicle} | {algo} | {' / '.join(f'{x:.3g}' for x in rms)} (seed{'s' if len(rs) > 1 else ''} "
                    f"{seeds}) | {sum(rms) / len(rms):.3g} | {sum(x < pd for x in rms)} of {len(rs)} | {pd:.3g} | "
                    f"{float(rs[0]['pd-fdir_rms_post_deg']):.3g} | {float(rs[0]['pid-fdir_rms_post_deg']):.3g} | "
+                   f"{' / '.join(str(round(int(r['steps']) / 1000)) for r in rs)} | "
                    f"{' / '.join(f'{w:.0f}' for w in walls)} |")
     return "\n".join(out)
 

@@ -3,8 +3,8 @@ episodes of its vehicle (the rule of SB3's ``EvalCallback`` best model, on this 
 
 ``validation``: every checkpoint of the run (``RUN/checkpoints/ckpt_N_steps.zip``, the last one being the final
 policy) is flown on the 16 validation episodes drawn around the run's own scenario
-(:func:`~attitude_rl.experiments.validation.validation_scenarios`: an unresponsive fault of the scenario's kind on a
-random wheel at a random time, initial errors up to 30 deg; seeds ``[7, k]``); the one with the lowest mean
+(:func:`~attitude_rl.experiments.validation.validation_scenarios`: its first fault, kind and parameters, on a random
+wheel at a random time, initial errors up to 30 deg; seeds ``[7, k]``); the one with the lowest mean
 post-fault RMS error over them is chosen, ties to the later checkpoint. The scenario's own case, which ``ship`` and
 ``evaluate`` report, takes no part in the choice. The weights are read as :func:`~attitude_rl.agents.export.
 build_model_from_weights` reads them (no code of the zip runs), and the chosen checkpoint is exported to a data-only

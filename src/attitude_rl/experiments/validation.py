@@ -1,7 +1,8 @@
 """Validation of a policy while it trains, with the project's own metrics (what ``evaluate`` prints).
 
-The validation set: the scenario's own case (the paper case by default) and ``n`` fixed episodes of it with an
-unresponsive fault on a random wheel at a random time in [1/8, 5/8] of the horizon (1000-5000 s of the paper case)
+The validation set: the scenario's own case (the paper case by default) and ``n`` fixed episodes of it with its
+first fault (kind and parameters; the paper case's: unresponsive) on a random wheel at a random time in [1/8, 5/8]
+of the horizon (1000-5000 s of the paper case)
 and an initial attitude error up to 30 deg about a random axis (``default_rng([seed, k])``), flown as one batch by
 the batched closed loop with the policy as flight software (:class:`~attitude_rl.policy.flight.PolicyController`).
 The bar of ``benchmarks/bench_learn.py``: post-fault RMS error <= 0.1 deg (or the PD's own) on the own case and in

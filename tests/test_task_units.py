@@ -188,6 +188,12 @@ def test_a_slow_vehicle_decides_on_its_own_time_scale(tmp_path):
     r = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "check-task", "--config", str(cfg), "--episodes", "2"],
                        capture_output=True, text=True, cwd=ROOT)
     assert r.returncode == 2 and "Traceback" not in r.stderr and "action_hold_steps" in r.stderr + r.stdout
+    cfg.write_text("algo: td3hd\nscenario: scenarios/paper.yaml\nenv: {action_hold_steps: 0}\n")
+    r = subprocess.run([sys.executable, "-m", "attitude_rl.cli", "check-task", "--config", str(cfg), "--episodes", "2"],
+                       capture_output=True, text=True, cwd=ROOT)
+    out = r.stderr + r.stdout
+    assert r.returncode == 2 and "Traceback" not in out and str(cfg) in out and "action_hold_steps" in out
+    assert "greater than or equal to 1" in out
 
 
 def test_a_held_action_flies_the_same_in_training_and_in_flight():

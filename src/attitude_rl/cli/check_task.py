@@ -116,8 +116,8 @@ def check_task(
             sc = _task_scenario(config, is_train, override, kind)
             check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value,
                                    policies=_trained_policies(policy, sc), gamma=_gamma(config, is_train))
-        except ScenarioError as exc:
-            _fail(str(exc))
+        except ScenarioError as exc:  # a training config's env section is checked on its scenario: name the config
+            _fail(f"{config}: {exc}" if is_train else str(exc))
         except SimulationDiverged as exc:
             _fail(f"{config}: the task's simulation diverged: {exc}")
         except ValueError as exc:

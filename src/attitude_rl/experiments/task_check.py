@@ -273,12 +273,13 @@ def _base_references(scenario: Scenario, reference: str, n_episodes: int, seed: 
     """The returns of the ``pd`` and ``pid-fdir`` references that ``reference`` asks for, each flown as the task
     credits and charges it."""
     env = scenario.env
+    direct = env.action_mode == "direct"
+    held = direct and (env.action_hold_steps or 1) != 1
     returns = []
     for ref in REFERENCES[:2]:
         if reference not in ("best", ref):
             continue
-        held = env.action_mode == "direct" and (env.action_hold_steps or 1) != 1
-        if ref == "pd" and env.action_mode == "direct" and (env.torque_authority != 1.0 or held):
+        if ref == "pd" and direct and (env.torque_authority != 1.0 or held):
             # a zero residual over pd credits fractions of the whole limit and decides every control period: the
             # direct task's action is a fraction of its authority, held for its decision interval, so the PD flies
             # as that action (clipped to what the task can command, held as the task holds it)

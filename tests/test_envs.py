@@ -21,7 +21,23 @@ def test_env_checkers(env_id):
     env = gym.make(env_id)
     check_env(env.unwrapped)
     sb3_check_env(env.unwrapped, warn=True)
-    assert env.spec.max_episode_steps == 100
+    assert env.spec.max_episode_steps is None  # the env truncates its own episodes
+
+
+@pytest.mark.parametrize("env_id", ["attitude_rl/RWFault-v0", "attitude_rl/RWFaultGoal-v0"])
+def test_a_registered_id_runs_the_episodes_its_scenario_derives(env_id):
+    """``gym.make`` with a scenario and env of its own runs episodes of that task's length (no 100-step TimeLimit
+    of the paper's trajectories), truncated by the env itself."""
+    env = gym.make(env_id, env={"episode": {"steps": 130, "fault_probability": 0.0}})
+    env.reset(seed=0)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    steps = 0
+    while steps < 200:
+        _, _, terminated, truncated, _ = env.step(zero)
+        steps += 1
+        if terminated or truncated:
+            break
+    assert truncated and not terminated and steps == 130
 
 
 def test_extra_features_and_bad_config():

@@ -79,7 +79,7 @@ def test_import_registers_the_gym_ids_without_heavy_imports():
     code = ("import sys, attitude_rl, gymnasium as gym; "
             "assert 'attitude_rl.envs' not in sys.modules and 'torch' not in sys.modules; "
             "env = gym.make('attitude_rl/RWFault-v0'); obs, _ = env.reset(seed=0); "
-            "assert obs.shape == (6,) and env.spec.max_episode_steps == 100; "
+            "assert obs.shape == (6,) and env.spec.max_episode_steps is None; "
             "gym.make('attitude_rl/RWFaultGoal-v0'); print('ok')")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr

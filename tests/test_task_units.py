@@ -232,3 +232,23 @@ def test_a_held_action_flies_the_same_in_training_and_in_flight():
         run_closed_loop(short, PolicyController(counting, man, short))
         calls[hold] = counting.calls
     assert calls[1] >= 30 and calls[k] == -(-calls[1] // k)  # a decision every k control periods from t = 0
+
+
+def test_a_policy_decides_as_often_as_it_was_trained_to():
+    """A manifest without ``env_as_trained`` (a run older than the key) decided every control period and flies so
+    on the HR16 vehicle, whose direct task now derives a 5-period interval; a model validated while it trains
+    flies with the interval its task derives (its manifest carries the env it trains in)."""
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.validation import training_manifest
+    from attitude_rl.policy.manifest import policy_scenario
+
+    cfg, sc = task("hr16-750kg-near-limit")
+    own = load_scenario(FLEET / "hr16-750kg-near-limit.yaml")
+    shipped = json.loads((ROOT / "policies" / "fleet" / "hr16-750kg-near-limit" / "td3hd.json").read_text())
+    old = {k: v for k, v in shipped.items() if k != "env_as_trained"}
+    assert sc.env.action_hold_steps == 5
+    assert policy_scenario(shipped, own).env.action_hold_steps == 5  # as trained
+    assert policy_scenario(old, own).env.action_hold_steps == 1
+    assert policy_scenario(training_manifest(cfg), own).env.action_hold_steps == 5
+    elsewhere = {**old, "config": {**old["config"], "scenario": "no-such-vehicle.yaml"}}  # its vehicle not at hand
+    assert policy_scenario(elsewhere, own).env.action_hold_steps == 1

@@ -16,7 +16,8 @@ __all__ = ["ENV_IDS", "Scenario", "ScenarioError", "load_scenario", "register_en
 __version__ = "0.1.0"
 
 # Gymnasium ids: registered on ``import attitude_rl`` by string entry points (nothing heavy is imported until
-# ``gym.make``); the paper's 100-step training trajectories
+# ``gym.make``). No TimeLimit: an env truncates its own episodes at their length (``env.episode.steps``, derived
+# from the scenario's vehicle, or the scenario's duration in ``eval`` mode), whatever scenario it is made with
 ENV_IDS = {"attitude_rl/RWFault-v0": "attitude_rl.envs.attitude_env:AttitudeEnv",
            "attitude_rl/RWFaultGoal-v0": "attitude_rl.envs.goal_env:AttitudeGoalEnv"}
 
@@ -26,7 +27,7 @@ def register_envs() -> None:
 
     for env_id, entry in ENV_IDS.items():
         if env_id not in registry:
-            register(id=env_id, entry_point=entry, max_episode_steps=100)
+            register(id=env_id, entry_point=entry)
 
 
 register_envs()

@@ -52,7 +52,7 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
     from attitude_rl.experiments.simulate import run_closed_loop_batch
     from attitude_rl.policy.flight import PolicyController
 
-    manifest = {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": ablations or {}}
+    manifest = training_manifest(cfg, ablations)
     was_training = model.policy.training
     model.policy.set_training_mode(False)
     try:
@@ -65,6 +65,17 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
     ep = np.asarray(rms[1:], float)
     return Validation(float(rms[0]), float(np.mean(ep)) if len(ep) else math.nan,
                       float(np.max(ep)) if len(ep) else math.nan)
+
+
+def training_manifest(cfg, ablations: dict | None = None) -> dict:
+    """The manifest a model in training flies under: its config, ablations and ``env_as_trained`` (the env it
+    trains in, every vehicle-sized key as its vehicle derives it, as ``train`` writes it)."""
+    from attitude_rl.config.loading import resolve_scenario
+    from attitude_rl.policy.manifest import Ablations, env_overrides, explicit_env
+
+    abl = dict(ablations or {})
+    env = explicit_env(resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(**abl), False)))
+    return {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": abl, "env_as_trained": env}
 
 
 def pd_bar_deg(scenario=None) -> float:

@@ -106,7 +106,10 @@ def policy_scenario(manifest: dict, sc, evaluation: bool = True):
     abl = Ablations(**manifest.get("ablations", {}))
     env = trained_env(manifest, tcfg, abl)
     if env is None:  # the training vehicle's scenario is not at hand: the config's own keys, derived here
-        return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
+        out = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
+        if "action_hold_steps" in tcfg.env:
+            return out
+        return out.model_copy(update={"env": out.env.model_copy(update={"action_hold_steps": 1})})
     if evaluation:
         env = {**env, "episode": {**env.get("episode", {}), "mode": "eval"}}
     return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env)
@@ -116,10 +119,10 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
     """The env section a policy was trained with, every vehicle-sized key as its training vehicle derived it
     (``in_reference_units`` then off: the numbers are final): the manifest's ``env_as_trained`` where it has one,
     else the training config's env resolved on the scenario it names (a shipped one by its package name); None
-    when that scenario cannot be found."""
+    when that scenario cannot be found. A policy whose manifest has no ``torque_authority`` in its
+    ``env_as_trained`` commanded the full torque limit, one with no ``action_hold_steps`` (there, or in a manifest
+    without ``env_as_trained``) decided every control period: they fly so, whatever the vehicle derives."""
     if isinstance(manifest.get("env_as_trained"), dict):
-        # a manifest without ``torque_authority``: its policy commanded the full torque limit; without
-        # ``action_hold_steps``: it decided every control period
         return {"torque_authority": 1.0, "action_hold_steps": 1, **manifest["env_as_trained"]}
     from attitude_rl.config.loading import ScenarioError
     from attitude_rl.resources import SCENARIO_DIR, locate
@@ -131,7 +134,8 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
         sc = resolve_scenario(file, env_overrides(tcfg, abl, False))
     except ScenarioError:
         return None
-    return explicit_env(sc)
+    # a manifest without ``env_as_trained`` predates the decision interval: its policy decided every period
+    return {**explicit_env(sc), **({} if "action_hold_steps" in tcfg.env else {"action_hold_steps": 1})}
 
 
 def explicit_env(sc) -> dict:

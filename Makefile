@@ -1,6 +1,7 @@
 # Two commands do everything on a fresh machine (they create .venv and install on first use):
 #   make run    - the main job: attitude-rl paper (the paper's comparison with the shipped policies) -> out/paper
-#   make test   - the test suite, Basilisk cross-validation included
+#   make test   - the test suite, Basilisk cross-validation included, in two pytest-xdist workers (a test file
+#                 per worker at a time: module fixtures and the one local Ray are built once per file)
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
@@ -19,7 +20,7 @@ run: $(STAMP)
 	$(BIN)/attitude-rl paper --out out/paper
 
 test: $(STAMP)
-	ATTITUDE_RL_REQUIRE_BASILISK=1 $(BIN)/python -m pytest
+	ATTITUDE_RL_REQUIRE_BASILISK=1 $(BIN)/python -m pytest -n 2 --dist loadfile
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_sim.py

@@ -47,7 +47,9 @@ def _policy(algo, tmp_path, **env):
 
 
 @pytest.mark.parametrize("algo,env", [("td3", {}), ("td3hd", {"redistribution": True,
-                                                              "observation": {"features": ["wheel_availability"]}})])
+                                                              "observation": {"features": ["wheel_availability"]}}),
+                                      ("td3hd", {"redistribution": True, "disturbance_rejection_s": 5.0,
+                                                 "observation": {"features": ["wheel_availability"]}})])
 def test_policy_controller_flies_exactly_as_its_env(tmp_path, algo, env):
     """The same policy in the closed loop (flight-software view: measurement, guidance, own FDIR) and in its
     eval env gives the same pointing errors step for step, through a fault."""

@@ -166,6 +166,10 @@ class EnvConfig(StrictModel):
     # decision every period; a vehicle much slower than the paper's decides on its own time scale, docs/envs.md "The
     # decision interval"); a residual is re-decided every period with its base
     action_hold_steps: Annotated[int, Field(ge=1, le=MAX_ACTION_HOLD_STEPS)] | None = None
+    # direct actions: disturbance rejection under the policy (control/torque_observer.py): the torque the body feels
+    # beyond the command, observed from the measured rates and low-passed with this time constant (s), is cancelled
+    # by the wheels in use (None: off, the paper's MDP; docs/envs.md "Disturbance rejection")
+    disturbance_rejection_s: Annotated[float, Field(gt=0, le=1.0e5)] | None = None
     # ``direct``: the action is the wheel torques (the paper's); ``residual``: the torques of the fault-unaware PD
     # (the scenario's K, P; minimum-norm allocation over the nominal wheels) plus ``residual_scale`` x the
     # mapped action (residual RL, docs/envs.md)
@@ -180,6 +184,22 @@ class EnvConfig(StrictModel):
     residual_gate_deg: Annotated[list[Annotated[float, Field(ge=0)]], Field(min_length=2, max_length=2)] | None = None
 
     @model_validator(mode="after")
+    def _direct_only(self):
+        """Keys of direct actions only, refused (or left at their residual value) for a residual task."""
+        if self.action_mode != "residual":
+            return self
+        if self.torque_authority not in (None, 1.0):
+            raise ValueError(f"torque_authority {self.torque_authority:g} applies to direct actions; a residual and "
+                             "its base command the full torque limit (leave torque_authority out, or set 1)")
+        if self.action_hold_steps not in (None, 1):
+            raise ValueError(f"action_hold_steps {self.action_hold_steps} applies to direct actions; a residual is "
+                             "re-decided every control period with its base (leave action_hold_steps out, or set 1)")
+        if self.disturbance_rejection_s is not None:
+            raise ValueError("disturbance_rejection_s applies to direct actions; a residual's base is the loop (and "
+                             "pid-fdir has its own integral): leave disturbance_rejection_s out")
+        return self
+
+    @model_validator(mode="after")
     def _fault_window(self):
         lo, hi = self.episode.fault_time_fraction
         if lo > hi:
@@ -187,12 +207,6 @@ class EnvConfig(StrictModel):
         lo, hi = self.episode.disturbance_scale
         if lo > hi:
             raise ValueError("episode.disturbance_scale must be [lowest, highest] with lowest <= highest")
-        if self.action_mode == "residual" and self.torque_authority not in (None, 1.0):
-            raise ValueError(f"torque_authority {self.torque_authority:g} applies to direct actions; a residual and "
-                             "its base command the full torque limit (leave torque_authority out, or set 1)")
-        if self.action_mode == "residual" and self.action_hold_steps not in (None, 1):
-            raise ValueError(f"action_hold_steps {self.action_hold_steps} applies to direct actions; a residual is "
-                             "re-decided every control period with its base (leave action_hold_steps out, or set 1)")
         if self.action_map_exponent is not None and self.action_map != "cubic":
             raise ValueError("action_map_exponent needs action_map: cubic (the linear map has no exponent)")
         if self.residual_gate_deg is not None:

@@ -138,6 +138,7 @@ class AttitudeTask:
         """Start new episodes for the spacecraft in ``index`` (one generator each)."""
         for k, rng in zip(index, rngs, strict=True):
             self._start(int(k), sample_episode(self.scenario, rng))
+        self.action_layer.reset_rows(np.asarray(index, np.int64))
         self._noisy = bool(self._st_arcsec.any() or self._gyro_sigma.any() or self._gyro_bias.any())
         if self._noisy and self._noise_rng is None:
             self._noise_rng = np.random.default_rng(rngs[0].integers(2**63))  # seeded by the first env's stream

@@ -24,6 +24,7 @@ import numpy as np
 from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 from attitude_rl.control.null_space import NullSpaceDamping
 from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
+from attitude_rl.control.torque_observer import TorqueResidualObserver
 from attitude_rl.dynamics.mrp import error_angle_deg
 
 RESIDUAL_BASES = ("pd", "pid-fdir")
@@ -43,7 +44,9 @@ class ActionLayer:
     """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: the odd power
     ``sign(a) |a|^p``, ``p = action_map_exponent``: 3 on the paper vehicle, fine torque resolution near zero) ->
     the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags) ->
-    torques ``a * max_torque_nm`` (direct: ``a * torque_authority * max_torque_nm``) -> plus null-motion damping
+    torques ``a * max_torque_nm`` (direct: ``a * torque_authority * max_torque_nm``, plus the disturbance
+    rejection's feedforward if ``env.disturbance_rejection_s`` is set, :mod:`attitude_rl.control.torque_observer`)
+    -> plus null-motion damping
     (Basilisk ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the
     wheels in use -> clipped to the torque limits.
 
@@ -58,7 +61,8 @@ class ActionLayer:
     def __init__(self, gs_B, max_torque_nm, backup: list[int], redistribution: bool, null_space_gain_nms: float,
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
                  residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None,
-                 action_map_exponent: float = 3.0, torque_authority: float = 1.0):
+                 action_map_exponent: float = 3.0, torque_authority: float = 1.0,
+                 observer: TorqueResidualObserver | None = None):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
         if not 0.0 < torque_authority <= 1.0:
             raise ValueError(f"torque_authority {torque_authority:g} is outside (0, 1]")
@@ -89,6 +93,9 @@ class ActionLayer:
         self.residual_base, self.residual_scale = residual_base, float(residual_scale)
         self.gate = None if residual_gate_deg is None else (float(residual_gate_deg[0]), float(residual_gate_deg[1]))
         self.pd = pd_base
+        if observer is not None and residual_base is not None:
+            raise ValueError("disturbance rejection applies to direct actions; a residual's base is the loop")
+        self.observer = observer  # disturbance rejection under a direct policy (None: off)
 
     @classmethod
     def from_scenario(cls, sc) -> ActionLayer:
@@ -102,7 +109,15 @@ class ActionLayer:
                    env.action_map, residual_base=base, residual_scale=env.residual_scale,
                    residual_gate_deg=env.residual_gate_deg, pd_base=FaultUnawarePd(sc) if base == "pd" else None,
                    action_map_exponent=3.0 if env.action_map_exponent is None else env.action_map_exponent,
-                   torque_authority=1.0 if env.torque_authority is None else env.torque_authority)
+                   torque_authority=1.0 if env.torque_authority is None else env.torque_authority,
+                   observer=None if env.disturbance_rejection_s is None else TorqueResidualObserver(
+                       sc.spacecraft.inertia_kgm2, w.gs_B, w.per_wheel("js_kgm2"), sc.simulation.control_period_s,
+                       env.disturbance_rejection_s))
+
+    def reset_rows(self, rows=slice(None)) -> None:
+        """New episodes for spacecraft ``rows``: the disturbance observer (if on) forgets their history."""
+        if self.observer is not None:
+            self.observer.reset_rows(rows)
 
     def mapped(self, a: np.ndarray) -> np.ndarray:
         """The action map of clipped normalised actions ``a``: torque fractions (float32)."""
@@ -126,6 +141,8 @@ class ActionLayer:
         ``pd`` base and for ``residual_gate_deg``; :param pid_u_nm: the ``pid-fdir`` base's wheel torques (n,
         n_wheels); :param pid_active: the wheels it uses (n, n_wheels), where the residual goes."""
         a = self.mapped(np.clip(np.asarray(action, np.float32), -1.0, 1.0))
+        if self.observer is not None:
+            self.observer.update(omega_BN_B, Omega)
         if self.residual_base == "pid-fdir":
             active = np.asarray(pid_active, bool)
             a = np.where(active, a, np.float32(0.0))
@@ -148,6 +165,10 @@ class ActionLayer:
         else:  # a fault-unaware policy: the layer keeps using every nominal wheel
             active = np.broadcast_to(self.nominal, a.shape)
         u = a * self.action_torque_nm
+        if self.observer is not None:  # flight software's, not the agent's: not in what it is credited with
+            u = np.clip(u + self.observer.feedforward(active), -self.max_torque_nm, self.max_torque_nm)
         if self.null is not None:
             u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
+        if self.observer is not None:
+            self.observer.commanded(u)
         return a, u

@@ -171,6 +171,7 @@ class PolicyController:
 
     def reset(self) -> None:
         self.fdir.reset()
+        self.action_layer.reset_rows()
         self.prev_action = np.zeros((self.n, len(self.max_torque_nm)), np.float32)
         self._sigma_prev: np.ndarray | None = None
         self._periods = 0  # control periods flown since the reset

@@ -65,3 +65,20 @@ def test_off_it_is_the_task_without_it():
     _, with_key = _fly(sc, {"disturbance_rejection_s": None}, 50, a)
     _, without = _fly(sc, {}, 50, a)
     assert [r for _, r, *_ in with_key] == [r for _, r, *_ in without]
+
+
+def test_check_task_flies_the_pd_under_the_tasks_own_layer():
+    """A direct task with disturbance rejection is checked with its PD flown as the task's own action (the
+    feedforward added, as for any policy of the task) and `pid-fdir` as a zero residual without it; it passes."""
+    from attitude_rl.config.loading import resolve_scenario
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.experiments.task_check import check_scenario
+    from attitude_rl.policy.manifest import Ablations, env_overrides
+
+    cfg = load_train_config(ROOT / "configs" / "direct-ablation" / "td3hd-disturbance-rejection.yaml")
+    sc = resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(), False))
+    assert sc.env.disturbance_rejection_s == 10.0
+    check = check_scenario(sc, n_episodes=4)
+    names = [r.name for r in check.returns if r.role == "reference"]
+    assert "pd (as the task's action)" in names and "pid-fdir (zero residual)" in names, names
+    assert check.passed, check.message()

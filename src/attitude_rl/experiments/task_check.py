@@ -279,10 +279,11 @@ def _base_references(scenario: Scenario, reference: str, n_episodes: int, seed: 
     for ref in REFERENCES[:2]:
         if reference not in ("best", ref):
             continue
-        if ref == "pd" and direct and (env.torque_authority != 1.0 or held):
+        if ref == "pd" and direct and (env.torque_authority != 1.0 or held or env.disturbance_rejection_s is not None):
             # a zero residual over pd credits fractions of the whole limit and decides every control period: the
-            # direct task's action is a fraction of its authority, held for its decision interval, so the PD flies
-            # as that action (clipped to what the task can command, held as the task holds it)
+            # direct task's action is a fraction of its authority, held for its decision interval, and its layer
+            # may add the disturbance rejection, so the PD flies as that action (clipped to what the task can
+            # command, held as the task holds it, under the task's own layer)
             r, = fly(scenario, FaultUnawarePdActions(scenario), n_episodes, seed, gamma=gamma)
             returns.append(replace(r, name="pd (as the task's action)", role="reference"))
             continue
@@ -292,7 +293,9 @@ def _base_references(scenario: Scenario, reference: str, n_episodes: int, seed: 
                                  f"for {env.action_hold_steps} (env.action_hold_steps): allowed: best, pd, "
                                  "pd-rate-limited")
             continue
-        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0}
+        # (a residual's layer has no disturbance rejection: pid-fdir integrates, and pd is its own loop)
+        update = {"action_mode": "residual", "residual_base": ref, "residual_gate_deg": None, "torque_authority": 1.0,
+                  "disturbance_rejection_s": None}
         charge = None
         if ref == "pid-fdir":
             update["redistribution"] = False

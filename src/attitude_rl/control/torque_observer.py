@@ -73,10 +73,8 @@ class TorqueResidualObserver:
     def feedforward(self, active: np.ndarray) -> np.ndarray:
         """``G_a^+ r_hat``: the wheel torques (n, n_wheels) over each row's wheels in use that cancel the estimate."""
         active = np.broadcast_to(np.asarray(active, bool), (self.r_hat.shape[0], len(self.gs_B)))
-        out = np.zeros(active.shape)
-        for k in range(active.shape[0]):
-            out[k] = self._pinv_of(active[k]) @ self.r_hat[k]
-        return out
+        P = np.stack([self._pinv_of(a) for a in active])  # one pseudo-inverse per wheel set, computed once
+        return np.einsum("kij,kj->ki", P, self.r_hat)
 
     def _pinv_of(self, active: np.ndarray) -> np.ndarray:
         key = active.tobytes()

@@ -75,10 +75,29 @@ def test_check_task_flies_the_pd_under_the_tasks_own_layer():
     from attitude_rl.experiments.task_check import check_scenario
     from attitude_rl.policy.manifest import Ablations, env_overrides
 
-    cfg = load_train_config(ROOT / "configs" / "direct-ablation" / "td3hd-disturbance-rejection.yaml")
+    cfg = load_train_config(ROOT / "configs" / "direct" / "td3hd.yaml")
     sc = resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(), False))
     assert sc.env.disturbance_rejection_s == 10.0
     check = check_scenario(sc, n_episodes=4)
     names = [r.name for r in check.returns if r.role == "reference"]
     assert "pd (as the task's action)" in names and "pid-fdir (zero residual)" in names, names
     assert check.passed, check.message()
+
+
+@pytest.mark.parametrize(("period_s", "reference_units", "tau_s"), [(1.0, True, 10.0), (0.5, True, 5.0),
+                                                                     (0.5, False, 10.0)])
+def test_the_observers_time_constant_is_a_number_of_control_periods(period_s, reference_units, tau_s):
+    """In a task given in reference units the observer's time constant is the paper vehicle's number of control
+    periods (10 s = 10 periods of 1 s): a vehicle flown at 0.5 s filters over 5 s; a number given outside reference
+    units is used as given."""
+    from attitude_rl.config.loading import resolve_scenario
+    from attitude_rl.config.train import load_train_config
+    from attitude_rl.policy.manifest import Ablations, env_overrides
+    from attitude_rl.resources import PAPER_SCENARIO
+
+    cfg = load_train_config(ROOT / "configs" / "direct" / "td3hd.yaml")
+    data = resolve_scenario(PAPER_SCENARIO).model_dump()
+    data["simulation"]["control_period_s"] = period_s
+    env = {**env_overrides(cfg, Ablations(), False), "in_reference_units": reference_units}
+    sc = resolve_scenario(data, env)
+    assert sc.env.disturbance_rejection_s == pytest.approx(tau_s)

@@ -18,6 +18,7 @@ from attitude_rl.config.base import StrictModel
 from attitude_rl.config.env import EnvConfig
 from attitude_rl.config.presets import WHEEL_PRESETS
 from attitude_rl.config.vehicle import (
+    REFERENCE_CONTROL_PERIOD_S,
     TASK_KEYS,
     Vehicle,
     dumping_gain_per_s,
@@ -621,6 +622,11 @@ def derive_env(sc: Scenario) -> tuple[EnvConfig, dict]:
         updates.setdefault(section, {})[key] = value
         record["env." + (f"{section}.{key}" if section else key)] = (value, given)
     top = updates.pop("", {})
+    if env.in_reference_units and env.disturbance_rejection_s is not None:
+        # the observer's time constant in the paper vehicle's control periods (its rate noise is per period)
+        tau = env.disturbance_rejection_s * sc.simulation.control_period_s / REFERENCE_CONTROL_PERIOD_S
+        top["disturbance_rejection_s"] = tau
+        record["env.disturbance_rejection_s"] = (tau, env.disturbance_rejection_s)
     if env.in_reference_units and env.episode.mode == "train":
         for key, own in own_case_coverage(sc).items():
             given = getattr(env.episode, key)

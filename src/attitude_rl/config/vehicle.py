@@ -250,6 +250,8 @@ _REF_TASK = _task_vehicle(_PAPER_INERTIA, _PYRAMID, np.full(4, 0.005), np.full(4
                           1.0)
 
 
+REFERENCE_CONTROL_PERIOD_S = _REF_TASK.control_period_s  # the paper vehicle's control period (1 s)
+
 SLEW_DEG = 60.0  # the slew of the time scale: the direct configs' largest initial error
 
 

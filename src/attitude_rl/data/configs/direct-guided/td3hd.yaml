@@ -9,6 +9,7 @@ base: ../direct/td3hd.yaml
 source: the paper's direct-torque MDP (configs/direct/td3hd.yaml) with a guided start (docs/td3hd.md, "Guided start")
 env:
   in_reference_units: false  # the paper vehicle's own numbers (training.guide's rate is not scaled)
+  disturbance_rejection_s: null  # the task its shipped policies were trained on: the policy alone against the torques
   reward: {kind: fine_pointing}
   observation: {features: [wheel_availability]}
 training:

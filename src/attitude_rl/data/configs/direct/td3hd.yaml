@@ -5,7 +5,11 @@
 # (HER needs finished 200-step episodes of all 64 envs). Everything else as configs/td3hd.yaml, including the cubic
 # action map (torque resolution near zero against exploration noise of 0.1), the fine_pointing reward (a gradient at
 # every error, where the paper's r1 has none below 0.25 deg), the log- uniform initial errors in [0.01, 60] deg (small
-# and large errors in every batch: the curriculum is the distribution) and rwNullSpace damping.
+# and large errors in every batch: the curriculum is the distribution), rwNullSpace damping and disturbance rejection
+# under the policy (`disturbance_rejection_s`: the torque the body feels beyond the command, observed and low-passed
+# over 10 control periods, cancelled by the wheels in use, so that a memoryless policy need not hold an error
+# against a friction fault's drag or a constant torque; part of TD3-HD's action layer like the redistribution, the
+# baselines fly without either; configs/direct-ablation/td3hd-no-disturbance-rejection.yaml is the recipe without it).
 # the observation's resolutions 1e-3 (sigma, ~0.46 deg) and 1e-3 rad/s (omega) instead of
 # 0.01 deg and 1e-4 deg/s, and fine_pointing's rate charge on the error's log scale (rate_term: log). With the
 # finer scales a network's ordinary slope near the target is a feedback gain 100x the PD's and 10x what a 1 s
@@ -22,6 +26,7 @@ env:
   action_map: cubic
   action_mode: direct
   null_space_gain_nms: 2.0e-5
+  disturbance_rejection_s: 10.0  # 10 control periods: the observed torque residual cancelled (docs/envs.md)
   observation: {features: [wheel_availability], sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
   episode: {steps: 200, fault_probability: 0.5, fault_kinds: [unresponsive], max_initial_angle_deg: 60.0,
             initial_angle_distribution: log_uniform}

@@ -8,6 +8,11 @@
 Writes ``direct.csv`` (one row per run and per classical controller) and prints, per algorithm, every seed's
 post-fault RMS, their mean and standard deviation, and whether TD3-HD beats the PD after the fault on every
 seed and beats each baseline's seed mean (the paper's claim).
+
+Each run flies the policy that was shipped from it (``--policies``' ``seeds/ALGO-sSEED.npz`` with the same seed and
+config, so a checkpoint that ``attitude-rl ship --checkpoint validation`` chose), else its final policy; the
+``steps`` column is the flown policy's. An algorithm with no run folder keeps its rows of the existing ``direct.csv``
+(``--keep``), so one algorithm can be retrained and reported alone.
 """
 
 from __future__ import annotations
@@ -20,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from attitude_rl.experiments.evaluate import summarize_run
+from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
 from attitude_rl.experiments.paper import paper_scenario
 from attitude_rl.experiments.ship import evaluate_run
 from attitude_rl.experiments.simulate import run_closed_loop
@@ -34,12 +39,45 @@ def _num(v) -> float:
     return math.inf if v == "inf" else float("nan") if v is None else float(v)
 
 
+def _shipped(run: Path, policies: Path) -> tuple[Path, int] | None:
+    """The seed file shipped from ``run`` (same algorithm, seed and config) and its env steps, if any."""
+    man = json.loads((run / "manifest.json").read_text())
+    path = policies / "seeds" / f"{man['algo']}-s{man['seed']}.npz"
+    record = json.loads(path.with_suffix(".json").read_text()) if path.exists() else {}
+    if record.get("seed") != man["seed"] or record.get("config_sha256") != man.get("config_sha256"):
+        return None
+    return path, int(record["checkpoint"]["steps"] if record.get("checkpoint") else record["steps"])
+
+
+def _flown(run: Path, sc, policies: Path) -> dict:
+    """A run's row: the shipped seed file where there is one (``_shipped``), else the run's final policy."""
+    shipped = _shipped(run, policies)
+    if shipped is None:
+        e = evaluate_run(run, sc)
+        return {"seed": e["seed"], "steps": e["steps"], "wall_time_s": e["wall_time_s"],
+                **{k: _num(e["metrics"][k]) for k in KEYS}}
+    man = json.loads((run / "manifest.json").read_text())
+    s = summarize_run(run_closed_loop(sc, make_any_controller(str(shipped[0]), [sc])), sc).as_dict()
+    return {"seed": man["seed"], "steps": shipped[1], "wall_time_s": man["wall_time_s"],
+            **{k: _num(s[k]) for k in KEYS}}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("runs", nargs="?", type=Path, default=Path("runs/direct"))
     ap.add_argument("--out", type=Path, default=Path("docs/results/direct"))
     ap.add_argument("--label", default="direct", help="what the runs are, in the controller column")
+    ap.add_argument("--policies", type=Path, default=None,
+                    help="where the runs were shipped (default: policies/ + the runs folder's name)")
+    ap.add_argument("--keep", action="store_true",
+                    help="keep the existing direct.csv rows of algorithms with no run folder")
     args = ap.parse_args()
+    policies = args.policies or Path("policies") / args.runs.name
+    kept = []
+    if args.keep and (args.out / "direct.csv").exists():
+        with (args.out / "direct.csv").open(newline="") as f:
+            kept = [r for r in csv.DictReader(f) if r["seed"] != ""
+                    and not any(args.runs.glob(f"{r['controller'].split(' ')[0]}-s*"))]
     sc = paper_scenario()
     rows = []
     for kind in CLASSICAL:
@@ -50,9 +88,8 @@ def main() -> None:
             if not (run / "manifest.json").exists():
                 print(f"{run}: not finished, skipped")
                 continue
-            e = evaluate_run(run, sc)
-            rows.append({"controller": f"{algo} ({args.label})", "seed": e["seed"], "steps": e["steps"],
-                         "wall_time_s": e["wall_time_s"], **{k: _num(e["metrics"][k]) for k in KEYS}})
+            rows.append({"controller": f"{algo} ({args.label})", **_flown(run, sc, policies)})
+        rows += [{**r, **{k: _num(r[k]) for k in KEYS}} for r in kept if r["controller"] == f"{algo} ({args.label})"]
     args.out.mkdir(parents=True, exist_ok=True)
     with (args.out / "direct.csv").open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -107,9 +107,7 @@ def policy_scenario(manifest: dict, sc, evaluation: bool = True):
     env = trained_env(manifest, tcfg, abl)
     if env is None:  # the training vehicle's scenario is not at hand: the config's own keys, derived here
         out = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
-        if "action_hold_steps" in tcfg.env:
-            return out
-        return out.model_copy(update={"env": out.env.model_copy(update={"action_hold_steps": 1})})
+        return out.model_copy(update={"env": out.env.model_copy(update=_predating_the_interval(tcfg))})
     if evaluation:
         env = {**env, "episode": {**env.get("episode", {}), "mode": "eval"}}
     return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env)
@@ -134,8 +132,13 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
         sc = resolve_scenario(file, env_overrides(tcfg, abl, False))
     except ScenarioError:
         return None
-    # a manifest without ``env_as_trained`` predates the decision interval: its policy decided every period
-    return {**explicit_env(sc), **({} if "action_hold_steps" in tcfg.env else {"action_hold_steps": 1})}
+    return {**explicit_env(sc), **_predating_the_interval(tcfg)}
+
+
+def _predating_the_interval(tcfg) -> dict:
+    """What a manifest without ``env_as_trained`` flies beside its config's env: it predates the decision interval,
+    so its policy decided every control period unless its config set ``action_hold_steps``."""
+    return {} if "action_hold_steps" in tcfg.env else {"action_hold_steps": 1}
 
 
 def explicit_env(sc) -> dict:

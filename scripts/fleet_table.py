@@ -4,6 +4,10 @@ vehicle's PD, the classical rows, the env steps of each seed's policy (its shipp
 each run), printed as markdown.
 
     .venv/bin/python scripts/fleet_table.py [--results docs/results/fleet/learned.csv]
+        [--against docs/results/fleet/no-disturbance-rejection.csv]
+
+``--against CSV``: instead, one row per vehicle and seed of an algorithm in both files: the post-fault RMS of the
+run in ``--results`` beside the one in CSV (a variant of the same recipe, the same columns), and the vehicle's PD.
 """
 
 from __future__ import annotations
@@ -34,12 +38,30 @@ def table(rows: list[dict]) -> str:
     return "\n".join(out)
 
 
+def comparison(rows: list[dict], other: list[dict]) -> str:
+    key = lambda r: (r["vehicle"], r["algo"], int(r["seed"]))  # noqa: E731
+    theirs = {key(r): r for r in other}
+    out = ["| vehicle | algorithm | seed | this recipe (deg) | the variant (deg) | pd |", "|---|---|---|---|---|---|"]
+    for r in sorted((r for r in rows if key(r) in theirs), key=key):
+        o = theirs[key(r)]
+        at = lambda x: f"{float(x['rms_post_deg']):.3g} ({round(int(x['steps']) / 1000)}k)"  # noqa: E731
+        out.append(f"| {r['vehicle']} | {r['algo']} | {r['seed']} | {at(r)} | {at(o)} | "
+                   f"{float(r['pd_rms_post_deg']):.3g} |")
+    return "\n".join(out)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
+    ap.add_argument("--against", type=Path, default=None, help="a variant's results, seed by seed beside these")
     args = ap.parse_args()
     with args.results.open(newline="") as fh:
-        print(table(list(csv.DictReader(fh))))
+        rows = list(csv.DictReader(fh))
+    if args.against is None:
+        print(table(rows))
+    else:
+        with args.against.open(newline="") as fh:
+            print(comparison(rows, list(csv.DictReader(fh))))
 
 
 if __name__ == "__main__":

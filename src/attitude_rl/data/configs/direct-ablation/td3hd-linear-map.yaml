@@ -5,7 +5,10 @@
 # constant disturbance. Measured (seed 0, 500,000 steps, 300 s, deterministic path on the paper case): 0.0365 deg before the
 # fault (the cubic map: 0.079; the PD 0.0697), 0.401 deg after it (the cubic map: 0.132): finer pointing, worse
 # fault handling. Not adopted; docs/policies.md.
+# Without disturbance rejection (`disturbance_rejection_s: null`): measured against the direct TD3-HD without
+# it, configs/direct-ablation/td3hd-no-disturbance-rejection.yaml.
 base: ../direct/td3hd.yaml
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 env:
   action_map: linear
+  disturbance_rejection_s: null

@@ -5,7 +5,10 @@
 # pid-fdir does. Measured (seed 0, 500,000 steps, 302 s, deterministic path on the paper case): 0.0376 deg before the
 # fault (without it: 0.079; the PD 0.0697), 0.458 deg after it (without it: 0.132): finer pointing, worse fault
 # handling. Not adopted; docs/policies.md.
+# Without disturbance rejection (`disturbance_rejection_s: null`): measured against the direct TD3-HD without
+# it, configs/direct-ablation/td3hd-no-disturbance-rejection.yaml.
 base: ../direct/td3hd.yaml
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 env:
   observation: {features: [wheel_availability, previous_action], sigma_resolution: 1.0e-3, omega_resolution_rads: 1.0e-3}
+  disturbance_rejection_s: null

@@ -142,8 +142,8 @@ def test_train_sweep_and_check_task_refuse_a_task_that_pays_for_losing_control(t
 
 def test_a_trained_policy_is_flown_beside_the_references_and_shows_what_it_captured():
     """The shipped direct TD3-HD on its own task earns most of the reference's margin over doing nothing (measured:
-    333.5 against the reference's 370.9 and the zero action's 239.6, 72 %); a policy is flown as it was trained or
-    not at all."""
+    348.7 against the reference's 377.1 and the zero action's 287.8 on 16 episodes, 68 %); a policy is flown as it was
+    trained or not at all."""
     from attitude_rl.experiments.task_check import load_policy, train_config_scenario
 
     cfg = load_train_config(ROOT / "configs/direct/td3hd.yaml")

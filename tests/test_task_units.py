@@ -6,6 +6,7 @@ the env it was trained with."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,8 +24,8 @@ DIRECT = ROOT / "configs" / "direct" / "td3hd.yaml"
 FLEET = ROOT / "scenarios" / "fleet"
 
 
-def task(vehicle: str | None):
-    cfg = with_scenario(load_train_config(DIRECT), None if vehicle is None else str(FLEET / f"{vehicle}.yaml"))
+def task(vehicle: str | None, config: Path = DIRECT):
+    cfg = with_scenario(load_train_config(config), None if vehicle is None else str(FLEET / f"{vehicle}.yaml"))
     return cfg, resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(), False))
 
 
@@ -124,12 +125,15 @@ def test_a_residual_task_refuses_a_torque_authority(tmp_path):
 
 def test_check_task_flies_the_pd_as_the_direct_tasks_own_action_where_the_authority_is_capped():
     """Where a direct action commands less than the whole limit, the pd reference is the PD's torques given to the
-    task's action layer: the torques the wheels then get are the PD's, up to the task's authority."""
+    task's action layer: the torques the wheels then get are the PD's, up to the task's authority. The layer is
+    called here outside the env's steps, so on the recipe without the disturbance observer (whose state those steps
+    own)."""
     from attitude_rl.control.rate_limited_pd import FaultUnawarePdActions
     from attitude_rl.envs import make_vec
     from attitude_rl.experiments.task_check import check_scenario
 
-    _, sc = task("cubesat-1u-three-wheels")
+    _, sc = task("cubesat-1u-three-wheels", ROOT / "configs/direct-ablation/td3hd-no-disturbance-rejection.yaml")
+    assert sc.env.disturbance_rejection_s is None
     ref = FaultUnawarePdActions(sc)
     venv = make_vec(4, scenario=sc)
     venv.seed(0)

@@ -27,7 +27,7 @@ import numpy as np
 
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
 from attitude_rl.experiments.paper import paper_scenario
-from attitude_rl.experiments.ship import evaluate_run
+from attitude_rl.experiments.ship import evaluate_run, shipped_from
 from attitude_rl.experiments.simulate import run_closed_loop
 
 ALGOS = ("td3hd", "td3", "ppo", "a2c")
@@ -39,26 +39,18 @@ def _num(v) -> float:
     return math.inf if v == "inf" else float("nan") if v is None else float(v)
 
 
-def _shipped(run: Path, policies: Path) -> tuple[Path, int] | None:
-    """The seed file shipped from ``run`` (same algorithm, seed and config) and its env steps, if any."""
-    man = json.loads((run / "manifest.json").read_text())
-    path = policies / "seeds" / f"{man['algo']}-s{man['seed']}.npz"
-    record = json.loads(path.with_suffix(".json").read_text()) if path.exists() else {}
-    if record.get("seed") != man["seed"] or record.get("config_sha256") != man.get("config_sha256"):
-        return None
-    return path, int(record["checkpoint"]["steps"] if record.get("checkpoint") else record["steps"])
-
-
 def _flown(run: Path, sc, policies: Path) -> dict:
-    """A run's row: the shipped seed file where there is one (``_shipped``), else the run's final policy."""
-    shipped = _shipped(run, policies)
+    """A run's row: the seed file shipped from it where there is one (``shipped_from``), else its final policy."""
+    shipped = shipped_from(run, policies)
     if shipped is None:
         e = evaluate_run(run, sc)
         return {"seed": e["seed"], "steps": e["steps"], "wall_time_s": e["wall_time_s"],
                 **{k: _num(e["metrics"][k]) for k in KEYS}}
+    path, record = shipped
     man = json.loads((run / "manifest.json").read_text())
-    s = summarize_run(run_closed_loop(sc, make_any_controller(str(shipped[0]), [sc])), sc).as_dict()
-    return {"seed": man["seed"], "steps": shipped[1], "wall_time_s": man["wall_time_s"],
+    s = summarize_run(run_closed_loop(sc, make_any_controller(str(path), [sc])), sc).as_dict()
+    steps = record["checkpoint"]["steps"] if record.get("checkpoint") else record["steps"]
+    return {"seed": man["seed"], "steps": int(steps), "wall_time_s": man["wall_time_s"],
             **{k: _num(s[k]) for k in KEYS}}
 
 

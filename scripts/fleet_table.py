@@ -42,9 +42,9 @@ def comparison(rows: list[dict], other: list[dict]) -> str:
     key = lambda r: (r["vehicle"], r["algo"], int(r["seed"]))  # noqa: E731
     theirs = {key(r): r for r in other}
     out = ["| vehicle | algorithm | seed | this recipe (deg) | the variant (deg) | pd |", "|---|---|---|---|---|---|"]
+    at = lambda x: f"{float(x['rms_post_deg']):.3g} ({round(int(x['steps']) / 1000)}k)"  # noqa: E731
     for r in sorted((r for r in rows if key(r) in theirs), key=key):
         o = theirs[key(r)]
-        at = lambda x: f"{float(x['rms_post_deg']):.3g} ({round(int(x['steps']) / 1000)}k)"  # noqa: E731
         out.append(f"| {r['vehicle']} | {r['algo']} | {r['seed']} | {at(r)} | {at(o)} | "
                    f"{float(r['pd_rms_post_deg']):.3g} |")
     return "\n".join(out)

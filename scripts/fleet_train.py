@@ -30,6 +30,7 @@ from pathlib import Path
 
 from attitude_rl.config import load_scenario
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
+from attitude_rl.experiments.ship import shipped_from
 from attitude_rl.experiments.simulate import run_closed_loop_batch
 
 FLEET = sorted(Path("scenarios/fleet").glob("*.yaml"))
@@ -60,19 +61,14 @@ def rms_post(kind: str, sc) -> float:
     return float(summarize_run(tr, sc).rms_post_deg)
 
 
-def flown_policy(algo: str, scenario: Path, seed: int, out: Path, checkpoint: str) -> tuple[Path, int]:
+def flown_policy(scenario: Path, out: Path, checkpoint: str) -> tuple[Path, int]:
     """The policy file of a run that the summary flies and the env steps it was trained for: the shipped file of
     that seed (``seeds/ALGO-sSEED``, or ``ALGO`` for an algorithm shipped from one seed) where it was shipped from
     this run's config with a checkpoint rule, else the run's final policy."""
-    man = json.loads((out / "manifest.json").read_text())
-    if checkpoint != "final":
-        folder = Path("policies/fleet") / scenario.stem
-        for shipped in (folder / "seeds" / f"{algo}-s{seed}.npz", folder / f"{algo}.npz"):
-            record = json.loads(shipped.with_suffix(".json").read_text()) if shipped.exists() else {}
-            if (record.get("checkpoint") and record.get("seed") == seed
-                    and record.get("config_sha256") == man.get("config_sha256")):
-                return shipped, int(record["checkpoint"]["steps"])
-    return out / "policy.npz", int(man["num_timesteps"])
+    shipped = shipped_from(out, Path("policies/fleet") / scenario.stem) if checkpoint != "final" else None
+    if shipped is not None and shipped[1].get("checkpoint"):
+        return shipped[0], int(shipped[1]["checkpoint"]["steps"])
+    return out / "policy.npz", int(json.loads((out / "manifest.json").read_text())["num_timesteps"])
 
 
 def summary(jobs, results: Path, checkpoint: str = "final") -> None:
@@ -84,7 +80,7 @@ def summary(jobs, results: Path, checkpoint: str = "final") -> None:
         if scenario not in refs:
             refs[scenario] = {k: rms_post(k, sc) for k in ("pd", "pd-fdir", "pid-fdir")}
         man = json.loads((out / "manifest.json").read_text())
-        policy, steps = flown_policy(algo, scenario, seed, out, checkpoint)
+        policy, steps = flown_policy(scenario, out, checkpoint)
         rows.append({"vehicle": scenario.stem, "algo": algo, "seed": seed, "steps": steps,
                      "wall_time_s": round(man["wall_time_s"], 1), "rms_post_deg": rms_post(str(policy), sc),
                      **{f"{k}_rms_post_deg": v for k, v in refs[scenario].items()}})

@@ -131,6 +131,18 @@ def _shipped_file(name: str, folder: str, data_dir: Path) -> Path:
     return path
 
 
+def shipped_from(run: Path, policies: Path) -> tuple[Path, dict] | None:
+    """The policy file that :func:`ship` wrote into ``policies`` from ``run`` and its manifest: the seed's file
+    (``seeds/ALGO-sSEED.npz``, or ``ALGO.npz`` for an algorithm shipped from one seed) whose seed and config are the
+    run's; None where there is none."""
+    man = read_run_manifest(run)
+    for path in (policies / "seeds" / f"{man['algo']}-s{man['seed']}.npz", policies / f"{man['algo']}.npz"):
+        record = json.loads(path.with_suffix(".json").read_text()) if path.exists() else {}
+        if record.get("seed") == man["seed"] and record.get("config_sha256") == man.get("config_sha256"):
+            return path, record
+    return None
+
+
 def runs_scenario(runs: list[Path]):
     """``(scenario, file)`` the runs trained for; :class:`PolicyError` if they trained for different vehicles."""
     from attitude_rl.config import load_scenario

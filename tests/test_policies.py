@@ -104,6 +104,33 @@ def test_action_layer_cubic_map_redistribution_and_limits():
         ActionLayer(sc.wheels.gs_B, np.full(4, 0.005), [], True, 0.0, "square")
 
 
+def test_a_switched_in_backup_carries_the_flagged_wheels_body_torque():
+    """3U: three orthogonal wheels and a skewed backup. With RW0 flagged the action's body torque is the one it
+    commanded before the fault (the backup's own action unused); ``own_action`` drives the backup by its own
+    action (eq. 7 read literally); the inverse takes wanted fractions back to the action that commands them."""
+    sc = load_scenario(ROOT / "scenarios/fleet/cubesat-3u-orthogonal-backup.yaml")
+    gs, T = sc.wheels.gs_B, sc.wheels.per_wheel("max_torque_nm")
+    a = np.array([[0.3, 0.1, -0.2, 0.9]], np.float32)
+    flagged = np.array([[True, False, False, False]])
+    lay = ActionLayer(gs, T, [3], True, 0.0, "linear")
+    out, u = lay(a, flagged, np.zeros((1, 4)))
+    np.testing.assert_allclose(gs.T @ u[0], gs.T @ (np.array([0.3, 0.1, -0.2, 0.0]) * T), rtol=1e-6)
+    assert u[0, 0] == 0.0 and u[0, 3] > 0
+    out_n, _ = lay(a, np.zeros((1, 4), bool), np.zeros((1, 4)))  # no flag: eq. 7, the backup idle
+    np.testing.assert_allclose(out_n, [[0.3, 0.1, -0.2, 0.0]], rtol=1e-6)
+    literal = ActionLayer(gs, T, [3], True, 0.0, "linear", backup_handover="own_action")
+    np.testing.assert_allclose(literal(a, flagged, np.zeros((1, 4)))[0], [[0.0, 0.1, -0.2, 0.9]], rtol=1e-6)
+    back = lay.redistribution_inverse(out.astype(float), flagged)
+    np.testing.assert_allclose(lay(back.astype(np.float32), flagged, np.zeros((1, 4)))[0], out, atol=1e-6)
+    with pytest.raises(ValueError, match="backup_handover"):
+        ActionLayer(gs, T, [3], True, 0.0, "linear", backup_handover="literal")
+    plain = ActionLayer(gs, T, [3], False, 0.0, "linear")  # no FDIR under the policy: the backup stays idle
+    for flags in (np.zeros((1, 4), bool), flagged):
+        credited, u = plain(a, flags, np.zeros((1, 4)))
+        np.testing.assert_allclose(u, [[0.3 * T[0], 0.1 * T[1], -0.2 * T[2], 0.0]], rtol=1e-6)
+        assert credited[0, 3] == 0.0
+
+
 def test_env_applies_the_cubic_map():
     env = AttitudeEnv(scenario=str(PAPER), env={"action_map": "cubic"})
     env.reset(seed=0)

@@ -147,6 +147,11 @@ class EnvConfig(StrictModel):
     episode: EpisodeConfig = EpisodeConfig()
     termination: TerminationConfig = TerminationConfig()
     redistribution: bool = False  # paper eq. 7 torque redistribution (on for TD3-HD)
+    # with redistribution, while a backup is switched in for a flagged wheel: ``failed_torque``, the body torque
+    # the flagged wheel was commanded is carried by the wheels in use (minimum norm; the backup's own action is not
+    # used), or ``own_action``, the backup is driven by the policy's action for it (eq. 7 read literally); docs/envs.md
+    # "Torque redistribution (eq. 7)"
+    backup_handover: Literal["failed_torque", "own_action"] = "failed_torque"
     # Basilisk rwNullSpace gain on the action layer (0: off, the paper's MDP); see control/null_space.py
     null_space_gain_nms: Annotated[float, Field(ge=0)] | None = None  # None: 0 (off)
     # the vehicle-sized numbers given in this section (TASK_KEYS of config/vehicle.py) are the paper vehicle's, to be

@@ -57,8 +57,6 @@ def task_action(u: np.ndarray, task) -> np.ndarray:
     """Wheel torques ``u`` (rows) as the normalised action of ``task`` that commands them: through the inverse of
     its action layer (a direct action in fractions of its torque authority, eq. 7's weights divided out, the action
     map inverted; over a residual base, the residual that takes the base's torques to ``u``, within its authority)."""
-    from attitude_rl.control.redistribution import redistribution_weights
-
     layer = task.action_layer
     m = task.measurement
     a = np.clip(u / layer.action_torque_nm, -1.0, 1.0)  # a direct action commands its authority
@@ -68,9 +66,8 @@ def task_action(u: np.ndarray, task) -> np.ndarray:
         else:
             base = task.base_torque_nm / layer.max_torque_nm
         a = np.clip((a - base) / layer.residual_scale, -1.0, 1.0)
-    elif layer.redistribution:  # eq. 7 multiplies by lambda: divide it out where lambda > 0
-        lam = redistribution_weights(np.atleast_2d(task.fsw_failed), layer.backup, layer.gs_B)
-        a = np.clip(np.where(lam > 0, a / np.where(lam > 0, lam, 1.0), 0.0), -1.0, 1.0)
+    elif layer.redistribution:  # eq. 7 (lambda, or the backup's hand-over) inverted on the wheels in use
+        a = layer.redistribution_inverse(a, task.fsw_failed)
     return layer.unmapped(a)
 
 

@@ -6,6 +6,14 @@ in, and the active lambdas are renormalised so that their sum stays the nominal 
 active at start): with four wheels and no backup, the three survivors get 4/3. The applied command is
 ``clip(lambda_i a_i, -1, 1)``. This is the paper's heuristic taken literally; it restores nominal authority only
 in an average sense, the agent still has to learn the new geometry.
+
+A switched-in backup needs a command, and the policy's action for it had no effect in every state before the
+switch (its lambda was 0). The hand-over (:func:`handover_matrix`, ``env.backup_handover: failed_torque``) gives it
+the one the paper's text names: the torque of the flagged wheel, redistributed. While a backup is in use, the body
+torque the flagged wheels were commanded is carried by the wheels in use by minimum norm, added to the survivors'
+own actions (lambda 1: the backups cover the flagged wheels), and the backup's own action is not used: the body
+torque of an action is the one it commanded before the fault wherever the wheels in use can give it. Without a
+backup in use the lambdas above apply unchanged.
 """
 
 from __future__ import annotations
@@ -48,3 +56,47 @@ def _weights(failed_bytes: bytes, backup: tuple[int, ...], axes: bytes | None = 
 
 def apply_redistribution(action: np.ndarray, lam: np.ndarray) -> np.ndarray:
     return np.clip(lam * np.asarray(action, np.float32), -1.0, 1.0).astype(np.float32)
+
+
+def handover_matrix(failed: np.ndarray, backup: list[int], gs_B: np.ndarray, max_torque_nm: np.ndarray):
+    """The hand-over's linear map of mapped actions (fractions of each wheel's limit) for one row of failure flags
+    ``failed`` (n,): ``R`` (n, n) with ``clip(R a, -1, 1)`` the applied fractions, or None where no backup is in use
+    (eq. 7's lambdas apply). Survivors keep their own action; the flagged nominal wheels' body torque
+    ``G_F (T_F a_F)`` is carried by the wheels in use ``A`` by minimum norm, ``pinv(G_A) G_F T_F / T_A``."""
+    f = np.asarray(failed, bool)
+    return _handover(f.tobytes(), tuple(backup), np.asarray(gs_B, float).tobytes(),
+                     np.asarray(max_torque_nm, float).tobytes())
+
+
+@lru_cache(maxsize=4096)
+def _handover(failed_bytes: bytes, backup: tuple[int, ...], axes: bytes, limits: bytes):
+    f = np.frombuffer(failed_bytes, bool)
+    n = len(f)
+    lam = _weights(failed_bytes, backup, axes)
+    in_use = lam > 0
+    spare = np.zeros(n, bool)
+    spare[list(backup)] = True
+    if not (in_use & spare).any():
+        return None
+    gs = np.frombuffer(axes, float).reshape(n, 3)
+    T = np.frombuffer(limits, float)
+    flagged = ~spare & ~in_use  # nominal wheels the backups replace
+    R = np.diag((in_use & ~spare).astype(float))
+    G_A, G_F = gs[in_use].T, gs[flagged].T  # (3, |A|), (3, |F|): spin axes as columns
+    carry = np.linalg.pinv(G_A) @ G_F * T[flagged] / T[in_use][:, None]  # (|A|, |F|)
+    R[np.ix_(in_use, flagged)] += carry
+    R.setflags(write=False)
+    return R
+
+
+def apply_backup_handover(action: np.ndarray, failed: np.ndarray, lam: np.ndarray, backup: list[int],
+                          gs_B: np.ndarray, max_torque_nm: np.ndarray) -> np.ndarray:
+    """Eq. 7 with the hand-over: rows (``action``, ``failed``, ``lam``: (m, n)) with a backup in use get
+    ``clip(R a, -1, 1)`` (:func:`handover_matrix`), the others eq. 7's ``clip(lambda a, -1, 1)``, as float32."""
+    out = apply_redistribution(action, lam)
+    a = np.asarray(action, np.float32)
+    for i in np.flatnonzero((np.asarray(lam)[:, list(backup)] > 0).any(axis=1)):
+        R = handover_matrix(failed[i], backup, gs_B, max_torque_nm)
+        if R is not None:
+            out[i] = np.clip(R @ a[i].astype(float), -1.0, 1.0).astype(np.float32)
+    return out

@@ -23,7 +23,8 @@ import numpy as np
 
 from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 from attitude_rl.control.null_space import NullSpaceDamping
-from attitude_rl.control.redistribution import apply_redistribution, redistribution_weights
+from attitude_rl.control.redistribution import (apply_backup_handover, apply_redistribution, handover_matrix,
+                                                 redistribution_weights)
 from attitude_rl.control.torque_observer import TorqueResidualObserver
 from attitude_rl.dynamics.mrp import error_angle_deg
 
@@ -43,7 +44,8 @@ def pid_base(sc, scenarios):
 class ActionLayer:
     """Normalised actions -> the action map (``linear``: the paper's, or ``cubic``: the odd power
     ``sign(a) |a|^p``, ``p = action_map_exponent``: 3 on the paper vehicle, fine torque resolution near zero) ->
-    the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags) ->
+    the residual over the base (see the module docstring) -> eq. 7 redistribution (if on, from the FDIR flags; a
+    switched-in backup carries the flagged wheel's torque, ``backup_handover``) ->
     torques ``a * max_torque_nm`` (direct: ``a * torque_authority * max_torque_nm``, plus the disturbance
     rejection's feedforward if ``env.disturbance_rejection_s`` is set, :mod:`attitude_rl.control.torque_observer`)
     -> plus null-motion damping
@@ -62,7 +64,7 @@ class ActionLayer:
                  action_map: str = "linear", residual_base: str | None = None, residual_scale: float = 0.25,
                  residual_gate_deg: tuple[float, float] | None = None, pd_base: FaultUnawarePd | None = None,
                  action_map_exponent: float = 3.0, torque_authority: float = 1.0,
-                 observer: TorqueResidualObserver | None = None):
+                 observer: TorqueResidualObserver | None = None, backup_handover: str = "failed_torque"):
         self.max_torque_nm = np.asarray(max_torque_nm, float)
         if not 0.0 < torque_authority <= 1.0:
             raise ValueError(f"torque_authority {torque_authority:g} is outside (0, 1]")
@@ -73,6 +75,10 @@ class ActionLayer:
         self.gs_B = np.asarray(gs_B, float)
         self.backup = list(backup)
         self.redistribution = redistribution
+        if backup_handover not in ("failed_torque", "own_action"):
+            raise ValueError(f"unknown backup_handover {backup_handover!r}; allowed: failed_torque, own_action")
+        # eq. 7 with a switched-in backup carrying the flagged wheel's torque (control/redistribution.py)
+        self.handover = redistribution and backup_handover == "failed_torque" and bool(self.backup)
         if action_map not in ("linear", "cubic"):
             raise ValueError(f"unknown action_map {action_map!r}; allowed: linear, cubic")
         if residual_base is not None and residual_base not in RESIDUAL_BASES:
@@ -112,7 +118,8 @@ class ActionLayer:
                    torque_authority=1.0 if env.torque_authority is None else env.torque_authority,
                    observer=None if env.disturbance_rejection_s is None else TorqueResidualObserver(
                        sc.spacecraft.inertia_kgm2, w.gs_B, w.per_wheel("js_kgm2"), sc.simulation.control_period_s,
-                       env.disturbance_rejection_s))
+                       env.disturbance_rejection_s),
+                   backup_handover=env.backup_handover)
 
     def reset_rows(self, rows=slice(None)) -> None:
         """New episodes for spacecraft ``rows``: the disturbance observer (if on) forgets their history."""
@@ -160,10 +167,15 @@ class ActionLayer:
             a = np.clip(a_pd + np.float32(self.residual_scale) * a, -1.0, 1.0)
         if self.redistribution:
             lam = redistribution_weights(failed, self.backup, self.gs_B)
-            a = apply_redistribution(a, lam)
+            if self.handover:
+                a = apply_backup_handover(a, np.atleast_2d(failed), lam, self.backup, self.gs_B, self.max_torque_nm)
+            else:
+                a = apply_redistribution(a, lam)
             active = lam > 0
-        else:  # a fault-unaware policy: the layer keeps using every nominal wheel
-            active = np.broadcast_to(self.nominal, a.shape)
+        else:  # a fault-unaware policy: the layer keeps using every nominal wheel, and no backup (no FDIR
+            active = np.broadcast_to(self.nominal, a.shape)  # switches one in: it stays idle, as under pd)
+            if not self.nominal.all():
+                a = np.where(active, a, np.float32(0.0))
         u = a * self.action_torque_nm
         if self.observer is not None:  # flight software's, not the agent's: not in what it is credited with
             u = np.clip(u + self.observer.feedforward(active), -self.max_torque_nm, self.max_torque_nm)
@@ -172,3 +184,17 @@ class ActionLayer:
         if self.observer is not None:
             self.observer.commanded(u)
         return a, u
+
+    def redistribution_inverse(self, target: np.ndarray, failed: np.ndarray) -> np.ndarray:
+        """The mapped actions (rows, before eq. 7) that eq. 7 (with the hand-over) takes to the applied fractions
+        ``target`` (rows), as near as the wheels in use allow: lambda divided out, or ``pinv(R) target`` where a
+        backup carries a flagged wheel's torque. ``target`` on wheels out of use is ignored."""
+        failed = np.atleast_2d(np.asarray(failed, bool))
+        lam = redistribution_weights(failed, self.backup, self.gs_B)
+        a = np.where(lam > 0, target / np.where(lam > 0, lam, 1.0), 0.0)
+        if self.handover:
+            for i in range(len(a)):
+                R = handover_matrix(failed[i], self.backup, self.gs_B, self.max_torque_nm)
+                if R is not None:
+                    a[i] = np.linalg.pinv(R) @ np.where(lam[i] > 0, target[i], 0.0)
+        return np.clip(a, -1.0, 1.0)

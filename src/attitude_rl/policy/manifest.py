@@ -107,7 +107,7 @@ def policy_scenario(manifest: dict, sc, evaluation: bool = True):
     env = trained_env(manifest, tcfg, abl)
     if env is None:  # the training vehicle's scenario is not at hand: the config's own keys, derived here
         out = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
-        return out.model_copy(update={"env": out.env.model_copy(update=_predating_the_interval(tcfg))})
+        return out.model_copy(update={"env": out.env.model_copy(update=_predating_defaults(tcfg))})
     if evaluation:
         env = {**env, "episode": {**env.get("episode", {}), "mode": "eval"}}
     return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env)
@@ -119,9 +119,11 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
     else the training config's env resolved on the scenario it names (a shipped one by its package name); None
     when that scenario cannot be found. A policy whose manifest has no ``torque_authority`` in its
     ``env_as_trained`` commanded the full torque limit, one with no ``action_hold_steps`` (there, or in a manifest
-    without ``env_as_trained``) decided every control period: they fly so, whatever the vehicle derives."""
+    without ``env_as_trained``) decided every control period, and one with no ``backup_handover`` drove a
+    switched-in backup by its own action: they fly so, whatever the vehicle derives or the default is."""
     if isinstance(manifest.get("env_as_trained"), dict):
-        return {"torque_authority": 1.0, "action_hold_steps": 1, **manifest["env_as_trained"]}
+        return {"torque_authority": 1.0, "action_hold_steps": 1, "backup_handover": "own_action",
+                **manifest["env_as_trained"]}
     from attitude_rl.config.loading import ScenarioError
     from attitude_rl.resources import SCENARIO_DIR, locate
 
@@ -132,13 +134,15 @@ def trained_env(manifest: dict, tcfg, abl: Ablations) -> dict | None:
         sc = resolve_scenario(file, env_overrides(tcfg, abl, False))
     except ScenarioError:
         return None
-    return {**explicit_env(sc), **_predating_the_interval(tcfg)}
+    return {**explicit_env(sc), **_predating_defaults(tcfg)}
 
 
-def _predating_the_interval(tcfg) -> dict:
-    """What a manifest without ``env_as_trained`` flies beside its config's env: it predates the decision interval,
-    so its policy decided every control period unless its config set ``action_hold_steps``."""
-    return {} if "action_hold_steps" in tcfg.env else {"action_hold_steps": 1}
+def _predating_defaults(tcfg) -> dict:
+    """What a manifest without ``env_as_trained`` flies beside its config's env: it predates the decision interval
+    and the backup's hand-over, so its policy decided every control period unless its config set
+    ``action_hold_steps``, and drove a switched-in backup by its own action."""
+    return {**({} if "action_hold_steps" in tcfg.env else {"action_hold_steps": 1}),
+            **({} if "backup_handover" in tcfg.env else {"backup_handover": "own_action"})}
 
 
 def explicit_env(sc) -> dict:

@@ -128,6 +128,23 @@ def test_save_load_round_trip(tmp_path):
     assert loaded.num_timesteps == 600
 
 
+def test_dwc_mask_follows_the_backups_hand_over(tmp_path):
+    """3U (skewed backup RW3): with RW0 flagged the hand-over drives the wheels in use from RW0's action, so DWC
+    keeps RW0's dimension and leaves out the backup's own; no flag: the availability flags. The table survives a
+    save and load (what --resume does); the paper vehicle (no backup) masks by availability alone."""
+    cfg = small_cfg().model_copy(update={"scenario": str(ROOT / "scenarios/fleet/cubesat-3u-orthogonal-backup.yaml")})
+    model = make_model(cfg, make_env(cfg), seed=0)
+    i = model.availability_index
+    obs = th.zeros((3, i + 4))
+    obs[:, i:] = th.tensor([[1.0, 1, 1, 1], [0.0, 1, 1, 1], [1.0, 1, 1, 0]])
+    expect = th.tensor([[1.0, 1, 1, 1], [1.0, 1, 1, 0], [1.0, 1, 1, 0]])
+    assert th.equal(model._mask(obs), expect)
+    model.save(tmp_path / "m.zip")
+    assert th.equal(TD3HD.load(tmp_path / "m.zip", env=make_env(cfg))._mask(obs), expect)
+    paper = make_model(small_cfg(), make_env(small_cfg()), seed=0)
+    assert paper.action_mask_table is None and th.equal(paper._mask(obs), obs[:, i:])
+
+
 def test_interrupted_run_resumes_to_the_same_step_count(tmp_path):
     from stable_baselines3.common.callbacks import BaseCallback
 

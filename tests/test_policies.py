@@ -124,6 +124,10 @@ def test_a_switched_in_backup_carries_the_flagged_wheels_body_torque():
     np.testing.assert_allclose(lay(back.astype(np.float32), flagged, np.zeros((1, 4)))[0], out, atol=1e-6)
     with pytest.raises(ValueError, match="backup_handover"):
         ActionLayer(gs, T, [3], True, 0.0, "linear", backup_handover="literal")
+    from attitude_rl.control.redistribution import action_mask_table
+
+    table = action_mask_table([3], gs, T)  # DWC's mask follows the actions in use: RW0's in, the backup's own out
+    assert table[0] == [1, 1, 1, 1] and table[1] == [1, 1, 1, 0] and table[8] == [1, 1, 1, 0]
     plain = ActionLayer(gs, T, [3], False, 0.0, "linear")  # no FDIR under the policy: the backup stays idle
     for flags in (np.zeros((1, 4), bool), flagged):
         credited, u = plain(a, flags, np.zeros((1, 4)))

@@ -55,6 +55,18 @@ def availability_index(cfg: TrainConfig, ablations: Ablations, n_wheels: int) ->
     return base + n_wheels * features.index("wheel_availability")
 
 
+def action_mask_table(cfg: TrainConfig, ablations: Ablations) -> list[list[float]] | None:
+    """DWC's mask per failure pattern where the task's backup carries a flagged wheel's torque (the flagged wheel's
+    action is then the one in use, the backup's own is not), else None: the mask is the availability flags."""
+    from attitude_rl.control.redistribution import action_mask_table as table
+    from attitude_rl.policy.action_layer import ActionLayer
+
+    sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
+    if "wheel_availability" not in sc.env.observation.features or not ActionLayer.from_scenario(sc).handover:
+        return None
+    return table(list(sc.wheels.backup), sc.wheels.gs_B, sc.wheels.per_wheel("max_torque_nm"))
+
+
 def physical_memory_bytes() -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
@@ -130,4 +142,5 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
     return TD3HD(policy=policy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled and not ablations.no_dwc, dwc_eps=d.eps, alpha_is=d.alpha_is,
                  dwc_penalty_target=d.penalty_target, reference=d.reference, reference_refresh=d.reference_refresh,
-                 availability_index=availability_index(cfg, ablations, n), guide=cfg.training.guide, **common, **hp)
+                 availability_index=availability_index(cfg, ablations, n),
+                 action_mask_table=action_mask_table(cfg, ablations), guide=cfg.training.guide, **common, **hp)

@@ -7,7 +7,8 @@ is TD3's; the delayed actor update uses the DWC loss
     Delta = mu_theta(s) - mu_bar(s)
 
 with ``mu_bar`` a lagging reference actor (stop-gradient) and ``m`` the per-wheel mask (0 for a wheel the
-flight software flags failed, read from the ``wheel_availability`` part of the observation). HER is SB3's
+flight software flags failed, read from the ``wheel_availability`` part of the observation; where a backup carries
+a flagged wheel's torque, the actions the action layer uses: the flagged wheel's in, the backup's own out). HER is SB3's
 ``HerReplayBuffer`` passed by ``replay_buffer_class``; the actor is
 :class:`~attitude_rl.agents.policies.PerWheelMultiInputPolicy`.
 """
@@ -189,12 +190,15 @@ class TD3HD(FastTD3):
         the only step: set it for training on parallel episodes with few gradient steps per call)
     :param availability_index: start of the wheel-availability flags in the (``observation`` part of the)
         observation, or None (no masking)
+    :param action_mask_table: None (the mask is the availability flags) or, for each failure pattern ``k`` (bit
+        ``d`` set: wheel ``d`` flagged), the mask row ``table[k]``: the actions the action layer uses with the
+        backup's hand-over (``control/redistribution.py::actions_in_use``)
     Other arguments: as SB3's ``TD3``.
     """
 
     def __init__(self, policy, env, dwc: bool = True, dwc_eps: float | list[float] = 0.2, alpha_is: float = 1.0,
                  dwc_penalty_target: float = 0.1, reference: str = "snapshot", reference_refresh: int | None = None,
-                 availability_index: int | None = None, **kwargs):
+                 availability_index: int | None = None, action_mask_table: list | None = None, **kwargs):
         if reference not in ("snapshot", "target"):
             raise ValueError(f"reference must be 'snapshot' or 'target', not {reference!r}")
         if reference_refresh is not None and reference_refresh < 1:
@@ -206,6 +210,7 @@ class TD3HD(FastTD3):
         self.reference = reference
         self.reference_refresh = reference_refresh
         self.availability_index = availability_index
+        self.action_mask_table = None if action_mask_table is None else [list(map(float, r)) for r in action_mask_table]
         super().__init__(policy=policy, env=env, **kwargs)
 
     def _setup_model(self) -> None:
@@ -216,16 +221,24 @@ class TD3HD(FastTD3):
         self._eps = th.as_tensor(np.broadcast_to(np.asarray(self.dwc_eps, np.float32), (n,)).copy(),
                                  device=self.device)
         self._penalties, self._clipped = [], []
+        table = getattr(self, "action_mask_table", None)  # a model saved before the table: None
+        self._mask_lut = None if table is None else th.as_tensor(np.asarray(table, np.float32), device=self.device)
+        self._mask_bits = th.as_tensor(2 ** np.arange(n), device=self.device)
 
     def _excluded_save_params(self) -> list[str]:
-        return [*super()._excluded_save_params(), "_reference", "_eps", "_penalties", "_clipped"]
+        return [*super()._excluded_save_params(), "_reference", "_eps", "_penalties", "_clipped", "_mask_lut",
+                "_mask_bits"]
 
     def _mask(self, obs) -> th.Tensor:
         n = self.action_space.shape[0]
         if self.availability_index is None:
             return th.ones(n, device=self.device)
         flat = obs["observation"] if isinstance(obs, dict) else obs
-        return flat[:, self.availability_index:self.availability_index + n]
+        available = flat[:, self.availability_index:self.availability_index + n]
+        if self._mask_lut is None:
+            return available
+        pattern = ((available < 0.5).long() * self._mask_bits).sum(dim=1)
+        return self._mask_lut[pattern]
 
     def _refresh_reference(self) -> None:
         self._reference.load_state_dict(self.actor.state_dict())

@@ -100,3 +100,23 @@ def apply_backup_handover(action: np.ndarray, failed: np.ndarray, lam: np.ndarra
         if R is not None:
             out[i] = np.clip(R @ a[i].astype(float), -1.0, 1.0).astype(np.float32)
     return out
+
+
+def actions_in_use(failed: np.ndarray, backup: list[int], gs_B: np.ndarray, max_torque_nm: np.ndarray) -> np.ndarray:
+    """Which actions of one row of failure flags ``failed`` (n,) the hand-over uses (bool, n): where a backup is in
+    use, the columns of :func:`handover_matrix` that are not zero (the survivors' and the flagged wheels' it
+    carries; not the backup's own); elsewhere the wheels not flagged (the availability the policy observes)."""
+    f = np.asarray(failed, bool)
+    R = handover_matrix(f, backup, gs_B, max_torque_nm)
+    return ~f if R is None else np.abs(R).sum(axis=0) > 0
+
+
+def action_mask_table(backup: list[int], gs_B: np.ndarray, max_torque_nm: np.ndarray) -> list[list[float]]:
+    """:func:`actions_in_use` for every failure pattern ``k`` of the wheels (bit ``d`` of ``k``: wheel ``d``
+    flagged), as rows of 0/1: the DWC mask of a TD3-HD whose backup carries the flagged wheel's torque."""
+    n = len(np.asarray(max_torque_nm))
+    rows = []
+    for k in range(2 ** n):
+        f = np.array([(k >> d) & 1 for d in range(n)], bool)
+        rows.append(actions_in_use(f, backup, gs_B, max_torque_nm).astype(float).tolist())
+    return rows

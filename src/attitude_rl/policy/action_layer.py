@@ -23,8 +23,12 @@ import numpy as np
 
 from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
 from attitude_rl.control.null_space import NullSpaceDamping
-from attitude_rl.control.redistribution import (apply_backup_handover, apply_redistribution, handover_matrix,
-                                                 redistribution_weights)
+from attitude_rl.control.redistribution import (
+    apply_backup_handover,
+    apply_redistribution,
+    handover_matrix,
+    redistribution_weights,
+)
 from attitude_rl.control.torque_observer import TorqueResidualObserver
 from attitude_rl.dynamics.mrp import error_angle_deg
 

@@ -128,6 +128,19 @@ def test_a_switched_in_backup_carries_the_flagged_wheels_body_torque():
 
     table = action_mask_table([3], gs, T)  # DWC's mask follows the actions in use: RW0's in, the backup's own out
     assert table[0] == [1, 1, 1, 1] and table[1] == [1, 1, 1, 0] and table[8] == [1, 1, 1, 0]
+    # check-task's references through the recipe's own layer (cubic map, authority, hand-over): the torques come back
+    from types import SimpleNamespace
+
+    from attitude_rl.config.loading import resolve_scenario
+    from attitude_rl.control.rate_limited_pd import task_action
+
+    env = yaml.safe_load((ROOT / "configs/direct/td3hd.yaml").read_text())["env"]
+    env["disturbance_rejection_s"], env["null_space_gain_nms"] = None, 0.0
+    recipe = ActionLayer.from_scenario(resolve_scenario(ROOT / "scenarios/fleet/cubesat-3u-orthogonal-backup.yaml", env))
+    u = np.array([[0.0, 0.2, -0.1, 0.15]]) * recipe.action_torque_nm  # pid-fdir's kind of torques, RW0 out
+    task = SimpleNamespace(action_layer=recipe, measurement=None, fsw_failed=flagged[0])
+    np.testing.assert_allclose(recipe(task_action(u, task).astype(np.float32), flagged, np.zeros((1, 4)))[1], u,
+                               rtol=1e-5, atol=1e-12)
     plain = ActionLayer(gs, T, [3], False, 0.0, "linear")  # no FDIR under the policy: the backup stays idle
     for flags in (np.zeros((1, 4), bool), flagged):
         credited, u = plain(a, flags, np.zeros((1, 4)))

@@ -136,7 +136,8 @@ def test_a_switched_in_backup_carries_the_flagged_wheels_body_torque():
 
     env = yaml.safe_load((ROOT / "configs/direct/td3hd.yaml").read_text())["env"]
     env["disturbance_rejection_s"], env["null_space_gain_nms"] = None, 0.0
-    recipe = ActionLayer.from_scenario(resolve_scenario(ROOT / "scenarios/fleet/cubesat-3u-orthogonal-backup.yaml", env))
+    three_u = ROOT / "scenarios/fleet/cubesat-3u-orthogonal-backup.yaml"
+    recipe = ActionLayer.from_scenario(resolve_scenario(three_u, env))
     u = np.array([[0.0, 0.2, -0.1, 0.15]]) * recipe.action_torque_nm  # pid-fdir's kind of torques, RW0 out
     task = SimpleNamespace(action_layer=recipe, measurement=None, fsw_failed=flagged[0])
     np.testing.assert_allclose(recipe(task_action(u, task).astype(np.float32), flagged, np.zeros((1, 4)))[1], u,

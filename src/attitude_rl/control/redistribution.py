@@ -63,9 +63,12 @@ def handover_matrix(failed: np.ndarray, backup: list[int], gs_B: np.ndarray, max
     ``failed`` (n,): ``R`` (n, n) with ``clip(R a, -1, 1)`` the applied fractions, or None where no backup is in use
     (eq. 7's lambdas apply). Survivors keep their own action; the flagged nominal wheels' body torque
     ``G_F (T_F a_F)`` is carried by the wheels in use ``A`` by minimum norm, ``pinv(G_A) G_F T_F / T_A``."""
-    f = np.asarray(failed, bool)
-    return _handover(f.tobytes(), tuple(backup), np.asarray(gs_B, float).tobytes(),
-                     np.asarray(max_torque_nm, float).tobytes())
+    return _handover(np.asarray(failed, bool).tobytes(), *_vehicle_key(backup, gs_B, max_torque_nm))
+
+
+def _vehicle_key(backup: list[int], gs_B: np.ndarray, max_torque_nm: np.ndarray) -> tuple:
+    """The hashable vehicle half of :func:`_handover`'s cache key (serialised once per batch, not per row)."""
+    return tuple(backup), np.asarray(gs_B, float).tobytes(), np.asarray(max_torque_nm, float).tobytes()
 
 
 @lru_cache(maxsize=4096)
@@ -95,8 +98,10 @@ def apply_backup_handover(action: np.ndarray, failed: np.ndarray, lam: np.ndarra
     ``clip(R a, -1, 1)`` (:func:`handover_matrix`), the others eq. 7's ``clip(lambda a, -1, 1)``, as float32."""
     out = apply_redistribution(action, lam)
     a = np.asarray(action, np.float32)
+    failed = np.asarray(failed, bool)
+    vehicle = _vehicle_key(backup, gs_B, max_torque_nm)
     for i in np.flatnonzero((np.asarray(lam)[:, list(backup)] > 0).any(axis=1)):
-        R = handover_matrix(failed[i], backup, gs_B, max_torque_nm)
+        R = _handover(failed[i].tobytes(), *vehicle)
         if R is not None:
             out[i] = np.clip(R @ a[i].astype(float), -1.0, 1.0).astype(np.float32)
     return out

@@ -70,6 +70,20 @@ class GuideConfig(StrictModel):
     anchor: bool = False
 
 
+class PointingTrimConfig(StrictModel):
+    """Integral action around the trained policy (:mod:`attitude_rl.policy.trim`): its time constant in settling
+    times ``4 P / K`` of the training vehicle's attitude loop."""
+
+    settling_times: Annotated[float, Field(gt=0, le=1.0e4)] = 40.0
+
+
+class FlightConfig(StrictModel):
+    """Flight software around the trained policy that its training episodes do not see (docs/policies.md,
+    "Pointing trim"); recorded in the manifest (``flight_as_trained``) and flown wherever the policy is."""
+
+    pointing_trim: PointingTrimConfig | None = None  # None: off
+
+
 class TrainingConfig(StrictModel):
     steps: Annotated[int, Field(gt=0, le=MAX_STEPS)] = 200_000
     checkpoint_every: Annotated[int, Field(gt=0)] = 10_000
@@ -91,6 +105,14 @@ class TrainConfig(StrictModel):
     her: HerConfig = HerConfig()
     dwc: DwcConfig = DwcConfig()
     training: TrainingConfig = TrainingConfig()
+    flight: FlightConfig = FlightConfig()
+
+    @model_validator(mode="after")
+    def _trim_for_direct(self):
+        if self.flight.pointing_trim is not None and self.env.get("action_mode", "direct") != "direct":
+            raise ValueError("flight.pointing_trim: for direct actions; a residual's base is the loop (and pid-fdir "
+                             "has its own integral): leave flight.pointing_trim out")
+        return self
 
     @model_validator(mode="after")
     def _guide_for_td3(self):

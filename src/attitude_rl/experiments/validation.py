@@ -68,14 +68,17 @@ def validate(model, cfg, scs: list[Scenario], ablations: dict | None = None) -> 
 
 
 def training_manifest(cfg, ablations: dict | None = None) -> dict:
-    """The manifest a model in training flies under: its config, ablations and ``env_as_trained`` (the env it
-    trains in, every vehicle-sized key as its vehicle derives it, as ``train`` writes it)."""
+    """The manifest a model in training flies under: its config, ablations, ``env_as_trained`` (the env it
+    trains in, every vehicle-sized key as its vehicle derives it, as ``train`` writes it) and ``flight_as_trained``
+    (the flight software around it, :mod:`attitude_rl.policy.trim`)."""
     from attitude_rl.config.loading import resolve_scenario
     from attitude_rl.policy.manifest import Ablations, env_overrides, explicit_env
+    from attitude_rl.policy.trim import flight_as_trained
 
     abl = dict(ablations or {})
-    env = explicit_env(resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(**abl), False)))
-    return {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": abl, "env_as_trained": env}
+    trained = resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(**abl), False))
+    return {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": abl, "env_as_trained": explicit_env(trained),
+            "flight_as_trained": flight_as_trained(cfg, trained)}
 
 
 def pd_bar_deg(scenario=None) -> float:

@@ -32,6 +32,7 @@ from attitude_rl.policy.compiled import CompiledPolicy, PolicyFileError, file_sh
 from attitude_rl.policy.manifest import PolicyError, manifest_path, policy_scenario, read_manifest
 from attitude_rl.policy.monitor import residual_monitor
 from attitude_rl.policy.observation import OBS_CLIP, OMEGA_BOUND, build_observation
+from attitude_rl.policy.trim import PointingTrim
 from attitude_rl.units import RPM
 
 
@@ -152,6 +153,8 @@ class PolicyController:
                                                                                                          n=self.n)
         self.monitor = residual_monitor(self.sc, scs[0].controller.residual_monitor, self.n) \
             if self.pid_base is not None else None
+        # integral action around the policy (policy/trim.py), as its training config and vehicle resolved it
+        self.trim = PointingTrim.from_manifest(manifest, self.n, self.hold_steps * self.sc.simulation.control_period_s)
         self.reset()
 
     @property
@@ -179,6 +182,8 @@ class PolicyController:
         self.detections: list[list[Detection]] = [[] for _ in range(self.n)]
         if self.monitor is not None:
             self.monitor.reset()
+        if self.trim is not None:
+            self.trim.reset()
         if self.pid_base is not None:
             self.pid_base.reset()
             self.detections = self.pid_base.detections  # its declarations (and accommodations) are the policy's
@@ -189,11 +194,15 @@ class PolicyController:
         sigma = np.atleast_2d(np.asarray(m.sigma_BN, float))
         omega = np.atleast_2d(np.asarray(m.omega_BN_B, float))
         err = err if err is not None else self.guidance.error(m.t_s, sigma, omega)
-        obs = build_observation(self.sc.env.observation, err.sigma_BR, omega, np.atleast_2d(m.Omega),
+        sigma_RN = self.guidance.sigma_RN(m.t_s)
+        sigma_BR = err.sigma_BR
+        if self.trim is not None:  # the policy is asked for the trimmed target (integrated in predict)
+            sigma_BR = self.trim.error(sigma, sigma_RN)
+            sigma_RN = self.trim.target(sigma_RN)
+        obs = build_observation(self.sc.env.observation, sigma_BR, omega, np.atleast_2d(m.Omega),
                                 self.max_speed_rads, self.fdir.failed, self.prev_action)
         if not self.goal:
             return obs
-        sigma_RN = self.guidance.sigma_RN(m.t_s)
         prev = sigma if self._sigma_prev is None else self._sigma_prev
         achieved = np.concatenate([prev, sigma, np.clip(omega, -OMEGA_BOUND, OMEGA_BOUND)], axis=1)
         desired = np.concatenate([sigma_RN, sigma_RN, np.zeros(sigma.shape)], axis=1)
@@ -227,6 +236,8 @@ class PolicyController:
         decide = self._periods % self.hold_steps == 0  # a decision every hold_steps periods, as in training
         self._periods += 1
         if decide:
+            if self.trim is not None:  # one integration of the trim per decision
+                self.trim.update(err.sigma_BR)
             action = self._act(self.observe(m, err))
             if not np.all(np.isfinite(action)):  # flight software does not command what it cannot read
                 k = int(np.flatnonzero(~np.all(np.isfinite(action), axis=1))[0])

@@ -5,6 +5,7 @@ file's sha256. Reading one needs neither torch nor Stable-Baselines3."""
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -86,6 +87,7 @@ def read_manifest(path: Path) -> dict:
         first = exc.errors()[0] if isinstance(exc, ValidationError) else {"loc": (), "msg": str(exc)}
         key = ".".join(str(p) for p in first["loc"])
         raise PolicyError(f"{path}: key 'config.{key}': {first['msg']}") from None
+    _check_flight(manifest.get("flight_as_trained"), path)
     abl = manifest.get("ablations", {})
     if not isinstance(abl, dict) or not all(isinstance(v, bool) for v in abl.values()):
         raise PolicyError(f"{path}: key 'ablations' must map switch names to true/false")
@@ -93,6 +95,21 @@ def read_manifest(path: Path) -> dict:
     if unknown := sorted(set(abl) - set(switches)):
         raise PolicyError(f"{path}: key 'ablations.{unknown[0]}' is unknown; allowed: {', '.join(switches)}")
     return manifest
+
+
+def _check_flight(flight, path: Path) -> None:
+    """A manifest's ``flight_as_trained`` (policy/trim.py): null, or the resolved trim as ``train`` writes it."""
+    if flight is None:
+        return
+    trim = flight.get("pointing_trim") if isinstance(flight, dict) else "?"
+    keys = ("time_constant_s", "band_deg", "limit_deg")
+    if not isinstance(flight, dict) or set(flight) - {"pointing_trim"} or (trim is not None and not (
+            isinstance(trim, dict) and set(trim) == set(keys) and all(
+                isinstance(trim[k], (int, float)) and not isinstance(trim[k], bool) and math.isfinite(trim[k])
+                and trim[k] > 0 for k in keys) and trim["limit_deg"] < 360.0)):
+        raise PolicyError(f"{path}: key 'flight_as_trained' is {flight!r}: expected null or "
+                          "{'pointing_trim': null or {'time_constant_s': s, 'band_deg': deg, 'limit_deg': deg}} "
+                          "with positive numbers (limit below 360 deg), as `attitude-rl train` writes it")
 
 
 def policy_scenario(manifest: dict, sc, evaluation: bool = True):

@@ -12,3 +12,5 @@ source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices
 env:
   action_map: linear
   disturbance_rejection_s: null
+# flies without the pointing trim of configs/direct/td3hd.yaml (policy/trim.py): the variant docs/ reports
+flight: {pointing_trim: null}

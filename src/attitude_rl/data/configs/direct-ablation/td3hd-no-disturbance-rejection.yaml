@@ -6,3 +6,5 @@ base: ../direct/td3hd.yaml
 source: the paper's direct-torque MDP; paper Table 1 + docs/td3hd.md choices, without disturbance rejection
 env:
   disturbance_rejection_s: null
+# flies without the pointing trim of configs/direct/td3hd.yaml (policy/trim.py): the variant docs/ reports
+flight: {pointing_trim: null}

@@ -15,3 +15,5 @@ env:
 training:
   steps: 200000
   guide: {controller: pd-rate-limited, max_rate_deg_s: 0.8, noise_std: 0.1, bc_steps: 2000, critic_warmup_steps: 5000}
+# flies without the pointing trim of configs/direct/td3hd.yaml (policy/trim.py): the variant docs/ reports
+flight: {pointing_trim: null}

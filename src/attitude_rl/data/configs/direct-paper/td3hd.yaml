@@ -9,3 +9,5 @@ source: the paper's direct-torque MDP with the paper's reward (eq. 8-11 + the al
 env:
   reward: {kind: paper}
   disturbance_rejection_s: null
+# flies without the pointing trim of configs/direct/td3hd.yaml (policy/trim.py): the variant docs/ reports
+flight: {pointing_trim: null}

@@ -44,3 +44,6 @@ policy: {actor: [256], critic: [256, 256]}
 her: {enabled: true, n_sampled_goal: 4, goal_selection_strategy: future}
 dwc: {enabled: true, eps: 0.2, alpha_is: 1.0, penalty_target: 0.1, reference: snapshot, reference_refresh: 100}
 training: {steps: 500000, checkpoint_every: 100000, eval_every: 100000, action_noise_std: 0.1}
+# integral action around the trained policy in flight software, time constant 40 settling times of the vehicle's
+# attitude loop (docs/policies.md, "Pointing trim"); the training episodes do not see it
+flight: {pointing_trim: {settling_times: 40.0}}

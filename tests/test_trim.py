@@ -31,8 +31,8 @@ def test_the_policy_is_asked_for_the_trimmed_target():
     trim.z[:] = mrp_from_axis_angle(np.array([0.0, 0.0, 1.0]), math.radians(0.2))
     sigma_RN = mrp_from_axis_angle(np.array([1.0, 1.0, 0.0]) / math.sqrt(2.0), math.radians(40.0)).reshape(1, 3)
     target = trim.target(sigma_RN)
-    assert np.allclose(trim.error(target, sigma_RN), 0.0, atol=1e-15)
-    assert error_angle_deg(trim.error(sigma_RN, sigma_RN))[0] == pytest.approx(0.2)  # on target: the trim's offset
+    assert np.allclose(trim.error(target, target), 0.0, atol=1e-15)
+    assert error_angle_deg(trim.error(sigma_RN, target))[0] == pytest.approx(0.2)  # on target: the trim's offset
 
 
 def test_the_time_constant_comes_from_the_training_vehicle():

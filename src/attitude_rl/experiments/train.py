@@ -30,9 +30,9 @@ from attitude_rl.experiments.checkpoints import (
     save_checkpoint,
     write_atomic,
 )
+from attitude_rl.experiments.validation import as_trained
 from attitude_rl.machine import machine_info
-from attitude_rl.policy.manifest import Ablations, config_sha256, env_overrides, explicit_env
-from attitude_rl.policy.trim import flight_as_trained
+from attitude_rl.policy.manifest import Ablations, config_sha256
 
 __all__ = ["CKPT_PREFIX", "RunLocked", "TrainingInterrupted", "latest_checkpoint", "list_checkpoints",
            "run_training", "save_checkpoint"]
@@ -212,7 +212,6 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
     final_eval = evaluate_pointing(model, eval_env, t_fault)
     config = json.loads(json.dumps({**cfg.model_dump(), "scenario": _package_name(Path(cfg.scenario), "scenarios")},
                                    default=str))
-    trained = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
     manifest = {
         "command": train_command(cfg.algo, seed, steps, out, config_file, ablations,
                                  _scenario_override(cfg, config_file)),
@@ -220,10 +219,9 @@ def _run_training(cfg, out: Path, seed: int, steps: int, resume: bool, ablations
         "algo": cfg.algo, "config_file": None if config_file is None else _shipped_config_name(Path(config_file)),
         "config": config,
         "config_sha256": config_sha256(config),
-        # the env as flown in training, every vehicle-sized key as its vehicle derived it: what flight uses
-        "env_as_trained": explicit_env(trained),
-        # flight software around the policy that training does not see, resolved on the training vehicle
-        "flight_as_trained": flight_as_trained(cfg, trained),
+        # the env as flown in training, every vehicle-sized key as its vehicle derived it (what flight uses), and
+        # the flight software around the policy that training does not see, resolved on the training vehicle
+        **as_trained(cfg, ablations),
         "scenario_sha256": _file_sha256(Path(cfg.scenario)),
         "seed": seed, "steps": steps,
         "num_timesteps": int(model.num_timesteps), "resumed_from": str(start[0]) if start else None,
@@ -251,7 +249,6 @@ def _scenario_override(cfg: TrainConfig, config_file: str | None) -> str | None:
 
 
 def _fault_time(cfg: TrainConfig) -> float | None:
-    from attitude_rl.config.loading import resolve_scenario
 
     faults = resolve_scenario(cfg.scenario).faults
     return min(f.start_s for f in faults) if faults else None

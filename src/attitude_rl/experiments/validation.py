@@ -71,14 +71,22 @@ def training_manifest(cfg, ablations: dict | None = None) -> dict:
     """The manifest a model in training flies under: its config, ablations, ``env_as_trained`` (the env it
     trains in, every vehicle-sized key as its vehicle derives it, as ``train`` writes it) and ``flight_as_trained``
     (the flight software around it, :mod:`attitude_rl.policy.trim`)."""
-    from attitude_rl.config.loading import resolve_scenario
-    from attitude_rl.policy.manifest import Ablations, env_overrides, explicit_env
-    from attitude_rl.policy.trim import flight_as_trained
+    from attitude_rl.policy.manifest import Ablations
 
     abl = dict(ablations or {})
-    trained = resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(**abl), False))
-    return {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": abl, "env_as_trained": explicit_env(trained),
-            "flight_as_trained": flight_as_trained(cfg, trained)}
+    return {"algo": cfg.algo, "config": cfg.model_dump(), "ablations": abl, **as_trained(cfg, Ablations(**abl))}
+
+
+def as_trained(cfg, ablations) -> dict:
+    """The manifest's ``env_as_trained`` and ``flight_as_trained`` of training config ``cfg`` with ``ablations``
+    (an :class:`~attitude_rl.policy.manifest.Ablations`), resolved on its training vehicle: what ``train`` writes
+    and what a model in training flies under."""
+    from attitude_rl.config.loading import resolve_scenario
+    from attitude_rl.policy.manifest import env_overrides, explicit_env
+    from attitude_rl.policy.trim import flight_as_trained
+
+    trained = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
+    return {"env_as_trained": explicit_env(trained), "flight_as_trained": flight_as_trained(cfg, trained)}
 
 
 def pd_bar_deg(scenario=None) -> float:

@@ -197,8 +197,8 @@ class PolicyController:
         sigma_RN = self.guidance.sigma_RN(m.t_s)
         sigma_BR = err.sigma_BR
         if self.trim is not None:  # the policy is asked for the trimmed target (integrated in predict)
-            sigma_BR = self.trim.error(sigma, sigma_RN)
             sigma_RN = self.trim.target(sigma_RN)
+            sigma_BR = self.trim.error(sigma, sigma_RN)
         obs = build_observation(self.sc.env.observation, sigma_BR, omega, np.atleast_2d(m.Omega),
                                 self.max_speed_rads, self.fdir.failed, self.prev_action)
         if not self.goal:

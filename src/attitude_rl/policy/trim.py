@@ -95,9 +95,9 @@ class PointingTrim:
         return np.stack([mrp_add(np.ascontiguousarray(r), -np.ascontiguousarray(z))
                          for r, z in zip(sigma_RN, self.z, strict=True)])
 
-    def error(self, sigma_BN: np.ndarray, sigma_RN: np.ndarray) -> np.ndarray:
-        """The errors ``sigma_BD`` (rows) to the trimmed targets."""
+    def error(self, sigma_BN: np.ndarray, sigma_DN: np.ndarray) -> np.ndarray:
+        """The errors ``sigma_BD`` (rows) to the trimmed targets ``sigma_DN`` (rows, :meth:`target`)."""
         out = np.empty(self.z.shape)
         mrp_sub_rows(np.ascontiguousarray(np.atleast_2d(np.asarray(sigma_BN, float))),
-                     np.ascontiguousarray(self.target(sigma_RN)), out)
+                     np.ascontiguousarray(sigma_DN), out)
         return out

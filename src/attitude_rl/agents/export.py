@@ -86,7 +86,7 @@ def arrays_from_model(model) -> PolicyArrays:
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
     from attitude_rl.agents.features import GoalErrorExtractor
-    from attitude_rl.agents.policies import PerWheelMLP
+    from attitude_rl.agents.policies import PerWheelMLP, SharedWheelMLP
 
     p = model.policy
     low = np.asarray(model.action_space.low, np.float64)
@@ -102,6 +102,10 @@ def arrays_from_model(model) -> PolicyArrays:
             layers = [[w.detach().double().numpy().copy(), b.detach().double().numpy().copy(), act]
                       for w, b in zip(ws, bs, strict=True)]
             layers[-1][2] = "tanh"
+        elif isinstance(mu, SharedWheelMLP):  # one head: the network every wheel slot applies (flight expands it)
+            layers = _sequential_layers(mu.net)
+            layers[-1][2] = "tanh"
+            low, high = low[:1], high[:1]
         else:
             layers = _sequential_layers(mu)
     if isinstance(fe, GoalErrorExtractor):

@@ -29,6 +29,8 @@ def uses_goal_env(cfg: TrainConfig, ablations: Ablations) -> bool:
 def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0, evaluation: bool = False,
              eval_duration_s: float | None = None) -> VecEnv:
     """The training (or evaluation: the scenario's own fault case) environment as an SB3 VecEnv."""
+    if cfg.fleet is not None:
+        return make_fleet_env(cfg, seed, evaluation, eval_duration_s)
     sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, evaluation))
     if evaluation and eval_duration_s is not None:  # validated as the scenario's own horizon would be
         try:
@@ -41,6 +43,33 @@ def make_env(cfg: TrainConfig, ablations: Ablations = Ablations(), seed: int = 0
         return make_vec(cfg.n_envs, scenario=sc, seed=seed, goal=uses_goal_env(cfg, ablations))
     cls = AttitudeGoalEnv if uses_goal_env(cfg, ablations) else AttitudeEnv
     venv = DummyVecEnv([lambda: cls(scenario=sc)])
+    venv.seed(seed)
+    return venv
+
+
+def fleet_scenarios(cfg: TrainConfig, seed: int) -> list:
+    """The training vehicles of a fleet config (its ``env`` section on each): ``fleet.vehicles`` and the vehicles
+    drawn around them from the run's seed (:func:`attitude_rl.config.vehicle_distribution.fleet_vehicles`)."""
+    from attitude_rl.config.vehicle_distribution import fleet_vehicles
+
+    f = cfg.fleet
+    templates = [resolve_scenario(v, env_overrides(cfg, Ablations(), False)) for v in f.vehicles]
+    return fleet_vehicles(templates, f.drawn_per_vehicle, seed, f.spread, f.rotation_deg)
+
+
+def make_fleet_env(cfg: TrainConfig, seed: int, evaluation: bool, eval_duration_s: float | None):
+    """A fleet config's env: its vehicles' training episodes, ``n_envs`` spread evenly; ``evaluation``: the
+    config's ``scenario`` own case alone (one env), on the fleet's wheel slots."""
+    from attitude_rl.envs.fleet import FleetGoalVecEnv
+
+    if evaluation:
+        sc = resolve_scenario(cfg.scenario, env_overrides(cfg, Ablations(), True))
+        if eval_duration_s is not None:
+            sc = sc.model_copy(update={"simulation": sc.simulation.with_duration(eval_duration_s)})
+        venv = FleetGoalVecEnv([sc], 1, cfg.fleet.wheel_slots)
+    else:
+        vehicles = fleet_scenarios(cfg, seed)
+        venv = FleetGoalVecEnv(vehicles, cfg.n_envs // len(vehicles), cfg.fleet.wheel_slots)
     venv.seed(seed)
     return venv
 
@@ -120,6 +149,8 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
         return FastTD3(policy="MlpPolicy", policy_kwargs=policy_kwargs, action_noise=noise,
                        guide=cfg.training.guide, **common, **hp)
     goal = uses_goal_env(cfg, ablations)
+    if cfg.fleet is not None:
+        return _make_fleet_model(cfg, env, hp, policy_kwargs, noise, common)
     if ablations.shared_actor or cfg.policy.shared_actor:
         policy = "MultiInputPolicy" if goal else "MlpPolicy"
     else:
@@ -144,3 +175,24 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
                  dwc_penalty_target=d.penalty_target, reference=d.reference, reference_refresh=d.reference_refresh,
                  availability_index=availability_index(cfg, ablations, n),
                  action_mask_table=action_mask_table(cfg, ablations), guide=cfg.training.guide, **common, **hp)
+
+
+def _make_fleet_model(cfg: TrainConfig, env, hp: dict, policy_kwargs: dict, noise, common: dict):
+    """TD3-HD with one actor network for every wheel slot (:class:`SharedWheelMultiInputPolicy`), HER over the
+    fleet's episodes (each relabelled transition rewarded on its own vehicle), DWC masked by the wheels in use."""
+    from attitude_rl.agents.policies import SharedWheelMultiInputPolicy
+
+    hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
+    hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
+                                  "goal_selection_strategy": cfg.her.goal_selection_strategy,
+                                  "copy_info_dict": True}  # the vehicle and fine_pointing's effort travel in info
+    decisions = max(-(-e.scenario.env.episode.steps // (e.scenario.env.action_hold_steps or 1)) for e in env.envs)
+    hp["learning_starts"] = max(int(hp.get("learning_starts", 100)), env.num_envs * (decisions + 1))
+    policy_kwargs["features_extractor_class"] = GoalErrorExtractor
+    policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": env.scenario.env.observation.sigma_resolution}
+    d = cfg.dwc
+    return TD3HD(policy=SharedWheelMultiInputPolicy, policy_kwargs=policy_kwargs, action_noise=noise,
+                 dwc=d.enabled, dwc_eps=d.eps, alpha_is=d.alpha_is, dwc_penalty_target=d.penalty_target,
+                 reference=d.reference, reference_refresh=d.reference_refresh,
+                 availability_index=3,  # the in-use flags follow omega in `observation` (envs/fleet.py)
+                 action_mask_table=None, guide=cfg.training.guide, **common, **hp)

@@ -66,3 +66,47 @@ class PerWheelMlpPolicy(_PerWheelMixin, TD3Policy):
 
 class PerWheelMultiInputPolicy(_PerWheelMixin, MultiInputPolicy):
     """For the goal env's Dict observations (TD3-HD with HER)."""
+
+
+def shared_wheel_inputs(slots: int) -> th.Tensor:
+    """For each wheel slot, the indices of its inputs in a fleet goal observation's features ``[sigma_BR (3),
+    omega (3), in_use (slots), per wheel b, p, c (7 slots)]``: the six body quantities, its flag, its seven numbers
+    (:mod:`attitude_rl.envs.fleet`)."""
+    from attitude_rl.policy.wheel_geometry import PER_WHEEL
+
+    rows = [[*range(6), 6 + d, *range(6 + slots + PER_WHEEL * d, 6 + slots + PER_WHEEL * (d + 1))]
+            for d in range(slots)]
+    return th.as_tensor(rows, dtype=th.long)
+
+
+class SharedWheelMLP(nn.Module):
+    """One MLP ``[body (6), wheel (8)] -> hidden... -> 1`` (tanh) applied to every wheel slot: a wheel is a wheel,
+    whatever vehicle it is on (the fleet-wide policy's actor, docs/policies.md "One policy for the fleet")."""
+
+    def __init__(self, slots: int, hidden: list[int], activation_fn: type[nn.Module] = nn.ReLU):
+        super().__init__()
+        self.register_buffer("inputs", shared_wheel_inputs(slots), persistent=False)
+        sizes = [self.inputs.shape[1], *hidden, 1]
+        layers: list[nn.Module] = []
+        for a, b in zip(sizes[:-1], sizes[1:], strict=True):
+            layers += [nn.Linear(a, b), activation_fn()]
+        self.net = nn.Sequential(*layers[:-1])
+
+    def forward(self, x: th.Tensor) -> th.Tensor:
+        return th.tanh(self.net(x[:, self.inputs]).squeeze(-1))
+
+
+class SharedWheelActor(Actor):
+    """SB3's TD3 ``Actor`` with ``mu`` replaced by :class:`SharedWheelMLP` over the action's wheel slots."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.mu = SharedWheelMLP(get_action_dim(self.action_space), self.net_arch, self.activation_fn)
+
+
+class SharedWheelMultiInputPolicy(MultiInputPolicy):
+    """The fleet-wide TD3-HD policy (HER's Dict observations of :class:`~attitude_rl.envs.fleet.FleetGoalVecEnv`)."""
+
+    def make_actor(self, features_extractor=None) -> SharedWheelActor:
+        actor_kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
+        return SharedWheelActor(**actor_kwargs).to(self.device)

@@ -225,15 +225,20 @@ def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
     from attitude_rl.experiments.task_check import check_train_config
     from attitude_rl.policy.manifest import Ablations
 
-    try:
-        check = check_train_config(cfg, source=config_path, ablations=ablations or Ablations())
-    except SimulationDiverged as exc:
-        _fail(f"{config_path}: the task's simulation diverged in the task check: {exc}; nothing was trained")
-    except (ScenarioError, ValueError) as exc:
-        _fail(f"{config_path}: {exc}")
-    if not check.passed:
-        _fail(check.message() + "; nothing was trained (see `attitude-rl check-task --config FILE`)")
-    console.print(check.message(), highlight=False, markup=False)
+    # a fleet-wide config trains on every vehicle of its fleet: each one's task is checked
+    scenarios = [cfg.scenario] if cfg.fleet is None else list(cfg.fleet.vehicles)
+    for scenario in scenarios:
+        where = config_path if cfg.fleet is None else f"{config_path} on {scenario}"
+        try:
+            check = check_train_config(cfg.model_copy(update={"scenario": scenario}), source=where,
+                                       ablations=ablations or Ablations())
+        except SimulationDiverged as exc:
+            _fail(f"{where}: the task's simulation diverged in the task check: {exc}; nothing was trained")
+        except (ScenarioError, ValueError) as exc:
+            _fail(f"{where}: {exc}")
+        if not check.passed:
+            _fail(check.message() + "; nothing was trained (see `attitude-rl check-task --config FILE`)")
+        console.print(check.message(), highlight=False, markup=False)
 
 
 def _task_checks_or_fail(runs) -> None:

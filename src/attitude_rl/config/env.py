@@ -23,7 +23,8 @@ REWARDS = ("paper", "fine_pointing")
 class ObservationConfig(StrictModel):
     """``features``: extra observation parts, in this order, after ``[sigma_BR, omega_BR]``."""
 
-    features: list[Literal["wheel_speeds", "wheel_availability", "previous_action"]] = []
+    # wheel_geometry: what each wheel does to the body and its share of the inverse (policy/wheel_geometry.py)
+    features: list[Literal["wheel_speeds", "wheel_availability", "previous_action", "wheel_geometry"]] = []
     sigma_resolution: Annotated[float, Field(gt=0)] = 4.363e-5  # MRP of 0.01 deg: tan(0.01 deg / 4)
     # None: derived from the vehicle (1e-4 deg/s and 0.1 rad/s on the paper's; config/vehicle.py TASK_KEYS)
     omega_resolution_rads: Annotated[float, Field(gt=0)] | None = None

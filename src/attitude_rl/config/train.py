@@ -94,6 +94,21 @@ class TrainingConfig(StrictModel):
     guide: GuideConfig | None = None  # TD3 / TD3-HD only; null: the plain learner
 
 
+class FleetConfig(StrictModel):
+    """A policy for a fleet (``td3hd`` only; docs/policies.md, "One policy for the fleet"): the training episodes
+    are spread over ``vehicles`` (scenario files) and, around each, ``drawn_per_vehicle`` vehicles drawn by
+    :func:`attitude_rl.config.vehicle_distribution.draw_vehicle` (inertia per axis, wheel torque and spin inertia each
+    scaled by a factor within ``spread`` of 1, the wheel axes turned by up to ``rotation_deg``), ``n_envs`` spread
+    evenly over them; every vehicle's task in its own units (``env.in_reference_units``). The observation must
+    read ``wheel_geometry`` (what each wheel does on its vehicle) and the actor is one network for every wheel."""
+
+    vehicles: Annotated[list[str], Field(min_length=1, max_length=64)]
+    drawn_per_vehicle: Annotated[int, Field(ge=0, le=64)] = 1
+    spread: Annotated[float, Field(ge=1.0, le=4.0)] = 1.5
+    rotation_deg: Annotated[float, Field(ge=0.0, le=45.0)] = 10.0
+    wheel_slots: Annotated[int, Field(ge=3, le=16)] = 6  # the most wheels a vehicle of the fleet may have
+
+
 class TrainConfig(StrictModel):
     algo: Algo
     source: str = ""  # where the hyperparameters come from
@@ -106,6 +121,26 @@ class TrainConfig(StrictModel):
     dwc: DwcConfig = DwcConfig()
     training: TrainingConfig = TrainingConfig()
     flight: FlightConfig = FlightConfig()
+    fleet: FleetConfig | None = None  # one policy for several vehicles (td3hd); None: the scenario's vehicle
+
+    @model_validator(mode="after")
+    def _fleet_for_td3hd(self):
+        if self.fleet is None:
+            return self
+        if self.algo != "td3hd" or not self.her.enabled:
+            raise ValueError(f"fleet: a fleet-wide policy is TD3-HD with HER (algo td3hd, her.enabled), "
+                             f"not {self.algo}")
+        features = (self.env.get("observation") or {}).get("features", [])
+        if "wheel_geometry" not in features:
+            raise ValueError("fleet: the observation must read what each wheel does on its vehicle: add "
+                             "wheel_geometry to env.observation.features")
+        if not self.env.get("in_reference_units", False):
+            raise ValueError("fleet: every vehicle's task in its own units: set env.in_reference_units: true")
+        if self.n_envs % (len(self.fleet.vehicles) * (1 + self.fleet.drawn_per_vehicle)):
+            raise ValueError(f"fleet: n_envs ({self.n_envs}) must split evenly over the "
+                             f"{len(self.fleet.vehicles) * (1 + self.fleet.drawn_per_vehicle)} vehicles "
+                             "(fleet.vehicles x (1 + fleet.drawn_per_vehicle))")
+        return self
 
     @model_validator(mode="after")
     def _trim_for_direct(self):

@@ -17,7 +17,8 @@ from attitude_rl.envs.episodes import Episode, randomises_plant, sample_episode
 from attitude_rl.envs.rewards import N_TERMS, kernel_args, reward_terms, terms_kernel
 from attitude_rl.envs.spaces import error_angle_deg, mrp_sub_batch
 from attitude_rl.policy.action_layer import ActionLayer, pid_base
-from attitude_rl.policy.observation import build_observation
+from attitude_rl.policy.observation import build_observation, feature_dim
+from attitude_rl.policy.wheel_geometry import WheelGeometry
 from attitude_rl.units import RPM
 
 
@@ -67,7 +68,9 @@ class AttitudeTask:
         self.prev_action = np.zeros((n, self.n_wheels), np.float32)
         frac = self.cfg.termination.wheel_speed_fraction
         self._wheel_limit_rads = self.max_speed_rads * frac if frac is not None else np.full(self.n_wheels, np.inf)
-        self.obs_dim = 6 + sum(self.n_wheels for f in self.cfg.observation.features)
+        self.obs_dim = 6 + feature_dim(self.cfg.observation.features, self.n_wheels)
+        self.geometry = (WheelGeometry.from_scenario(sc) if "wheel_geometry" in self.cfg.observation.features
+                         else None)
         self._sigma_BN = np.zeros((n, 3))
         self._omega = np.zeros((n, 3))
         self._Omega = np.zeros((n, self.n_wheels))
@@ -235,7 +238,7 @@ class AttitudeTask:
         """``[sigma_BR, omega_BR, *features]`` scaled (see :mod:`attitude_rl.policy.observation`), float32 (n, dim)."""
         m = self._meas
         return build_observation(self.cfg.observation, self._meas_sigma_BR, m.omega_BN_B, m.Omega,
-                                 self.max_speed_rads, self.fdir.failed, self.prev_action)
+                                 self.max_speed_rads, self.fdir.failed, self.prev_action, self.geometry)
 
 
 @njit(cache=True)

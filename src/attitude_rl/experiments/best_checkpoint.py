@@ -26,6 +26,10 @@ CHECKPOINT_RULES = {
     "validation": "the run's checkpoint with the lowest mean post-fault RMS over 16 validation episodes drawn around "
                   "its vehicle (experiments/validation.py, seeds [7, k]; the own case takes no part)",
 }
+# the validation rule of a fleet-wide run (its config has ``fleet``)
+FLEET_VALIDATION_RULE = ("the run's checkpoint with the lowest geometric mean over the vehicles of fleet.vehicles of "
+                         "each one's mean post-fault RMS over its 16 validation episodes (experiments/validation.py, "
+                         "seeds [7, k]; no vehicle's own case takes part)")
 
 
 def checkpoint_scores(run: Path, sc) -> list[dict]:
@@ -38,6 +42,8 @@ def checkpoint_scores(run: Path, sc) -> list[dict]:
     manifest = json.loads((Path(run) / "manifest.json").read_text())
     cfg = TrainConfig.model_validate(manifest["config"])
     cfg = cfg.model_copy(update={"scenario": str(locate(cfg.scenario, SCENARIO_DIR))})
+    if cfg.fleet is not None:
+        return _fleet_scores(run, manifest, cfg)
     scs = validation_scenarios(sc)  # the own case first: flown in the batch, not scored (it is what is reported)
     out = []
     for zip_path, steps in reversed(list_checkpoints(Path(run) / "checkpoints")):
@@ -47,6 +53,30 @@ def checkpoint_scores(run: Path, sc) -> list[dict]:
                     "train_wall_time_s": checkpoint_wall_time_s(zip_path),
                     "validation_rms_post_mean_deg": _finite_or_none(v.episodes_rms_post_mean_deg),
                     "validation_rms_post_max_deg": _finite_or_none(v.episodes_rms_post_max_deg)})
+    return out
+
+
+def _fleet_scores(run: Path, manifest: dict, cfg) -> list[dict]:
+    """A fleet-wide run's checkpoints scored on every vehicle of ``fleet.vehicles``: the geometric mean over the
+    vehicles of each one's validation mean (scale-free: a vehicle that points to 0.03 deg counts as much as one
+    that points to 0.3), with the per-vehicle means beside it."""
+    from attitude_rl.agents.export import build_model_from_weights
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.validation import validate, validation_scenarios
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    batches = {Path(v).stem: validation_scenarios(load_scenario(locate(v, SCENARIO_DIR))) for v in cfg.fleet.vehicles}
+    out = []
+    for zip_path, steps in reversed(list_checkpoints(Path(run) / "checkpoints")):
+        model = build_model_from_weights(zip_path, manifest)
+        means = {k: validate(model, cfg, scs, manifest.get("ablations")).episodes_rms_post_mean_deg
+                 for k, scs in batches.items()}
+        finite = all(math.isfinite(m) and m > 0 for m in means.values())
+        geo = math.exp(sum(math.log(m) for m in means.values()) / len(means)) if finite else math.inf
+        out.append({"steps": steps, "file": f"checkpoints/{zip_path.name}",
+                    "train_wall_time_s": checkpoint_wall_time_s(zip_path),
+                    "validation_rms_post_mean_deg": _finite_or_none(geo),
+                    "validation_rms_post_mean_deg_by_vehicle": {k: _finite_or_none(m) for k, m in means.items()}})
     return out
 
 
@@ -76,7 +106,9 @@ def stage_checkpoint(run: Path, sc, dest: Path) -> dict:
         raise PolicyError(f"{run}: no checkpoints to choose from (checkpoints/ckpt_N_steps.zip); ship its final "
                           "policy with --checkpoint final")
     best = best_of(scores)
-    record = {"rule": CHECKPOINT_RULES["validation"], "steps": best["steps"], "file": best["file"],
+    fleet = json.loads((run / "manifest.json").read_text())["config"].get("fleet") is not None
+    record = {"rule": FLEET_VALIDATION_RULE if fleet else CHECKPOINT_RULES["validation"], "steps": best["steps"],
+              "file": best["file"],
               "train_wall_time_s": best["train_wall_time_s"],
               "validation_rms_post_mean_deg": best["validation_rms_post_mean_deg"], "scores": scores}
     dest.mkdir(parents=True, exist_ok=True)

@@ -240,7 +240,7 @@ def _seed_policies(runs: list[Path], sc, checkpoint: str, tmp: Path) -> tuple[li
 
 
 def _ship(algo, runs, sc, policies: Path, selection, validation_runs, with_seeds, checkpoint, tmp: Path) -> dict:
-    from attitude_rl.experiments.best_checkpoint import CHECKPOINT_RULES
+    from attitude_rl.experiments.best_checkpoint import CHECKPOINT_RULES, FLEET_VALIDATION_RULE
 
     for r in runs:
         man = read_run_manifest(Path(r))
@@ -250,7 +250,15 @@ def _ship(algo, runs, sc, policies: Path, selection, validation_runs, with_seeds
     if sc is None:
         sc, file = runs_scenario(runs)
     src, evals = _seed_policies(runs, sc, checkpoint, tmp)
-    if selection == "validation":
+    fleet = read_run_manifest(Path(runs[0]))["config"].get("fleet") is not None
+    rule = CHECKPOINT_RULES[checkpoint]
+    if fleet and selection == "validation":  # the seed whose chosen checkpoint flies the fleet's validation best
+        if checkpoint != "validation":
+            raise ValueError("a fleet-wide policy's seeds are compared on the fleet's validation episodes: ship with "
+                             "--checkpoint validation")
+        best_i = int(np.argmin([e["checkpoint"]["validation_rms_post_mean_deg"] or np.inf for e in evals]))
+        rule = FLEET_VALIDATION_RULE
+    elif selection == "validation":
         best_i, summaries = select_on_validation([validation_rows(p, validation_runs, file) for p in src])
         for e, v in zip(evals, summaries, strict=True):
             e["validation"] = v
@@ -259,7 +267,7 @@ def _ship(algo, runs, sc, policies: Path, selection, validation_runs, with_seeds
     best = src[best_i]
     manifest = json.loads((best / "policy.json").read_text())
     manifest["command"] = evals[best_i]["command"]
-    manifest.update({"name": algo, "selection": SELECTIONS[selection], "checkpoint_rule": CHECKPOINT_RULES[checkpoint],
+    manifest.update({"name": algo, "selection": SELECTIONS[selection], "checkpoint_rule": rule,
                      "paper_metrics": evals[best_i]["metrics"], "seeds": evals,
                      "retrain": [e["command"] for e in evals]})
     policies.mkdir(parents=True, exist_ok=True)
@@ -278,7 +286,7 @@ def _ship(algo, runs, sc, policies: Path, selection, validation_runs, with_seeds
             name = f"{algo}-s{e['seed']}"
             man = json.loads((src[i] / "policy.json").read_text())
             man.update({"name": name, "command": e["command"], "paper_metrics": e["metrics"],
-                        "checkpoint_rule": CHECKPOINT_RULES[checkpoint], "shipped_as_best": i == best_i})
+                        "checkpoint_rule": rule, "shipped_as_best": i == best_i})
             if "validation" in e:
                 man["validation"] = e["validation"]
             write_atomic(seeds_dir / f"{name}.npz", (src[i] / "policy.npz").read_bytes())

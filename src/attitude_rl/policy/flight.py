@@ -32,7 +32,8 @@ from attitude_rl.policy.compiled import CompiledPolicy, PolicyFileError, file_sh
 from attitude_rl.policy.manifest import PolicyError, manifest_path, policy_scenario, read_manifest
 from attitude_rl.policy.monitor import residual_monitor
 from attitude_rl.policy.observation import OBS_CLIP, OMEGA_BOUND, build_observation
-from attitude_rl.policy.trim import PointingTrim
+from attitude_rl.policy.trim import PointingTrim, flight_as_trained
+from attitude_rl.policy.wheel_geometry import PaddedActor, WheelGeometry, expand_shared
 from attitude_rl.units import RPM
 
 
@@ -127,6 +128,9 @@ class PolicyController:
         self.name = name or manifest.get("name") or manifest["config"]["algo"]
         self.goal = actor.goal
         w = self.sc.wheels
+        if manifest["config"].get("fleet") is not None:  # one network for every wheel: one head per wheel here
+            actor = self.actor = (CompiledActor(CompiledPolicy(expand_shared(actor.policy.arrays, w.n_wheels)))
+                                  if isinstance(actor, CompiledActor) else PaddedActor(actor, w.n_wheels))
         n_act = actor.action_dim
         if n_act != w.n_wheels:
             raise PolicyError(f"the policy commands {n_act} wheels; the scenario {sc.name!r} has {w.n_wheels}")
@@ -148,12 +152,19 @@ class PolicyController:
         self.pid_base = pid_base(self.sc, scs)  # flight mode: pid-fdir under the residual, for the scenario's batch
         # a policy that neither reads the FDIR flags nor redistributes is fault-unaware: no detections reported
         # (flight mode: pid-fdir's own FDIR, updated and reported by it)
-        self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in self.sc.env.observation.features
+        features = self.sc.env.observation.features
+        self.uses_fdir = self.sc.env.redistribution or "wheel_availability" in features or "wheel_geometry" in features
+        self.geometry = WheelGeometry.from_scenario(self.sc) if "wheel_geometry" in features else None
         self.fdir = self.pid_base.fdir if self.pid_base is not None else WheelFaultDetector.from_scenario(self.sc,
                                                                                                          n=self.n)
         self.monitor = residual_monitor(self.sc, scs[0].controller.residual_monitor, self.n) \
             if self.pid_base is not None else None
         # integral action around the policy (policy/trim.py), as its training config and vehicle resolved it
+        # (a fleet-wide policy's: resolved on the vehicle flown, as its task is)
+        if manifest["config"].get("fleet") is not None:
+            from attitude_rl.config.train import TrainConfig
+
+            manifest = {"flight_as_trained": flight_as_trained(TrainConfig.model_validate(manifest["config"]), self.sc)}
         self.trim = PointingTrim.from_manifest(manifest, self.n, self.hold_steps * self.sc.simulation.control_period_s)
         self.reset()
 
@@ -200,7 +211,7 @@ class PolicyController:
             sigma_RN = self.trim.target(sigma_RN)
             sigma_BR = self.trim.error(sigma, sigma_RN)
         obs = build_observation(self.sc.env.observation, sigma_BR, omega, np.atleast_2d(m.Omega),
-                                self.max_speed_rads, self.fdir.failed, self.prev_action)
+                                self.max_speed_rads, self.fdir.failed, self.prev_action, self.geometry)
         if not self.goal:
             return obs
         prev = sigma if self._sigma_prev is None else self._sigma_prev

@@ -121,6 +121,8 @@ def policy_scenario(manifest: dict, sc, evaluation: bool = True):
 
     tcfg = TrainConfig.model_validate(manifest["config"])
     abl = Ablations(**manifest.get("ablations", {}))
+    if tcfg.fleet is not None:  # a fleet-wide policy flies every vehicle in that vehicle's own units
+        return resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))
     env = trained_env(manifest, tcfg, abl)
     if env is None:  # the training vehicle's scenario is not at hand: the config's own keys, derived here
         out = resolve_scenario(sc.model_copy(update={"env": type(sc.env)()}), env_overrides(tcfg, abl, evaluation))

@@ -20,12 +20,19 @@ OBS_CLIP = 1.5  # observations are clipped to +-OBS_CLIP (float32)
 OMEGA_BOUND = 10.0  # rad/s, bound of the rate part of the goal space
 
 
-def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, prev_action) -> np.ndarray:
+def feature_dim(features, n_wheels: int) -> int:
+    """The observation's length after ``[sigma_BR, omega_BN_B]`` for ``features`` on ``n_wheels`` wheels."""
+    return sum(8 * n_wheels if f == "wheel_geometry" else n_wheels for f in features)
+
+
+def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, prev_action,
+                      geometry=None) -> np.ndarray:
     """The task's observation ``[sigma_BR, omega_BN_B, *features]`` (float32, (n, dim)) from what flight software
     knows: the attitude error, the measured rate and wheel speeds, its FDIR flags and its previous action. The
     one implementation, used by the envs and by :class:`~attitude_rl.policy.flight.PolicyController`.
 
-    :param o: the ``env.observation`` section
+    :param o: the ``env.observation`` section; :param geometry: the vehicle's
+        :class:`~attitude_rl.policy.wheel_geometry.WheelGeometry` (for the ``wheel_geometry`` feature)
     """
     sigma_BR = np.atleast_2d(np.asarray(sigma_BR, float))
     n = sigma_BR.shape[0]
@@ -37,6 +44,10 @@ def build_observation(o, sigma_BR, omega_BN_B, Omega, max_speed_rads, failed, pr
             parts.append((~np.atleast_2d(failed)).astype(float))
         elif f == "previous_action":
             parts.append(np.atleast_2d(prev_action).astype(float))
+        elif f == "wheel_geometry":
+            if geometry is None:
+                raise ValueError("the wheel_geometry feature needs the vehicle's WheelGeometry")
+            parts.append(geometry.features(np.broadcast_to(failed, (n, geometry.n))))
     out = np.empty((n, 6 + sum(p.shape[1] for p in parts)), np.float32)
     _scaled(sigma_BR, o.sigma_resolution, 1.0, out, 0)
     _scaled(np.atleast_2d(np.asarray(omega_BN_B, float)), o.omega_resolution_rads, o.omega_full_scale_rads, out, 3)

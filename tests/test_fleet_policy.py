@@ -199,3 +199,14 @@ def test_fleet_policy_trim_is_resolved_on_the_vehicle_flown(small):
         assert ctl.trim.gain == pytest.approx(decision_s / tau)
         gains[f] = tau
     assert gains["scenarios/fleet/hr16-750kg-near-limit.yaml"] > 5 * gains["scenarios/paper.yaml"]
+
+
+def test_a_missing_fleet_vehicle_is_named(tmp_path):
+    from attitude_rl.config.loading import ScenarioError
+    from attitude_rl.resources import CONFIG_DIR
+
+    bad = tmp_path / "fleet.yaml"
+    bad.write_text(f"base: {CONFIG_DIR / 'fleet-wide' / 'td3hd.yaml'}\n"
+                   "fleet: {vehicles: [scenarios/paper.yaml, scenarios/fleet/no-such-vehicle.yaml]}\n")
+    with pytest.raises(ScenarioError, match=r"fleet\.vehicles\.1: scenario file scenarios/fleet/no-such-vehicle"):
+        load_train_config(bad)

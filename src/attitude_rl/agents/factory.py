@@ -51,9 +51,11 @@ def fleet_scenarios(cfg: TrainConfig, seed: int) -> list:
     """The training vehicles of a fleet config (its ``env`` section on each): ``fleet.vehicles`` and the vehicles
     drawn around them from the run's seed (:func:`attitude_rl.config.vehicle_distribution.fleet_vehicles`)."""
     from attitude_rl.config.vehicle_distribution import fleet_vehicles
+    from attitude_rl.resources import SCENARIO_DIR, locate
 
     f = cfg.fleet
-    templates = [resolve_scenario(v, env_overrides(cfg, Ablations(), False)) for v in f.vehicles]
+    templates = [resolve_scenario(locate(v, SCENARIO_DIR), env_overrides(cfg, Ablations(), False))
+                 for v in f.vehicles]
     return fleet_vehicles(templates, f.drawn_per_vehicle, seed, f.spread, f.rotation_deg)
 
 

@@ -63,6 +63,20 @@ def _task_scenario(config: Path, is_train: bool, override: str | None, kind: str
     return sc
 
 
+def _fleet_vehicles(config: Path) -> list[str]:
+    """The vehicles of a fleet-wide training config (``fleet.vehicles``), else none; an invalid config: none here
+    (its error is reported where it is read)."""
+    from attitude_rl.config.train import load_train_config
+
+    try:
+        cfg = load_train_config(config)
+    except (ScenarioError, ValueError):
+        return []
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    return [] if cfg.fleet is None else [str(locate(v, SCENARIO_DIR)) for v in cfg.fleet.vehicles]
+
+
 def _gamma(config: Path, is_train: bool) -> float:
     """The learner's discount of a training config (0.99 for a scenario file: Stable-Baselines3's default)."""
     if not is_train:
@@ -111,10 +125,13 @@ def check_task(
     kinds = ["paper", "fine_pointing"] if reward.value == "both" else [None if reward.value == "own" else
                                                                         reward.value]
     failed = False
-    for kind in kinds:
+    # a fleet-wide config (its `fleet:` section) trains on every vehicle of its fleet: each one's task is checked
+    vehicles = _fleet_vehicles(config) if is_train and override is None else []
+    for kind, vehicle in [(k, v) for k in kinds for v in (vehicles or [override])]:
+        source = str(config) if vehicle is None or not vehicles else f"{config} on {vehicle}"
         try:
-            sc = _task_scenario(config, is_train, override, kind)
-            check = check_scenario(sc, episodes, seed, source=str(config), reference=reference.value,
+            sc = _task_scenario(config, is_train, vehicle, kind)
+            check = check_scenario(sc, episodes, seed, source=source, reference=reference.value,
                                    policies=_trained_policies(policy, sc), gamma=_gamma(config, is_train))
         except ScenarioError as exc:  # a training config's env section is checked on its scenario: name the config
             _fail(f"{config}: {exc}" if is_train else str(exc))
@@ -122,7 +139,7 @@ def check_task(
             _fail(f"{config}: the task's simulation diverged: {exc}")
         except ValueError as exc:
             _fail(f"{config}: {exc}")
-        t = Table(title=f"task check: {config} ({check.reward} reward, {episodes} episodes, seed {seed})")
+        t = Table(title=f"task check: {source} ({check.reward} reward, {episodes} episodes, seed {seed})")
         cols = ("policy", "role", "mean return", f"discounted ({check.gamma:g})", "median steps", "lost control") + (
             ("captured",) if check.trained else ())
         for col in cols:

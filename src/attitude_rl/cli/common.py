@@ -224,13 +224,15 @@ def _task_check_or_fail(cfg, config_path, ablations=None) -> None:
     from attitude_rl.dynamics.plant import SimulationDiverged
     from attitude_rl.experiments.task_check import check_train_config
     from attitude_rl.policy.manifest import Ablations
+    from attitude_rl.resources import SCENARIO_DIR, locate
 
     # a fleet-wide config trains on every vehicle of its fleet: each one's task is checked
     scenarios = [cfg.scenario] if cfg.fleet is None else list(cfg.fleet.vehicles)
     for scenario in scenarios:
         where = config_path if cfg.fleet is None else f"{config_path} on {scenario}"
         try:
-            check = check_train_config(cfg.model_copy(update={"scenario": scenario}), source=where,
+            check = check_train_config(cfg.model_copy(update={"scenario": str(locate(scenario, SCENARIO_DIR))}),
+                                       source=where,
                                        ablations=ablations or Ablations())
         except SimulationDiverged as exc:
             _fail(f"{where}: the task's simulation diverged in the task check: {exc}; nothing was trained")

@@ -254,6 +254,13 @@ def load_train_config(path: str | Path) -> TrainConfig:
         cfg = TrainConfig.model_validate(data)
     except ValidationError as exc:
         raise ScenarioError(str(path), [_describe(e, TrainConfig) for e in exc.errors()], WHAT) from None
+    if cfg.fleet is not None:  # the fleet's vehicles as written (a manifest keeps them so), each one found
+        from attitude_rl.resources import SCENARIO_DIR, locate
+
+        for i, v in enumerate(cfg.fleet.vehicles):
+            if not locate(v, SCENARIO_DIR).is_file():
+                raise ScenarioError(str(path), [f"fleet.vehicles.{i}: scenario file {v} not found (a path from the "
+                                                "working directory, or a shipped scenario: scenarios/...)"], WHAT)
     # a relative scenario path: from the working directory, else from the config's folder or the one above it
     scenario = Path(cfg.scenario)
     for base in (Path.cwd(), path.parent, path.parent.parent):

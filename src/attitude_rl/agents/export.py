@@ -137,6 +137,10 @@ def export_policy(source: str | Path, out: str | Path | None = None, onnx: str |
     if zip_path.suffix != ".zip" or not zip_path.is_file():
         raise PolicyError(f"{zip_path}: no such SB3 policy file (a NAME.zip or a training run folder)")
     manifest = read_manifest(man_path)
+    if onnx is not None and manifest["config"].get("fleet") is not None:
+        raise PolicyError(f"{source}: a fleet-wide policy is one network for every wheel, expanded to a vehicle's "
+                          "wheels when it flies; its ONNX model would be one wheel's: export the data-only file "
+                          "without --onnx")
     out = export_path(source, out)
     model = build_model_from_weights(zip_path, manifest)
     arrays = arrays_from_model(model)

@@ -19,6 +19,8 @@ import math
 import shutil
 from pathlib import Path
 
+import numpy as np
+
 from attitude_rl.experiments.checkpoints import checkpoint_wall_time_s, list_checkpoints
 
 CHECKPOINT_RULES = {
@@ -59,18 +61,31 @@ def checkpoint_scores(run: Path, sc) -> list[dict]:
 def _fleet_scores(run: Path, manifest: dict, cfg) -> list[dict]:
     """A fleet-wide run's checkpoints scored on every vehicle of ``fleet.vehicles``: the geometric mean over the
     vehicles of each one's validation mean (scale-free: a vehicle that points to 0.03 deg counts as much as one
-    that points to 0.3), with the per-vehicle means beside it."""
-    from attitude_rl.agents.export import build_model_from_weights
+    that points to 0.3), with the per-vehicle means beside it. Each checkpoint is flown as it would ship, by its
+    data-only export (the compiled path)."""
+    from attitude_rl.agents.export import arrays_from_model, build_model_from_weights
     from attitude_rl.config import load_scenario
-    from attitude_rl.experiments.validation import validate, validation_scenarios
+    from attitude_rl.dynamics.plant import SimulationDiverged
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.simulate import run_closed_loop_batch
+    from attitude_rl.experiments.validation import training_manifest, validation_scenarios
+    from attitude_rl.policy.compiled import CompiledPolicy
+    from attitude_rl.policy.flight import CompiledActor, PolicyController
     from attitude_rl.resources import SCENARIO_DIR, locate
 
-    batches = {Path(v).stem: validation_scenarios(load_scenario(locate(v, SCENARIO_DIR))) for v in cfg.fleet.vehicles}
+    batches = {Path(v).stem: validation_scenarios(load_scenario(locate(v, SCENARIO_DIR)))[1:]  # no own case
+               for v in cfg.fleet.vehicles}
+    flown_as = training_manifest(cfg, manifest.get("ablations"))
     out = []
     for zip_path, steps in reversed(list_checkpoints(Path(run) / "checkpoints")):
-        model = build_model_from_weights(zip_path, manifest)
-        means = {k: validate(model, cfg, scs, manifest.get("ablations")).episodes_rms_post_mean_deg
-                 for k, scs in batches.items()}
+        actor = CompiledActor(CompiledPolicy(arrays_from_model(build_model_from_weights(zip_path, manifest))))
+        means = {}
+        for k, scs in batches.items():
+            try:
+                trs = run_closed_loop_batch(scs, PolicyController(actor, flown_as, scs))
+                means[k] = float(np.mean([summarize_run(tr, sc).rms_post_deg for tr, sc in zip(trs, scs, strict=True)]))
+            except SimulationDiverged:
+                means[k] = math.inf
         finite = all(math.isfinite(m) and m > 0 for m in means.values())
         geo = math.exp(sum(math.log(m) for m in means.values()) / len(means)) if finite else math.inf
         out.append({"steps": steps, "file": f"checkpoints/{zip_path.name}",

@@ -210,3 +210,68 @@ def test_a_missing_fleet_vehicle_is_named(tmp_path):
                    "fleet: {vehicles: [scenarios/paper.yaml, scenarios/fleet/no-such-vehicle.yaml]}\n")
     with pytest.raises(ScenarioError, match=r"fleet\.vehicles\.1: scenario file scenarios/fleet/no-such-vehicle"):
         load_train_config(bad)
+
+
+SHIPPED = "policies/fleet-wide/td3hd.npz"
+
+
+def test_shipped_fleet_policy_is_its_config_its_export_and_its_table():
+    """The shipped fleet-wide policy: trained from the committed config (by content), its .npz the export of its
+    zip, chosen by the fleet validation rule over its seeds, and flying the 1U's own case to its table's number."""
+    import csv
+    import json
+    from pathlib import Path
+
+    from attitude_rl.agents.export import arrays_from_model, build_model_from_weights
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.best_checkpoint import FLEET_VALIDATION_RULE
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.simulate import run_closed_loop
+    from attitude_rl.policy.compiled import PolicyArrays, file_sha256
+    from attitude_rl.policy.flight import PolicyController
+    from attitude_rl.policy.manifest import config_sha256
+
+    path = Path(SHIPPED)
+    man = json.loads(path.with_suffix(".json").read_text())
+    assert man["policy_file"]["sha256"] == file_sha256(path) and path.stat().st_size < 1_000_000
+    committed = load_train_config(CONFIG).model_dump()
+    committed["scenario"] = "scenarios/paper.yaml"
+    assert TrainConfig.model_validate(man["config"]).model_dump() == committed
+    assert man["config_sha256"] == config_sha256(man["config"])
+    assert man["checkpoint_rule"] == FLEET_VALIDATION_RULE
+    chosen = [s["checkpoint"]["validation_rms_post_mean_deg"] for s in man["seeds"]]
+    assert len(chosen) >= 2 and man["seeds"][int(np.argmin(chosen))]["seed"] == man["seed"]
+    a = PolicyArrays.from_npz(path)
+    b = arrays_from_model(build_model_from_weights(path.with_suffix(".zip"), man))
+    for (Wa, ba, ka), (Wb, bb, kb) in zip(a.layers, b.layers, strict=True):
+        np.testing.assert_array_equal(Wa, Wb)
+        np.testing.assert_array_equal(ba, bb)
+        assert ka == kb
+    row = next(r for r in csv.DictReader(open("docs/results/fleet-wide/own.csv"))
+               if r["vehicle"] == "cubesat-1u-three-wheels")
+    sc = load_scenario("scenarios/fleet/cubesat-1u-three-wheels.yaml")
+    rms = summarize_run(run_closed_loop(sc, PolicyController.from_file(path, sc)), sc).rms_post_deg
+    assert rms == float(row["fleet_td3hd"]) and rms < float(row["pd"])
+
+
+@pytest.mark.slow
+def test_shipped_fleet_policy_beats_the_pd_on_every_fleet_vehicle_and_held_out_one():
+    """The table's claim, flown again: below each vehicle's PD after the fault, own cases and held-out vehicles."""
+    import csv
+    from pathlib import Path
+
+    from attitude_rl.config import load_scenario
+    from attitude_rl.experiments.evaluate import summarize_run
+    from attitude_rl.experiments.simulate import run_closed_loop
+    from attitude_rl.policy.flight import PolicyController
+    from attitude_rl.resources import SCENARIO_DIR, locate
+
+    folder = Path("docs/results/fleet-wide")
+    cases = [(locate(f"scenarios/{'fleet/' if r['vehicle'] != 'paper' else ''}{r['vehicle']}.yaml", SCENARIO_DIR), r)
+             for r in csv.DictReader(open(folder / "own.csv"))]
+    cases += [(folder / "held-out" / f"{r['vehicle']}.yaml", r) for r in csv.DictReader(open(folder / "held-out.csv"))]
+    assert len(cases) >= 21
+    for file, row in cases:
+        sc = load_scenario(file)
+        rms = summarize_run(run_closed_loop(sc, PolicyController.from_file(SHIPPED, sc)), sc).rms_post_deg
+        assert rms == float(row["fleet_td3hd"]) and rms < float(row["pd"]), file

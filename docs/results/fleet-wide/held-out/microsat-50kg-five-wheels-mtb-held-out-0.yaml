@@ -1,0 +1,153 @@
+# drawn outside the fleet-wide policy's training spread (scripts/fleet_policy.py --seed 2026) around microsat-50kg-five-wheels-mtb
+name: microsat-50kg-five-wheels-mtb-held-out-0
+spacecraft:
+  inertia_kgm2:
+  - - 5.161422999541326
+    - 0.09248050640928213
+    - -0.034854061517976306
+  - - 0.09248050640928213
+    - 5.342271786350944
+    - 0.05807872696535282
+  - - -0.034854061517976306
+    - 0.05807872696535282
+    - 3.4657133362041037
+  mass_kg: 50.0
+wheels:
+  preset: null
+  spin_axes:
+  - - 0.6774744281991046
+    - -0.05261385699496397
+    - 0.7336621710217925
+  - - 0.10142364187085612
+    - 0.7177574678635673
+    - 0.6888667956838481
+  - - -0.7839781203160552
+    - 0.41447954084083455
+    - 0.4621525906993014
+  - - -0.7551357167187713
+    - -0.5433278509541662
+    - 0.3668308816241554
+  - - 0.14809163120854707
+    - -0.8320074467380727
+    - 0.534633030534389
+  js_kgm2:
+  - 0.0015749389364910272
+  - 0.0015749389364910272
+  - 0.0015749389364910272
+  - 0.0015749389364910272
+  - 0.0015749389364910272
+  max_speed_rpm: 5000.0
+  max_torque_nm:
+  - 0.039991804689194874
+  - 0.039991804689194874
+  - 0.039991804689194874
+  - 0.039991804689194874
+  - 0.039991804689194874
+  min_torque_nm: 0.0
+  initial_speed_rpm:
+  - 200.0
+  - -150.0
+  - 100.0
+  - -200.0
+  - 150.0
+  friction:
+    coulomb_nm: 0.0
+    viscous_nms: 0.0
+  backup: []
+orbit:
+  altitude_km: 500.0
+  eccentricity: 0.0
+  inclination_deg: 97.4
+  raan_deg: 0.0
+  arg_periapsis_deg: 0.0
+  true_anomaly_deg: 0.0
+disturbances:
+  gravity_gradient: true
+  constant_torque_nm:
+  - 5.0e-06
+  - -4.0e-06
+  - 3.0e-06
+magnetorquers:
+  directions_B:
+  - - 1.0
+    - 0.0
+    - 0.0
+  - - 0.0
+    - 1.0
+    - 0.0
+  - - 0.0
+    - 0.0
+    - 1.0
+  max_dipole_Am2: 5.0
+magnetic_field:
+  model: centered_dipole
+  g10_nT: -30926.0
+  g11_nT: -2318.0
+  h11_nT: 5817.0
+  radius_km: 6371.2
+initial:
+  sigma_BN:
+  - 0.1
+  - -0.1
+  - 0.08
+  omega_BN_B_rads:
+  - 0.001
+  - -0.002
+  - 0.001
+target:
+  sigma_RN:
+  - 0.0
+  - 0.0
+  - 0.0
+  schedule: []
+faults:
+- wheel: 3
+  kind: stuck_torque
+  start_s: 1500.0
+  end_s: null
+  factor: null
+  torque_nm: 0.006
+  coulomb_nm: null
+  viscous_nms: null
+simulation:
+  duration_s: 4000.0
+  dt_s: 0.1
+  control_period_s: 1.0
+  log_period_s: 1.0
+sensors:
+  star_tracker_noise_arcsec: 0.0
+  gyro_noise_rad_s: 0.0
+  gyro_bias_rad_s:
+  - 0.0
+  - 0.0
+  - 0.0
+  seed: 0
+  magnetometer_noise_nT: 50.0
+controller:
+  kind: pd
+  K_nm: null
+  P_nms: null
+  Ki: null
+  integral_limit: 1.0
+  fdir:
+    threshold_nm: null
+    relative: 0.25
+    persistence_s: null
+  pid:
+    K_nm: null
+    P_nms: null
+    Ki: null
+    integral_limit: null
+    gate_deg: 1.0
+    min_gain: 0.3
+    bias_time_s: null
+    estimation_window_s: null
+    persistence_s: null
+    null_space_gain_nms: null
+  residual_monitor:
+    max_action_rate: 0.15
+    time_s: 10.0
+    rearm_deg: null
+  momentum_management:
+    gain_per_s: null
+    wheel_speed_bias_rpm: 0.0

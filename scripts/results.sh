@@ -19,6 +19,11 @@ $A sweep --algos td3hd --seeds 0,1,2 --config configs/direct-anchored --out runs
 $A sweep --algos td3 --seeds 0,1,2 --config configs/direct-guided --out runs/direct-guided-td3 --no-ship
 $A sweep --algos td3hd --seeds 0,1,2 --config configs/flight/td3hd.yaml --out runs/flight3 --no-ship
 $P scripts/fleet_train.py --algos td3hd --seeds 0,1,2 --out runs/fleet
+for s in 0 1 2; do  # the fleet-wide policy: a finished run is skipped, one with checkpoints resumed
+  r=runs/fleet-wide/td3hd-s$s
+  [ -f $r/manifest.json ] || $A train --algo td3hd --config configs/fleet-wide/td3hd.yaml --seed $s --out $r \
+      $( [ -d $r/checkpoints ] && echo --resume )
+done
 
 # studies of the runs
 $P scripts/direct_study.py runs/residual --out docs/results/retrain --label residual
@@ -41,6 +46,9 @@ $P scripts/tune_monitor.py --policies runs/flight3/td3hd-s0,runs/flight3/td3hd-s
     --limits off,0.4,0.3,0.2,0.15,0.1,0.05 --out docs/results/tuning
 $P scripts/tune_mtb.py --out docs/results/tuning
 $P scripts/fleet_study.py
+$A ship --algo td3hd runs/fleet-wide/td3hd-s0 runs/fleet-wide/td3hd-s1 runs/fleet-wide/td3hd-s2 \
+    --policies policies/fleet-wide --select validation --with-seeds --checkpoint validation
+$P scripts/fleet_policy.py
 $A campaign --controllers pd,pd-fdir,pid-fdir,pid-oracle,td3hd,td3hd-flight --seeds 300,301 --runs 100 \
     --duration-s 1500 --requirement-deg 0.25 --scenarios "$MTB" --out docs/results/campaign
 $A campaign --controllers pd,pd-fdir,pid-fdir,pid-oracle,td3hd,td3hd-flight --seeds 0,1 --runs 100 \

@@ -34,6 +34,7 @@ from attitude_rl.config.train import TrainConfig
 from attitude_rl.config.vehicle_distribution import draw_vehicle
 from attitude_rl.experiments.evaluate import make_any_controller, summarize_run
 from attitude_rl.experiments.simulate import run_closed_loop_batch
+from attitude_rl.files import write_csv_atomic
 from attitude_rl.resources import SCENARIO_DIR, locate
 
 CLASSICAL = ("pd", "pd-fdir", "pid-fdir")
@@ -88,14 +89,6 @@ def fly_table(vehicles: list[tuple[str, object]], policies: dict[str, Path]) -> 
             for i, (name, sc) in enumerate(vehicles)]
 
 
-def write_csv(rows: list[dict], path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with path.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-
-
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--policies", type=Path, default=Path("policies/fleet-wide"))
@@ -124,7 +117,7 @@ def main() -> None:
     recipe = recipe_means(args.recipe, Path("docs/results/direct/direct.csv"))
     for r in rows:
         r["recipe_td3hd_mean"] = recipe.get(r["vehicle"], "")
-    write_csv(rows, args.out / "own.csv")
+    write_csv_atomic(args.out / "own.csv", rows)
     for r in rows:
         print(f"own {r['vehicle']:34s} fleet {r['fleet_td3hd']:.4g} pd {r['pd']:.4g} pd-fdir {r['pd-fdir']:.4g}",
               flush=True)
@@ -142,7 +135,7 @@ def main() -> None:
                          f"{args.seed}) around {name}\n" + yaml.safe_dump(data, sort_keys=False))
             held.append((v.name, load_scenario(f)))
     held_rows = fly_table(held, policies)
-    write_csv(held_rows, args.out / "held-out.csv")
+    write_csv_atomic(args.out / "held-out.csv", held_rows)
     (args.out / "tables.md").write_text(
         "# Post-fault RMS error (deg), written by scripts/fleet_policy.py\n\n"
         + markdown(rows, "Own cases of the fleet's vehicles") + "\n"

@@ -12,19 +12,16 @@ from __future__ import annotations
 
 import numpy as np
 from gymnasium import spaces
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from attitude_rl.envs.goal_env import goal_spaces
-from attitude_rl.envs.vec_env import AttitudeGoalVecEnv
+from attitude_rl.envs.vec_env import AttitudeGoalVecEnv, InProcessVecEnv
 from attitude_rl.policy.observation import OBS_CLIP
 from attitude_rl.policy.wheel_geometry import PER_WHEEL, padded_observation
 
 
-class FleetGoalVecEnv(VecEnv):
+class FleetGoalVecEnv(InProcessVecEnv):
     """:param scenarios: the vehicles (each with its ``env`` section resolved); :param n_per_vehicle: envs each;
     :param slots: the most wheels any vehicle has (``fleet.wheel_slots``)."""
-
-    render_mode = None
 
     def __init__(self, scenarios: list, n_per_vehicle: int, slots: int):
         self.envs = [AttitudeGoalVecEnv(n_per_vehicle, scenario=sc) for sc in scenarios]
@@ -99,21 +96,3 @@ class FleetGoalVecEnv(VecEnv):
             out[rows] = self.envs[k].compute_reward(np.asarray(achieved_goal)[rows], np.asarray(desired_goal)[rows],
                                                     infos[rows])
         return out.reshape(np.shape(info))
-
-    def close(self) -> None:
-        pass
-
-    def get_images(self):
-        return [None for _ in range(self.num_envs)]
-
-    def get_attr(self, attr_name, indices=None):
-        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name, value, indices=None):
-        setattr(self, attr_name, value)
-
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self, method_name)(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class, indices=None):
-        return [False for _ in self._get_indices(indices)]

@@ -12,13 +12,36 @@ from attitude_rl.envs.task import AttitudeTask
 from attitude_rl.policy.observation import OBS_CLIP
 
 
-class AttitudeVecEnv(VecEnv):
+class InProcessVecEnv(VecEnv):
+    """A ``VecEnv`` whose envs are one object in this process: an attribute or method of "each env" is this
+    object's (what SB3's HER buffer calls ``compute_reward`` through)."""
+
+    render_mode = None  # the batched envs do not render (SB3 warned on every training run that it was undefined)
+
+    def close(self) -> None:
+        pass
+
+    def get_images(self):
+        return [None for _ in range(self.num_envs)]
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name, value, indices=None):
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+        return [getattr(self, method_name)(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._get_indices(indices)]
+
+
+class AttitudeVecEnv(InProcessVecEnv):
     """``n`` copies of :class:`~attitude_rl.envs.AttitudeEnv` with SB3's autoreset semantics: a finished env is
     reset inside ``step_wait``, its last observation in ``infos[i]["terminal_observation"]`` and
     ``infos[i]["TimeLimit.truncated"]`` set on truncation. Env ``i`` draws its episodes from its own generator,
     seeded ``seed + i`` by :meth:`seed`."""
-
-    render_mode = None  # the batched env does not render (SB3 warned on every training run that it was undefined)
 
     def __init__(self, n: int, scenario=None, env: dict | None = None):
         self.scenario = resolve_scenario(scenario, env)
@@ -64,23 +87,6 @@ class AttitudeVecEnv(VecEnv):
             obs[done_idx] = self.task.observation()[done_idx]
         return obs, reward.astype(np.float32), dones, infos
 
-    def close(self) -> None:
-        pass
-
-    def get_images(self):
-        return [None for _ in range(self.num_envs)]
-
-    def get_attr(self, attr_name, indices=None):
-        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
-
-    def set_attr(self, attr_name, value, indices=None):
-        setattr(self, attr_name, value)
-
-    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self, method_name)(*method_args, **method_kwargs) for _ in self._get_indices(indices)]
-
-    def env_is_wrapped(self, wrapper_class, indices=None):
-        return [False for _ in self._get_indices(indices)]
 
 
 class AttitudeGoalVecEnv(AttitudeVecEnv):

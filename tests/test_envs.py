@@ -320,7 +320,8 @@ def test_render_rgb_array():
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
 
 
-def test_td3_her_trains_on_goal_env():
+@pytest.mark.slow  # 143 s on a 2-core Zen 2 (one env stepped by gym); HER on the goal env is trained in CI by the
+def test_td3_her_trains_on_goal_env():  # TD3-HD tests (test_agents.py, test_cli.py: SB3's HerReplayBuffer subclass)
     from stable_baselines3 import TD3, HerReplayBuffer
 
     env = gym.make("attitude_rl/RWFaultGoal-v0")

@@ -123,3 +123,34 @@ def test_fdir_with_noisy_sensors(paper):
     assert quiet.events == []  # no false alarm from sensor noise
     traj = run_closed_loop(with_updates(sc, simulation={"duration_s": 3200}), "pd-fdir")
     assert [e["wheel"] for e in traj.events] == [0] and 3000 <= traj.events[0]["t_s"] <= 3010
+
+
+def test_fdir_wheel_held_at_rest_by_static_friction():
+    """A wheel resting at zero speed under a command smaller than its Coulomb friction is healthy (static friction
+    holds it); one that stays at rest under a command the friction cannot hold is declared failed."""
+    from attitude_rl.control.fdir import WheelFaultDetector
+
+    gs = np.eye(3)
+
+    def declared(u_nm):
+        det = WheelFaultDetector(gs, 0.05, 600.0, coulomb_nm=5e-4, threshold_nm=1e-6, persistence_s=5.0)
+        events = []
+        for k in range(30):
+            events += det.update(float(k), np.zeros(3), np.zeros(3))  # every wheel at rest
+            det.commanded(np.array([0.0, 0.0, u_nm]))
+        return events
+
+    assert declared(1e-4) == [] and declared(-4e-4) == []
+    assert declared(2e-3) == [(0, 2)]
+
+
+def test_fdir_no_false_alarm_on_a_wheel_resting_at_zero_speed():
+    """The HR16-wheeled held-out vehicle whose RW2 rests at zero speed in fine pointing: only RW0, after its fault."""
+    from conftest import ROOT
+
+    from attitude_rl.config import load_scenario
+
+    sc = load_scenario(ROOT / "docs" / "results" / "fleet-wide" / "held-out" / "hr16-750kg-near-limit-held-out-0.yaml")
+    traj = run_closed_loop(with_updates(sc, simulation={"duration_s": 1700}), "pid-fdir")
+    assert [e["wheel"] for e in traj.events] == [0]
+    assert 1500 <= traj.events[0]["t_s"] <= 1510

@@ -159,18 +159,9 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
         policy = PerWheelMultiInputPolicy if goal else PerWheelMlpPolicy
     if goal:
         sc = resolve_scenario(cfg.scenario, env_overrides(cfg, ablations, False))
-        hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
-        hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
-                                      "goal_selection_strategy": cfg.her.goal_selection_strategy,
-                                      # the fine_pointing effort term travels in info (see AttitudeGoalEnv)
-                                      "copy_info_dict": sc.env.reward.kind == "fine_pointing"}
-        # HER samples finished episodes only: learning starts no earlier than the first ones end (the configured
-        # number wins when it is later; a vehicle's derived episode can be longer than the paper's 200 steps)
-        decisions = -(-sc.env.episode.steps // (sc.env.action_hold_steps or 1))  # an action held k periods
-        first_episodes = env.num_envs * (decisions + 1)
-        hp["learning_starts"] = max(int(hp.get("learning_starts", 100)), first_episodes)
-        policy_kwargs["features_extractor_class"] = GoalErrorExtractor
-        policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": sc.env.observation.sigma_resolution}
+        # the fine_pointing effort term travels in info (see AttitudeGoalEnv)
+        _use_her(cfg, hp, policy_kwargs, env.num_envs, _decisions(sc), sc.env.observation.sigma_resolution,
+                 copy_info=sc.env.reward.kind == "fine_pointing")
     d = cfg.dwc
     return TD3HD(policy=policy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled and not ablations.no_dwc, dwc_eps=d.eps, alpha_is=d.alpha_is,
@@ -179,19 +170,33 @@ def _make_model(cfg: TrainConfig, env: VecEnv, seed: int, ablations: Ablations, 
                  action_mask_table=action_mask_table(cfg, ablations), guide=cfg.training.guide, **common, **hp)
 
 
+def _decisions(sc) -> int:
+    """The decisions of one training episode of scenario ``sc`` (an action held ``action_hold_steps`` periods)."""
+    return -(-sc.env.episode.steps // (sc.env.action_hold_steps or 1))
+
+
+def _use_her(cfg: TrainConfig, hp: dict, policy_kwargs: dict, n_envs: int, decisions: int,
+             sigma_resolution: float, copy_info: bool) -> None:
+    """Set ``hp`` and ``policy_kwargs`` for HER (``cfg.her``) over goal envs whose episodes hold ``decisions``
+    decisions: the replay buffer, the goal-error features and a ``learning_starts`` no earlier than the first
+    episodes end (HER samples finished episodes only; the configured number wins when it is later)."""
+    hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
+    hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
+                                  "goal_selection_strategy": cfg.her.goal_selection_strategy,
+                                  "copy_info_dict": copy_info}
+    hp["learning_starts"] = max(int(hp.get("learning_starts", 100)), n_envs * (decisions + 1))
+    policy_kwargs["features_extractor_class"] = GoalErrorExtractor
+    policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": sigma_resolution}
+
+
 def _make_fleet_model(cfg: TrainConfig, env, hp: dict, policy_kwargs: dict, noise, common: dict):
     """TD3-HD with one actor network for every wheel slot (:class:`SharedWheelMultiInputPolicy`), HER over the
     fleet's episodes (each relabelled transition rewarded on its own vehicle), DWC masked by the wheels in use."""
     from attitude_rl.agents.policies import SharedWheelMultiInputPolicy
 
-    hp["replay_buffer_class"] = SharedInfoHerReplayBuffer
-    hp["replay_buffer_kwargs"] = {"n_sampled_goal": cfg.her.n_sampled_goal,
-                                  "goal_selection_strategy": cfg.her.goal_selection_strategy,
-                                  "copy_info_dict": True}  # the vehicle and fine_pointing's effort travel in info
-    decisions = max(-(-e.scenario.env.episode.steps // (e.scenario.env.action_hold_steps or 1)) for e in env.envs)
-    hp["learning_starts"] = max(int(hp.get("learning_starts", 100)), env.num_envs * (decisions + 1))
-    policy_kwargs["features_extractor_class"] = GoalErrorExtractor
-    policy_kwargs["features_extractor_kwargs"] = {"sigma_resolution": env.scenario.env.observation.sigma_resolution}
+    # the vehicle and fine_pointing's effort travel in info
+    _use_her(cfg, hp, policy_kwargs, env.num_envs, max(_decisions(e.scenario) for e in env.envs),
+             env.scenario.env.observation.sigma_resolution, copy_info=True)
     d = cfg.dwc
     return TD3HD(policy=SharedWheelMultiInputPolicy, policy_kwargs=policy_kwargs, action_noise=noise,
                  dwc=d.enabled, dwc_eps=d.eps, alpha_is=d.alpha_is, dwc_penalty_target=d.penalty_target,

@@ -126,22 +126,26 @@ def test_fdir_with_noisy_sensors(paper):
 
 
 def test_fdir_wheel_held_at_rest_by_static_friction():
-    """A wheel resting at zero speed under a command smaller than its Coulomb friction is healthy (static friction
-    holds it); one that stays at rest under a command the friction cannot hold is declared failed."""
+    """A wheel at or near zero speed (within what its friction takes away in a period, coulomb T / Js = 0.01 rad/s
+    here) under a command smaller than its Coulomb friction may be held by static friction: healthy, resting or
+    chattering about zero; one that stays at rest under a command the friction cannot hold is declared failed."""
     from attitude_rl.control.fdir import WheelFaultDetector
 
     gs = np.eye(3)
+    chatter = [-3e-4, -1.1e-3, -2e-4, -9e-4, -6e-4]  # rad/s, one sign: judged every period
 
-    def declared(u_nm):
+    def declared(u_nm, speeds=(0.0,)):
         det = WheelFaultDetector(gs, 0.05, 600.0, coulomb_nm=5e-4, threshold_nm=1e-6, persistence_s=5.0)
         events = []
         for k in range(30):
-            events += det.update(float(k), np.zeros(3), np.zeros(3))  # every wheel at rest
+            events += det.update(float(k), np.zeros(3), np.array([0.0, 0.0, speeds[k % len(speeds)]]))
             det.commanded(np.array([0.0, 0.0, u_nm]))
         return events
 
-    assert declared(1e-4) == [] and declared(-4e-4) == []
-    assert declared(2e-3) == [(0, 2)]
+    assert declared(1e-4) == [] and declared(-4e-4) == [] and declared(-3e-4, chatter) == []
+    assert declared(2e-3) == [(0, 2)] and declared(-2e-3, chatter) == [(0, 2)]
+    # a wheel spinning (beyond the band) is judged with its sliding friction: held at a speed, it has failed
+    assert declared(1e-4, (0.05,)) == [(0, 2)]
 
 
 def test_fdir_no_false_alarm_on_a_wheel_resting_at_zero_speed():

@@ -9,10 +9,11 @@ torque the wheel really delivered, from two consecutive measurements and nothing
 command after the minimum-torque deadband and speed limit the flight software knows from the wheel's data
 sheet, plus the nominal friction at the period's mean wheel speed (a period in which a wheel with Coulomb
 friction crosses zero speed is not judged: the friction sign is unknown there). A wheel with Coulomb friction that
-is slower than ``rest_speed_rads`` at both ends of a period may be held by static friction: its friction is then
-anything within ``+-coulomb_nm`` (the one closest to the residual is taken), so a command smaller than the
-friction that leaves the wheel at rest is not a fault (on a 750 kg vehicle with the HR16's 5e-4 N m friction, a
-wheel resting at zero speed under 1e-4 N m commands was otherwise declared failed). A wheel is *suspected* when
+ends or starts a period slower than the speed its friction takes away in one period (``coulomb_nm T / Js``) may
+have been held at rest by static friction for part of it: its friction is then anything within ``+-coulomb_nm``
+(the one closest to the residual is taken), so a command smaller than the friction that leaves the wheel at or
+near rest is not a fault (on 750 kg vehicles with the HR16's 5e-4 N m friction, a wheel resting or chattering at
+zero speed under commands of 1e-4 to 3e-4 N m was otherwise declared failed). A wheel is *suspected* when
 
     |u_est - u_exp| > threshold_nm + relative * |u_exp|
 
@@ -33,8 +34,6 @@ from numba import njit
 
 from attitude_rl.units import RPM
 
-REST_SPEED_RADS = 1.0e-3  # below this speed (0.01 rpm) a wheel with Coulomb friction may be held by static friction
-
 
 @dataclass
 class Detection:
@@ -51,8 +50,7 @@ class WheelFaultDetector:
     """
 
     def __init__(self, gs_B, js_kgm2, max_speed_rads, min_torque_nm=None, coulomb_nm=None, viscous_nms=None,
-                 threshold_nm: float = 2.0e-7, relative: float = 0.25, persistence_s: float = 5.0, n: int = 1,
-                 rest_speed_rads: float = REST_SPEED_RADS):
+                 threshold_nm: float = 2.0e-7, relative: float = 0.25, persistence_s: float = 5.0, n: int = 1):
         self.gs_B = np.asarray(gs_B, float)
         nw = len(self.gs_B)
         per_wheel = lambda x: np.zeros(nw) if x is None else np.array(np.broadcast_to(np.asarray(x, float), (nw,)))  # noqa: E731,E501
@@ -61,7 +59,6 @@ class WheelFaultDetector:
         self.min_torque_nm, self.coulomb_nm = per_wheel(min_torque_nm), per_wheel(coulomb_nm)
         self.viscous_nms = per_wheel(viscous_nms)
         self.threshold_nm, self.relative, self.persistence_s = threshold_nm, relative, persistence_s
-        self.rest_speed_rads = float(rest_speed_rads)
         self.n = n
         self.reset()
 
@@ -120,8 +117,7 @@ class WheelFaultDetector:
         if self._have_prev.any():
             _fdir_update(t, omega, Om, self._t, self._w, self._O, self._u_exp, self._have_prev, self.gs_B,
                          self.js_kgm2, self.coulomb_nm, self.viscous_nms, self.max_speed_rads, self.threshold_nm,
-                         self.rest_speed_rads, self.relative, self.persistence_s, self.suspect_since, self.failed,
-                         self.saturated,
+                         self.relative, self.persistence_s, self.suspect_since, self.failed, self.saturated,
                          self.last_residual_nm, self.delivered_nm, due)
             self.expected_nm[self._have_prev] = self._u_exp[self._have_prev]
         self._pending = (t.copy(), omega.copy(), Om.copy())
@@ -145,7 +141,7 @@ class WheelFaultDetector:
 
 @njit(cache=True)
 def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, viscous, max_speed, threshold,
-                 rest_speed, relative, persistence, suspect_since, failed, saturated, residual, delivered, due):
+                 relative, persistence, suspect_since, failed, saturated, residual, delivered, due):
     """The residual test and persistence logic of :class:`WheelFaultDetector`, per spacecraft and wheel."""
     n, nw = Om.shape
     for i in range(n):
@@ -159,8 +155,9 @@ def _fdir_update(t, omega, Om, t0, w0, O0, u_exp, have_prev, gs, js, coulomb, vi
             O_mid = 0.5 * (Om[i, j] + O0[i, j])
             sgn = (O_mid > 0.0) - (O_mid < 0.0)
             friction = -(coulomb[j] * sgn + viscous[j] * O_mid)
-            if coulomb[j] > 0 and abs(Om[i, j]) < rest_speed and abs(O0[i, j]) < rest_speed:
-                # possibly held by static friction: any friction within +-coulomb, the closest to the residual
+            if coulomb[j] > 0 and min(abs(Om[i, j]), abs(O0[i, j])) < coulomb[j] * T / js[j]:
+                # possibly held at rest by static friction for part of the period: any friction within +-coulomb,
+                # the closest to the residual
                 friction = -viscous[j] * O_mid + min(max(u_est - u_exp[i, j] + viscous[j] * O_mid, -coulomb[j]),
                                                      coulomb[j])
             res = abs(u_est - u_exp[i, j] - friction)

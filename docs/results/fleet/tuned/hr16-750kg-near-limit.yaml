@@ -24,4 +24,4 @@ faults:
 - {wheel: 0, kind: unresponsive, start_s: 1500}
 simulation: {duration_s: 4000, dt_s: 0.1, control_period_s: 1.0, log_period_s: 1.0}
 controller:
-  pid: {K_nm: 6.104082434394512, P_nms: 100.85421094940779, Ki: 1.0001866828242655e-05, integral_limit: 7.566350859165055}
+  pid: {K_nm: 3.0529632120873065, P_nms: 71.3254674323959, Ki: 3.0005600484727966e-05, integral_limit: 3.5662733716197947}

@@ -148,13 +148,16 @@ def test_fdir_wheel_held_at_rest_by_static_friction():
     assert declared(1e-4, (0.05,)) == [(0, 2)]
 
 
-def test_fdir_no_false_alarm_on_a_wheel_resting_at_zero_speed():
-    """The HR16-wheeled held-out vehicle whose RW2 rests at zero speed in fine pointing: only RW0, after its fault."""
+@pytest.mark.parametrize("path", ["docs/results/fleet-wide/held-out/hr16-750kg-near-limit-held-out-0.yaml",
+                                  "tests/scenarios/hr16-wheel-chattering-at-zero-speed.yaml"])
+def test_fdir_no_false_alarm_on_a_wheel_resting_at_zero_speed(path):
+    """HR16-wheeled vehicles drawn outside the fleet, one wheel resting (RW2, 1e-4 N m commands) or chattering
+    (RW3, 3e-4 N m) at zero speed in fine pointing: only RW0 is declared, after its fault."""
     from conftest import ROOT
 
     from attitude_rl.config import load_scenario
 
-    sc = load_scenario(ROOT / "docs" / "results" / "fleet-wide" / "held-out" / "hr16-750kg-near-limit-held-out-0.yaml")
+    sc = load_scenario(ROOT / path)
     traj = run_closed_loop(with_updates(sc, simulation={"duration_s": 1700}), "pid-fdir")
     assert [e["wheel"] for e in traj.events] == [0]
     assert 1500 <= traj.events[0]["t_s"] <= 1510

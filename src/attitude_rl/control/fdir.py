@@ -12,8 +12,9 @@ friction crosses zero speed is not judged: the friction sign is unknown there). 
 ends or starts a period slower than the speed its friction takes away in one period (``coulomb_nm T / Js``) may
 have been held at rest by static friction for part of it: its friction is then anything within ``+-coulomb_nm``
 (the one closest to the residual is taken), so a command smaller than the friction that leaves the wheel at or
-near rest is not a fault (on 750 kg vehicles with the HR16's 5e-4 N m friction, a wheel resting or chattering at
-zero speed under commands of 1e-4 to 3e-4 N m was otherwise declared failed). A wheel is *suspected* when
+near rest is not a fault (on 750 kg vehicles with the HR16's 5e-4 N m friction, judged with the sliding friction
+alone, a wheel resting or chattering at zero speed under commands of 1e-4 to 3e-4 N m is declared failed:
+docs/truth-model.md). A wheel is *suspected* when
 
     |u_est - u_exp| > threshold_nm + relative * |u_exp|
 

@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-from conftest import with_updates
+from conftest import PAPER, with_updates
 
 from attitude_rl.analysis.metrics import summarize
+from attitude_rl.config import load_scenario
 from attitude_rl.control import allocate
 from attitude_rl.control.fdir import WheelFaultDetector
 from attitude_rl.experiments.simulate import run_closed_loop
@@ -161,3 +162,29 @@ def test_fdir_no_false_alarm_on_a_wheel_resting_at_zero_speed(path):
     traj = run_closed_loop(with_updates(sc, simulation={"duration_s": 1700}), "pid-fdir")
     assert [e["wheel"] for e in traj.events] == [0]
     assert 1500 <= traj.events[0]["t_s"] <= 1510
+
+
+def test_add_within_limits_keeps_the_body_torque_and_every_wheel_within_its_limit():
+    """``add_within_limits``: the body torque ``G u`` of the command is kept to rounding, every wheel ends within
+    its limit, and the null-space command is scaled as one vector, as far as the tightest wheel allows (a wheel
+    at its limit in that direction, unless the whole command fits)."""
+    from attitude_rl.control.null_space import add_within_limits, null_space_projector
+
+    rng = np.random.default_rng(3)
+    sc = load_scenario(PAPER)
+    gs = np.asarray(sc.wheels.gs_B, float)
+    lim = np.asarray(sc.wheels.per_wheel("max_torque_nm"))
+    P = null_space_projector(gs, np.ones(len(gs), bool))
+    u = rng.uniform(-1, 1, (200, len(gs))) * lim
+    u_null = (P @ rng.normal(0, 1, (200, len(gs))).T).T * lim * rng.choice([0.01, 1.0, 30.0], (200, 1))
+    out = add_within_limits(u, u_null, lim)
+    assert np.all(np.abs(out) <= lim * (1 + 1e-12))
+    assert np.allclose(out @ gs, u @ gs, atol=1e-15)
+    alpha = np.array([np.dot(o - a, b) / np.dot(b, b) for o, a, b in zip(out, u, u_null, strict=True)])
+    assert np.allclose(out - u, alpha[:, None] * u_null, atol=1e-15)
+    assert np.all((alpha > -1e-12) & (alpha < 1.0 + 1e-12))
+    partial = alpha < 1.0 - 1e-9
+    assert partial.any() and (~partial).any()
+    assert np.allclose(np.max(np.abs(out[partial]) / lim, axis=1), 1.0)
+    clipped = np.clip(u + u_null, -lim, lim)  # the wheel-by-wheel clip loses body torque where it binds
+    assert np.max(np.abs(clipped @ gs - u @ gs)) > 1e-3

@@ -153,3 +153,31 @@ def test_null_space_momentum_management_makes_a_fault_independent_of_the_wheels_
     i = int(np.searchsorted(tr_lo.t_s, 2990.0))
     start = abs(float(np.array([-100.0, 100.0, -100.0, 100.0]) * 2 * np.pi / 60 @ null))  # 20.9 rad/s
     assert abs(float(tr_lo.Omega[i] @ null)) < 1e-3 * start
+
+
+def test_null_space_damping_above_the_torque_limit_leaves_the_attitude_loop_its_torque():
+    """Wheels whose momentum is large against their torque (the paper's with 100 x its J_s: 1400 rpm takes 1400 s
+    to stop at 5 mN m) started +-1400 rpm along the null space, with the null-space time constant kept (1e-3 N m s:
+    a 147 mN m command against 5 mN m): the damping is scaled into the room the attitude command leaves
+    (``add_within_limits``), and the paper case's slew and hold are those of the wheels started at rest (to 0.01
+    deg). Clipped wheel by wheel, the sum's signs were the null command's and the body got no attitude torque
+    until the null speed had gone (the error grew from 37 to 178 deg). The null speed is damped all the same."""
+    base = _short(load_scenario(PAPER), 1500.0)
+    null = np.array([1.0, -1.0, 1.0, -1.0]) / 2.0
+    c = base.controller
+
+    def fly(k_rpm):
+        sc = base.model_copy(update={
+            "wheels": base.wheels.model_copy(update={"initial_speed_rpm": [k_rpm, -k_rpm, k_rpm, -k_rpm],
+                                                     "js_kgm2": 100 * base.wheels.js_kgm2}),
+            "controller": c.model_copy(update={"pid": c.pid.model_copy(update={"null_space_gain_nms": 1e-3})})})
+        return run_closed_loop(sc, "pid-fdir")
+
+    rest, spun = fly(0.0), fly(1400.0)
+    after = rest.t_s >= 200.0
+    assert np.max(rest.err_deg[after]) < 0.1
+    assert np.max(np.abs(spun.err_deg[after] - rest.err_deg[after])) < 0.01
+    limits = np.asarray(base.wheels.per_wheel("max_torque_nm"))
+    assert np.all(np.abs(spun.u_cmd) <= limits * (1 + 1e-12))
+    start = 1400.0 * 2 * np.pi / 60 * 2  # rad/s along the unit null vector
+    assert abs(float(spun.Omega[-1] @ null)) < 0.01 * start

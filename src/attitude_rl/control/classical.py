@@ -28,7 +28,7 @@ from attitude_rl.control.fdir import Detection, WheelFaultDetector
 from attitude_rl.control.guidance import BatchGuidance
 from attitude_rl.control.momentum_management import MtbMomentumManagement
 from attitude_rl.control.mrp_feedback import MrpFeedback
-from attitude_rl.control.null_space import NullSpaceDamping
+from attitude_rl.control.null_space import NullSpaceDamping, add_within_limits
 from attitude_rl.control.sensors import Measurement
 
 
@@ -298,7 +298,7 @@ class PIDController(PDController):
         for rows in groups.values():
             u[rows] = self._allocator(acc.gain[rows[0]])(Lr[rows], self.available[rows])
         if self.null is not None:  # rwNullSpace over the wheels in use: no body torque, within the limits
-            u = np.clip(u + self.null.torque(Omega, self.available), -self.max_torque_nm, self.max_torque_nm)
+            u = add_within_limits(u, self.null.torque(Omega, self.available), self.max_torque_nm)
         return self.dump_momentum(obs, u)
 
     def predict(self, obs: Measurement, state=None, episode_start=None, deterministic: bool = True):

@@ -6,6 +6,11 @@ allocation (a learned per-wheel policy) leaves such a component, and over a long
 their speed limit. ``rwNullSpace`` adds ``u_null = -K N Omega`` with ``N = I - G^T (G G^T)^-1 G`` over the active
 wheels: it damps the null-space part of the wheel speeds with time constant ``J_s / K`` and, by construction,
 no body torque. The classical controllers do not need it (their allocation is minimum-norm already).
+
+Within the wheels' limits (:func:`add_within_limits`): the null-space torque is scaled down, as one vector, until no
+wheel's sum passes its limit, so that the body torque of the command it is added to is kept. A wheel-by-wheel clip
+of the sum would keep neither: where the null-space command is larger than the limit (wheels started far along
+the null space), the clipped sum is set by the null-space command's signs and the attitude torque is lost.
 """
 
 from __future__ import annotations
@@ -24,6 +29,20 @@ def null_space_projector(gs_B: np.ndarray, active: np.ndarray) -> np.ndarray:
     if a.sum() > 3 and np.linalg.matrix_rank(G) == 3:
         out[np.ix_(a, a)] = np.eye(int(a.sum())) - matmul(G.T, matmul(inv3(matmul(G, G.T)), G))
     return out
+
+
+def add_within_limits(u: np.ndarray, u_null: np.ndarray, max_torque_nm: np.ndarray) -> np.ndarray:
+    """``u + alpha u_null`` (rows), ``alpha`` per row the largest in [0, 1] that keeps every wheel within
+    ``max_torque_nm`` (``u`` is clipped to the limits first): the body torque of ``u`` is kept exactly, the
+    null-space torque gets what the limits leave (none on a row where a wheel is at its limit in its direction)."""
+    lim = np.asarray(max_torque_nm, float)
+    u = np.clip(np.asarray(u, float), -lim, lim)
+    u_null = np.asarray(u_null, float)
+    room = np.where(u_null > 0.0, lim - u, -lim - u)  # how far each wheel may move in the null command's direction
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(u_null != 0.0, room / u_null, np.inf)
+    alpha = np.clip(np.min(ratio, axis=-1, keepdims=True), 0.0, 1.0)
+    return u + alpha * u_null
 
 
 class NullSpaceDamping:

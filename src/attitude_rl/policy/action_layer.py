@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from attitude_rl.control.fault_unaware_pd import FaultUnawarePd
-from attitude_rl.control.null_space import NullSpaceDamping
+from attitude_rl.control.null_space import NullSpaceDamping, add_within_limits
 from attitude_rl.control.redistribution import (
     apply_backup_handover,
     apply_redistribution,
@@ -54,7 +54,11 @@ class ActionLayer:
     rejection's feedforward if ``env.disturbance_rejection_s`` is set, :mod:`attitude_rl.control.torque_observer`)
     -> plus null-motion damping
     (Basilisk ``rwNullSpace``, :mod:`attitude_rl.control.null_space`, if ``null_space_gain_nms > 0``) over the
-    wheels in use -> clipped to the torque limits.
+    wheels in use -> clipped to the torque limits. Over ``pid-fdir`` the damping is scaled down as one vector
+    until every wheel is within its limit (:func:`~attitude_rl.control.null_space.add_within_limits`, as the
+    base's own damping is): the body torque of base and residual is kept. Under a direct action the sum is
+    clipped wheel by wheel, the layer the shipped direct policies trained with (where the damping alone passes a
+    wheel's limit this loses body torque: docs/envs.md, "Null-space damping").
 
     :param residual_base: ``None`` (direct), ``"pd"`` or ``"pid-fdir"``; :param pd_base: the ``pd`` base
         (:meth:`from_scenario` builds it).
@@ -163,8 +167,8 @@ class ActionLayer:
                 a = a * g.reshape(-1, 1)
             u = np.asarray(pid_u_nm, float) + self.residual_scale * a * self.max_torque_nm
             u = np.clip(u, -self.max_torque_nm, self.max_torque_nm)
-            if self.null is not None:
-                u = np.clip(u + self.null.torque(Omega, active), -self.max_torque_nm, self.max_torque_nm)
+            if self.null is not None:  # as the base's own: within the limits, the body torque kept
+                u = add_within_limits(u, self.null.torque(Omega, active), self.max_torque_nm)
             return a, u
         if self.residual_base == "pd":
             a_pd = (self.pd.torque(t_s, sigma_BR, omega_BN_B) / self.max_torque_nm).astype(np.float32)

@@ -181,3 +181,13 @@ def test_null_space_damping_above_the_torque_limit_leaves_the_attitude_loop_its_
     assert np.all(np.abs(spun.u_cmd) <= limits * (1 + 1e-12))
     start = 1400.0 * 2 * np.pi / 60 * 2  # rad/s along the unit null vector
     assert abs(float(spun.Omega[-1] @ null)) < 0.01 * start
+
+
+def test_pid_fdir_holds_a_vehicle_whose_wheels_start_far_along_the_null_space():
+    """The drawn HR16-wheeled vehicle of ``tests/scenarios/hr16-wheels-spun-along-the-null-space.yaml``: with the
+    damping clipped wheel by wheel the error grew from 82 to 172 deg before it turned (RMS 132 deg before the
+    fault, 10.8 after); scaled into the attitude command's room, 0.16 and 0.19 deg."""
+    sc = load_scenario(ROOT / "tests" / "scenarios" / "hr16-wheels-spun-along-the-null-space.yaml")
+    s = summarize_run(run_closed_loop(sc, "pid-fdir"), sc)
+    assert s.rms_pre_deg < 1.0
+    assert s.rms_post_deg < 1.0

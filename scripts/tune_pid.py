@@ -65,14 +65,19 @@ def main() -> None:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    # ties in success broken by the mean post-fault RMS over the cases every candidate solves (paired)
-    solved = {r["case"] for r in rows} - {r["case"] for r in rows if not r["success"]}
+    # ties in the highest success broken by the mean post-fault RMS over the cases every tied candidate solves
+    # (paired; a candidate below the highest success takes no part in the comparison set)
+    top = max(succ for succ, _, _ in ranking)
+    tied = [cand for succ, _, cand in ranking if succ == top]
+    tied_rows = [r for r in rows if any(all(r[k] == c[k] for k in key) for c in tied)]
+    solved = {r["case"] for r in tied_rows} - {r["case"] for r in tied_rows if not r["success"]}
     for i, (succ, _, cand) in enumerate(ranking):
         mine = [r["rms_post_deg"] for r in rows if all(r[k] == cand[k] for k in key) and r["case"] in solved]
         ranking[i] = (succ, float(np.mean(mine)) if mine else math.inf, cand)
     ranking.sort(key=lambda r: (-r[0], r[1]))
     for succ, rms, cand in ranking:
-        print(f"{_name(cand)} success {succ:.3f}, mean RMS post over the {len(solved)} cases all solve {rms:.4g} deg")
+        print(f"{_name(cand)} success {succ:.3f}, mean RMS post over the {len(solved)} cases the candidates of "
+              f"success {top:.3f} all solve {rms:.4g} deg")
     print(f"best: {_name(ranking[0][2])}")
 
 

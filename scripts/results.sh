@@ -18,6 +18,7 @@ $A sweep --algos td3hd --seeds 0,1,2 --config configs/direct-guided --out runs/d
 $A sweep --algos td3hd --seeds 0,1,2 --config configs/direct-anchored --out runs/direct-anchored --no-ship
 $A sweep --algos td3 --seeds 0,1,2 --config configs/direct-guided --out runs/direct-guided-td3 --no-ship
 $A sweep --algos td3hd --seeds 0,1,2 --config configs/flight/td3hd.yaml --out runs/flight3 --no-ship
+$A sweep --algos td3hd --seeds 0,1,2 --config configs/flight-mtb/td3hd.yaml --out runs/flight-mtb --no-ship
 $P scripts/fleet_train.py --algos td3hd --seeds 0,1,2 --out runs/fleet
 for s in 0 1 2; do  # the fleet-wide policy: a finished run is skipped, one with checkpoints resumed
   r=runs/fleet-wide/td3hd-s$s
@@ -40,10 +41,15 @@ $P benchmarks/bench_learn.py --configs configs/direct-anchored/td3hd.yaml --seed
     --bar pd --workers 1 --out docs/results/learn-direct
 
 # the classical side and the comparisons of the shipped controllers
-$P scripts/tune_pid.py --out docs/results/tuning
+$P scripts/tune_pid.py --runs 54 --out docs/results/tuning
 $P scripts/tune_pid.py --runs 54 --null-space-gains 0,5e-6,1e-5,2e-5,4e-5,8e-5 --out docs/results/tuning
 $P scripts/tune_monitor.py --policies runs/flight3/td3hd-s0,runs/flight3/td3hd-s1,runs/flight3/td3hd-s2 \
     --limits off,0.4,0.3,0.2,0.15,0.1,0.05 --out docs/results/tuning
+# the flight-mode policies, chosen on the tuning cases with the tuned monitor (policies/flight/ holds no seeds/)
+$A ship --algo td3hd runs/flight3/td3hd-s0 runs/flight3/td3hd-s1 runs/flight3/td3hd-s2 --policies policies/flight \
+    --select validation
+$A ship --algo td3hd runs/flight-mtb/td3hd-s0 runs/flight-mtb/td3hd-s1 runs/flight-mtb/td3hd-s2 \
+    --policies policies/flight-mtb --select validation --with-seeds
 $P scripts/tune_mtb.py --out docs/results/tuning
 $P scripts/fleet_study.py
 $A ship --algo td3hd runs/fleet-wide/td3hd-s0 runs/fleet-wide/td3hd-s1 runs/fleet-wide/td3hd-s2 \

@@ -441,7 +441,7 @@ class ResidualMonitorConfig(StrictModel):
     below ``rearm_deg`` (None: the residual gate's lower angle). Default: ``scripts/tune_monitor.py`` on the
     campaign's tuning cases (docs/controllers.md)."""
 
-    max_action_rate: PositiveFloat | None = 0.15
+    max_action_rate: PositiveFloat | None = 0.1
     time_s: PositiveFloat = 10.0
     rearm_deg: PositiveFloat | None = None
 

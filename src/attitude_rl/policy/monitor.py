@@ -7,9 +7,9 @@ an addition the monitor may withdraw). Its signal is the residual's own action r
 ``pid-fdir`` flies alone. It re-arms when the measured pointing error is back below ``rearm_deg`` (by default the
 residual gate's lower angle, where the gate gives no residual anyway, so re-arming adds no step).
 
-Why: a residual trained on 200-s episodes never met what follows a stuck wheel's saturation (its torque stops
-~70 s after the fault); there some seeds sustain a +-1 mN m, 5-s-period cycle that ``pid-fdir`` alone damps in
-seconds (docs/policies.md, "Flight mode"). The monitor is flight software around the policy: the policy was not
+Why: a residual trained on 200-s episodes meets a stuck wheel's torque only briefly and never its saturation
+(its torque stops ~70 s after the fault); there seeds swing the wheel torques in a cycle that ``pid-fdir`` alone
+damps in seconds (docs/policies.md, "Flight mode"). The monitor is flight software around the policy: the policy was not
 trained with it, and while it is armed the residual is exactly the policy's.
 """
 

@@ -1,10 +1,12 @@
 """The fleet's learned table of docs/policies.md from ``docs/results/fleet/learned.csv`` (one row per vehicle and
 algorithm: each seed's post-fault RMS on the vehicle's own case, the seed mean, how many seeds are below the
 vehicle's PD, the classical rows, the env steps of each seed's policy (its shipped checkpoint) and the wall time of
-each run), printed as markdown.
+each run), printed as markdown. The classical columns are the vehicle's rows of ``--classical`` (the classical
+study, ``scripts/fleet_study.py``, made with the flight software as it is) where it has them, else the ones
+recorded beside the run.
 
     .venv/bin/python scripts/fleet_table.py [--results docs/results/fleet/learned.csv]
-        [--against docs/results/fleet/no-disturbance-rejection.csv]
+        [--against docs/results/fleet/no-disturbance-rejection.csv] [--classical docs/results/fleet/own_case.csv]
 
 ``--against CSV``: instead, one row per vehicle and seed of an algorithm in both files: the post-fault RMS of the
 run in ``--results`` beside the one in CSV (a variant of the same recipe, the same columns), and the vehicle's PD.
@@ -18,7 +20,9 @@ from collections import defaultdict
 from pathlib import Path
 
 
-def table(rows: list[dict]) -> str:
+def table(rows: list[dict], classical: dict[tuple[str, str], float] | None = None) -> str:
+    classical = classical or {}
+    ref = lambda r, c: classical.get((r["vehicle"], c), float(r[f"{c}_rms_post_deg"]))  # noqa: E731
     runs: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in rows:
         runs[(r["vehicle"], r["algo"])].append(r)
@@ -27,12 +31,12 @@ def table(rows: list[dict]) -> str:
     for (vehicle, algo), rs in sorted(runs.items()):
         rs.sort(key=lambda r: int(r["seed"]))
         rms = [float(r["rms_post_deg"]) for r in rs]
-        pd = float(rs[0]["pd_rms_post_deg"])
+        pd = ref(rs[0], "pd")
         seeds = ", ".join(r["seed"] for r in rs)
         walls = [float(r["wall_time_s"]) for r in rs]
         out.append(f"| {vehicle} | {algo} | {' / '.join(f'{x:.3g}' for x in rms)} (seed{'s' if len(rs) > 1 else ''} "
                    f"{seeds}) | {sum(rms) / len(rms):.3g} | {sum(x < pd for x in rms)} of {len(rs)} | {pd:.3g} | "
-                   f"{float(rs[0]['pd-fdir_rms_post_deg']):.3g} | {float(rs[0]['pid-fdir_rms_post_deg']):.3g} | "
+                   f"{ref(rs[0], 'pd-fdir'):.3g} | {ref(rs[0], 'pid-fdir'):.3g} | "
                    f"{' / '.join(str(round(int(r['steps']) / 1000)) for r in rs)} | "
                    f"{' / '.join(f'{w:.0f}' for w in walls)} |")
     return "\n".join(out)
@@ -54,11 +58,18 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--results", type=Path, default=Path("docs/results/fleet/learned.csv"))
     ap.add_argument("--against", type=Path, default=None, help="a variant's results, seed by seed beside these")
+    ap.add_argument("--classical", type=Path, default=Path("docs/results/fleet/own_case.csv"),
+                    help="the classical study's own-case rows (vehicle, controller, rms_post_deg)")
     args = ap.parse_args()
     with args.results.open(newline="") as fh:
         rows = list(csv.DictReader(fh))
+    classical = {}
+    if args.classical.is_file():
+        with args.classical.open(newline="") as fh:
+            classical = {(r["vehicle"].removesuffix(".yaml"), r["controller"]): float(r["rms_post_deg"])
+                         for r in csv.DictReader(fh)}
     if args.against is None:
-        print(table(rows))
+        print(table(rows, classical))
     else:
         with args.against.open(newline="") as fh:
             print(comparison(rows, list(csv.DictReader(fh))))

@@ -32,7 +32,8 @@ for c in direct direct-paper direct-guided direct-anchored; do
   $P scripts/direct_study.py runs/$c --out docs/results/$c --label $c
 done
 $P scripts/direct_study.py runs/direct-guided-td3 --out docs/results/direct-guided-td3 --label direct-guided
-$P scripts/post_fault_by_seed.py runs/flight3/td3hd-s0 runs/flight3/td3hd-s1 runs/flight3/td3hd-s2 --null-space-gain 0
+$P scripts/post_fault_by_seed.py runs/flight3/td3hd-s0 runs/flight3/td3hd-s1 runs/flight3/td3hd-s2 --null-space-gain 0 \
+    --out docs/results/flight/post_fault_by_seed.json
 $P benchmarks/bench_learn.py --configs configs/td3hd-paper.yaml,configs/td3hd.yaml --seeds 0,1,2 --max-minutes 12 \
     --validate-every-s 15 --workers 2 --steps 1500000 --out docs/results/learn
 $P benchmarks/bench_learn.py --configs configs/direct/td3hd.yaml --seeds 0,1,2 --validate-every-steps 50000 --bar pd \

@@ -2,8 +2,9 @@
 unresponsive at 3000 s) and the same day without bars and without the fault, flown by each controller.
 
     .venv/bin/python scripts/mission_day.py [--controllers pid-fdir,td3hd-flight,pd-fdir] [--out docs/results/mtb]
+        [--name day.csv]
 
-Writes ``day.csv``: per (scenario, controller) the post-fault RMS and peak error, the peak wheel speed, the wheels
+Writes ``OUT/NAME`` (``day.csv``): per (scenario, controller) the post-fault RMS and peak error, the peak wheel speed, the wheels
 the FDIR declared failed (and when), the peak bar dipole and the wall time, with the CPU it ran on.
 """
 
@@ -27,6 +28,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--controllers", default="pid-fdir,td3hd-flight,pd-fdir")
     ap.add_argument("--out", type=Path, default=Path("docs/results/mtb"))
+    ap.add_argument("--name", default="day.csv", help="the CSV's file name in --out")
     args = ap.parse_args()
     barred = load_scenario(SCENARIO_DIR / "mtb" / "paper-24h.yaml")
     plain = barred.model_copy(update={"name": "paper-24h-no-bars-no-fault", "magnetorquers": None, "faults": []})
@@ -49,7 +51,7 @@ def main() -> None:
             rows.append(row)
             print(row, flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    write_csv_atomic(args.out / "day.csv", rows)
+    write_csv_atomic(args.out / args.name, rows)
 
 
 if __name__ == "__main__":

@@ -63,4 +63,5 @@ $A campaign --controllers pd,pd-fdir,pid-fdir,pid-oracle,td3hd,td3hd-flight --se
 $A campaign --controllers pid-fdir,pid-oracle,td3hd-flight,td3hd-flight-mtb --seeds 300,301 --runs 100 \
     --duration-s 1500 --requirement-deg 0.25 --scenarios "$MTB" --out docs/results/campaign-flight-mtb
 $P scripts/mission_day.py --controllers pid-fdir,td3hd-flight,pd-fdir --out docs/results/mtb
+$P scripts/mission_day.py --controllers td3hd-flight-mtb --out docs/results/mtb --name day-flight-mtb.csv
 $A paper --out docs/results/paper

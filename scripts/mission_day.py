@@ -4,8 +4,9 @@ unresponsive at 3000 s) and the same day without bars and without the fault, flo
     .venv/bin/python scripts/mission_day.py [--controllers pid-fdir,td3hd-flight,pd-fdir] [--out docs/results/mtb]
         [--name day.csv]
 
-Writes ``OUT/NAME`` (``day.csv``): per (scenario, controller) the post-fault RMS and peak error, the peak wheel speed, the wheels
-the FDIR declared failed (and when), the peak bar dipole and the wall time, with the CPU it ran on.
+Writes ``OUT/NAME`` (``day.csv``): per (scenario, controller) the post-fault RMS and peak error, the peak wheel
+speed, the wheels the FDIR declared failed (and when), the peak bar dipole and the wall time, with the CPU it ran
+on.
 """
 
 from __future__ import annotations

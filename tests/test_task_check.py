@@ -218,9 +218,11 @@ def test_the_check_reports_the_discounted_signal_a_learner_sees():
     short, long = check_scenario(hr16, 2, gamma=0.99), check_scenario(hr16, 2, gamma=0.998)
     assert short.discounted_margin < long.discounted_margin
     # its derived decision interval (5 periods) is what makes the slew audible at gamma 0.99: deciding every period,
-    # the margin at the same gamma is smaller
+    # the margin of the same reference (pd: pid-fdir, which decides every period, is a reference only there) at the
+    # same gamma is smaller
     assert hr16.env.action_hold_steps == 5
     every = hr16.model_copy(update={"env": hr16.env.model_copy(update={"action_hold_steps": 1})})
-    assert check_scenario(every, 2, gamma=0.99).discounted_margin < short.discounted_margin
+    assert check_scenario(every, 2, gamma=0.99, reference="pd").discounted_margin < check_scenario(
+        hr16, 2, gamma=0.99, reference="pd").discounted_margin
     assert "discounted at gamma 0.99" in short.message()
     assert json.loads(json.dumps(short.as_dict()))["gamma"] == 0.99

@@ -128,7 +128,7 @@ controller:
     persistence_s: null
     null_space_gain_nms: null
   residual_monitor:
-    max_action_rate: 0.15
+    max_action_rate: 0.1
     time_s: 10.0
     rearm_deg: null
   momentum_management:

@@ -41,21 +41,19 @@ def main() -> None:
     seeds = tuple(int(s) for s in args.seeds.split(","))
     spec = replace(tuning_spec(args.runs), seeds=seeds)
     args.out.mkdir(parents=True, exist_ok=True)
-    rows, ranking = [], []
+    rows, flown = [], []  # flown: (candidate, its rows)
     for ref in ("pd-fdir", "pid-oracle"):  # references on the same cases (pid-oracle with the default gains)
         print(f"reference {ref}: success {np.mean([r['success'] for r in fly_cases(spec, ref)]):.3f}", flush=True)
     if args.null_space_gains:
         candidates = [{"null_space_gain_nms": float(g)} for g in args.null_space_gains.split(",")]
-        key = ("null_space_gain_nms",)
     else:
         candidates = [{"K_nm": K, "P_nms": P, "Ki": Ki} for K, P in GAINS for Ki in KI]
-        key = ("K_nm", "P_nms", "Ki")
     for cand in candidates:
         t0 = time.perf_counter()
         mine = fly_candidate(spec, cand)
         rows += mine
-        ranking.append((float(np.mean([r["success"] for r in mine])), 0.0, cand))
-        print(f"{_name(cand)} success {ranking[-1][0]:.3f}  mean RMS post "
+        flown.append((cand, mine))
+        print(f"{_name(cand)} success {np.mean([r['success'] for r in mine]):.3f}  mean RMS post "
               f"{np.mean([r['rms_post_deg'] for r in mine]):.4g} deg, effort "
               f"{np.mean([r['effort_nms'] for r in mine]):.4g} N m s, torque TV "
               f"{np.mean([r['torque_tv_nm_per_s'] for r in mine]):.4g} N m/s "
@@ -67,13 +65,14 @@ def main() -> None:
         w.writerows(rows)
     # ties in the highest success broken by the mean post-fault RMS over the cases every tied candidate solves
     # (paired; a candidate below the highest success takes no part in the comparison set)
-    top = max(succ for succ, _, _ in ranking)
-    tied = [cand for succ, _, cand in ranking if succ == top]
-    tied_rows = [r for r in rows if any(all(r[k] == c[k] for k in key) for c in tied)]
+    success = [float(np.mean([r["success"] for r in mine])) for _, mine in flown]
+    top = max(success)
+    tied_rows = [r for (_, mine), succ in zip(flown, success, strict=True) if succ == top for r in mine]
     solved = {r["case"] for r in tied_rows} - {r["case"] for r in tied_rows if not r["success"]}
-    for i, (succ, _, cand) in enumerate(ranking):
-        mine = [r["rms_post_deg"] for r in rows if all(r[k] == cand[k] for k in key) and r["case"] in solved]
-        ranking[i] = (succ, float(np.mean(mine)) if mine else math.inf, cand)
+    ranking = []
+    for (cand, mine), succ in zip(flown, success, strict=True):
+        rms = [r["rms_post_deg"] for r in mine if r["case"] in solved]
+        ranking.append((succ, float(np.mean(rms)) if rms else math.inf, cand))
     ranking.sort(key=lambda r: (-r[0], r[1]))
     for succ, rms, cand in ranking:
         print(f"{_name(cand)} success {succ:.3f}, mean RMS post over the {len(solved)} cases the candidates of "
